@@ -68,6 +68,9 @@ void render_opts_default(render_opts_t *o)
     o->shading = SHADE_GOURAUD;
     o->gloss = 0.5;
     o->exponent = 40.0;
+    o->visibility = VIS_ZBUFFER;
+    o->alpha = 1.0;
+    o->aa = 1;
 }
 
 double shade_lambert(const camera_t *cam, const render_opts_t *o, vec3 n, vec3 p)

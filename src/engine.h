@@ -59,6 +59,9 @@ typedef struct piece_rec {
 } piece_rec_t;
 typedef void (*piece_sink_fn)(void *ctx, const piece_rec_t *r);
 
+/* Visibility along a scan line (paper 2.1.1-2.1.3). */
+typedef enum vis_mode { VIS_ZBUFFER = 0, VIS_X_BEFORE_Z, VIS_Z_BEFORE_X } vis_mode_t;
+
 typedef struct render_opts {
     double flat_tol;    /* flatness tolerance in pixels (default 0.5) */
     int max_depth;      /* subdivision depth cap (default 24) */
@@ -77,6 +80,10 @@ typedef struct render_opts {
     void *piece_ctx;
     int cull_backfaces; /* float: drop back-facing pieces (lcf_backfacing); default 0. Engine
                            rtl reads su.cull_backfaces in hw instead */
+    vis_mode_t visibility; /* --visibility: VIS_ZBUFFER (default), VIS_X_BEFORE_Z, VIS_Z_BEFORE_X */
+    double alpha;       /* --alpha: scene-wide opacity in (0, 1] (default 1: opaque); below 1
+                           needs VIS_Z_BEFORE_X (paper 2.1.3) */
+    int aa;             /* --aa: sub-scan-line samples per pixel row (1 = off, default) */
 } render_opts_t;
 
 void render_opts_default(render_opts_t *o);
@@ -101,6 +108,14 @@ typedef struct engine_stats {
     uint64_t pixels_written; /* depth tests passed: writes to the scanline buffer */
     uint64_t covered_pixels; /* pixels covered in the final image */
     uint64_t time_ns;        /* wall time of the engine's render call */
+    /* memory and the other algorithms (engines blinn, whitted, combined; others where they apply) */
+    uint64_t peak_bytes;     /* peak bytes of the engine's working store (active + inactive elements) */
+    uint64_t words_per_element; /* 32-bit words per stored element (the paper's figure of merit) */
+    uint64_t newton_iters;   /* Newton iterations */
+    uint64_t newton_failures;/* Newton solves that did not converge */
+    uint64_t fallbacks;      /* solves finished by the fallback method */
+    uint64_t edges;          /* edges created */
+    uint64_t silhouette_defaults; /* silhouette generator 'defaults' handled (paper sec. 4) */
     /* engine rtl only (has_hw): the hardware counters and the host's quantisation */
     int has_hw;
     rtl_report_t hw;

@@ -24,6 +24,13 @@ const stat_def_t stat_defs[] = {
     S(pixels_written, "depth tests passed (scanline buffer writes)"),
     S(covered_pixels, "pixels covered in the final image"),
     S(time_ns, "engine wall time in nanoseconds"),
+    S(peak_bytes, "peak bytes of the engine's working store"),
+    S(words_per_element, "32-bit words per stored element (paper's figure of merit)"),
+    S(newton_iters, "Newton iterations"),
+    S(newton_failures, "Newton solves that did not converge"),
+    S(fallbacks, "solves finished by the fallback method"),
+    S(edges, "edges created"),
+    S(silhouette_defaults, "silhouette generator defaults handled"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
