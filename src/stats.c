@@ -241,8 +241,13 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
     const view_t *v = &ri->cam->v;
     fprintf(f, "patchline render: scene %s, engine %s, %dx%d, fov %.3g deg, tolerance %.3g px\n", ri->scene,
             ri->engine, v->width, v->height, v->fov_deg, ri->flat_tol);
+    int after_time = 0; /* the fields after time_ns apply to some engines only: shown when not 0 */
     for (size_t k = 0; k < stat_defs_count; k++) {
-        if (strcmp(stat_defs[k].name, "time_ns") == 0)
+        if (strcmp(stat_defs[k].name, "time_ns") == 0) {
+            after_time = 1;
+            continue;
+        }
+        if (after_time && stat_value(st, &stat_defs[k]) == 0)
             continue;
         fprintf(f, "  %-16s %12llu  %s\n", stat_defs[k].name, (unsigned long long)stat_value(st, &stat_defs[k]),
                 stat_defs[k].desc);
