@@ -10,7 +10,9 @@
  *         fmt.w_int_bits . fmt.w_frac_bits, in a frame the host normalises
  *         (translated to the look-at point, scaled by a power of two);
  *   a     Gouraud intensity at a quad corner, format cfg.a: unsigned,
- *         1 integer bit and fmt.attr_bits fraction bits (1.0 = full intensity).
+ *         1 integer bit and fmt.attr_bits fraction bits (1.0 = full intensity);
+ *   n     unit normal at a quad corner (Phong, Blinn only: zb_shade.h), signed,
+ *         1 integer bit and shade.normal_bits fraction bits.
  * A piece (patch or subpatch) carries 16 control points of 6 components:
  * x, y, z, wx, wy, wz (RTL_NCOMP).
  */
@@ -67,6 +69,15 @@ typedef struct rtl_config {
     double link_efficiency;        /* link.efficiency: bulk payload / raw bit rate, default 0.8 */
     rtl_link_format_t link_format; /* link.format = rgb565 | rgb888, default rgb565 */
     int link_buffer_bytes;         /* link.buffer_bytes: FIFO between LO and the wire, default 4096 */
+    /* ZB shader variants (zb_shade.h, issue 9 i9shade) */
+    int shade_model;        /* 0 Gouraud (default), 1 Phong, 2 Blinn: the render option --shading, not a key */
+    int shade_normal_bits;  /* shade.normal_bits: fraction bits of the normals SU -> SG -> ZB, s1.N, default 14 */
+    int shade_rsqrt_bits;   /* shade.rsqrt_bits: 1/sqrt table index bits, default 8 */
+    int shade_log_bits;     /* shade.log_bits: log2 table index bits, default 8 */
+    int shade_exp_bits;     /* shade.exp_bits: exp2 table index bits, default 8 */
+    int shade_phong_cycles; /* shade.phong_cycles: ZB cycles per pixel with Phong, default 2 */
+    int shade_blinn_cycles; /* shade.blinn_cycles: ZB cycles per pixel with Blinn, default 4 */
+    int shade_sg_cycles;    /* shade.sg_setup_cycles: extra SG cycles per edge for the normals, default 1 */
 } rtl_config_t;
 
 /* Defaults of every key, as documented in docs/architecture.md. */
@@ -106,6 +117,7 @@ typedef struct rtl_quad {
     fx_t x[4], y[4];  /* cfg.xy */
     fx_t z[4];        /* cfg.z */
     fx_t a[4];        /* cfg.a: corner intensity */
+    fx_t n[4][3];     /* unit corner normals, s1.shade_normal_bits (zb_shade.h); 0 with Gouraud */
     fx_t ex[4][2], ey[4][2]; /* cfg.xy */
     uint32_t pid, u0, v0; /* validation sideband: the flat piece's, see above */
     uint8_t ul, vl;
@@ -119,6 +131,7 @@ typedef struct rtl_span {
     uint8_t kind;     /* K_ITEM or K_EOL */
     int32_t y;
     fx_t xl, xr, zl, zr, al, ar;
+    fx_t nl[3], nr[3]; /* normals at the crossings, s1.shade_normal_bits + sg_frac_bits; 0 with Gouraud */
 } rtl_span_t;
 
 /* ---- cycle accounting ---- */

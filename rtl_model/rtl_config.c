@@ -52,4 +52,13 @@ void rtl_config_default(rtl_config_t *c)
     c->link_efficiency = 0.8;
     c->link_format = RTL_LINK_RGB565;
     c->link_buffer_bytes = 4096;
+
+    c->shade_model = 0; /* Gouraud */
+    c->shade_normal_bits = 14;
+    c->shade_rsqrt_bits = 8;
+    c->shade_log_bits = 8;
+    c->shade_exp_bits = 8;
+    c->shade_phong_cycles = 2;
+    c->shade_blinn_cycles = 4;
+    c->shade_sg_cycles = 1;
 }

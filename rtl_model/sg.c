@@ -20,6 +20,8 @@
  */
 #include "sg.h"
 
+#include "zb_shade.h"
+
 #include <string.h>
 
 typedef sg_i128 sg__i128;
@@ -79,6 +81,11 @@ void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
         }
         ed->x = v0[0], ed->z = v0[1], ed->a = v0[2];
         ed->dx = dv[0], ed->dz = dv[1], ed->da = dv[2];
+        for (int c = 0; c < 3; c++) { /* i9shade: the normal, as a (all 0 with Gouraud) */
+            sg__i128 d = (sg__i128)(q->n[u][c] - q->n[t][c]);
+            ed->dn[c] = sg_div(d * pfe, dy);
+            ed->n[c] = q->n[t][c] * pe + sg_div(d * oy2 * pe, 2 * dy);
+        }
         /* Edge cover: out is the x direction away from the centroid. */
         sg__i128 D = (sg__i128)(4 * xa - sx) * (yb - ya) + (sg__i128)(sy - 4 * ya) * (xb - xa);
         int dir = sg__sign(D) * (down ? 1 : -1);
@@ -108,6 +115,7 @@ void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
 typedef struct sg__xing {
     fx_t x, z, a;
     int w;
+    const fx_t *n; /* the edge's normal (i9shade) */
 } sg__xing_t;
 
 int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t out[4])
@@ -126,7 +134,7 @@ int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t
             x = ed->cx0;
         if (x > ed->cx1)
             x = ed->cx1;
-        sg__xing_t c = {x, ed->z, ed->a, ed->wind};
+        sg__xing_t c = {x, ed->z, ed->a, ed->wind, ed->n};
         int i = n++;
         for (; i > 0 && xs[i - 1].x > c.x; i--) /* insertion by x; ties keep edge order */
             xs[i] = xs[i - 1];
@@ -144,6 +152,10 @@ int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t
         s->xl = xs[i].x, s->xr = xs[i + 1].x;
         s->zl = xs[i].z, s->zr = xs[i + 1].z;
         s->al = xs[i].a, s->ar = xs[i + 1].a;
+        for (int c = 0; c < 3; c++) {
+            s->nl[c] = xs[i].n[c];
+            s->nr[c] = xs[i + 1].n[c];
+        }
     }
     return ns;
 }
@@ -164,6 +176,10 @@ int sg_init(sg_t *g, const rtl_config_t *cfg, fifo_t *in, fifo_t *out, sg_entry_
         return -1;
     int f = cfg->xy.frac_bits, e = cfg->sg_frac_bits;
     if (!sg__fmt_fits(&cfg->xy, f, e) || !sg__fmt_fits(&cfg->z, f, e) || !sg__fmt_fits(&cfg->a, f, e))
+        return -1;
+    fx_fmt_t nf = {.int_bits = 1, .frac_bits = (uint8_t)cfg->shade_normal_bits, .is_signed = 1}; /* i9shade */
+    if (cfg->shade_model != 0 && (cfg->shade_normal_bits < 6 || cfg->shade_normal_bits > 20 || !sg__fmt_fits(&nf, f, e) ||
+                                  cfg->shade_sg_cycles < 0 || cfg->shade_sg_cycles > 100))
         return -1;
     memset(g, 0, sizeof *g);
     g->cfg = *cfg;
@@ -253,6 +269,8 @@ static unit_state_t sg__scan(sg_t *g)
         ed->x += ed->dx;
         ed->z += ed->dz;
         ed->a += ed->da;
+        for (int c = 0; c < 3; c++)
+            ed->n[c] += ed->dn[c];
     }
     g->st.quad_lines++;
     g->n_pend = -1;
@@ -292,7 +310,7 @@ void sg_tick(sg_t *g)
         sg_setup(&g->cfg, &q, en);
         for (int k = 0; k < 4; k++)
             g->st.edges_setup += (uint64_t)(en->e[k].j1 >= en->e[k].j0);
-        g->countdown = 4u * (uint32_t)g->cfg.sg_setup_cycles - 1u;
+        g->countdown = 4u * (uint32_t)(g->cfg.sg_setup_cycles + zbs_sg_extra_cycles(&g->cfg)) - 1u; /* i9shade */
         g->phase = SG_P_SETUP;
         if (g->countdown == 0)
             sg__insert(g);

@@ -29,6 +29,9 @@
  * cycle; a quad with n spans takes max(1, n) cycles). Edges then step
  * (x += dx, ...), and a quad whose last edge line is j retires. Then EOL(j)
  * goes out.
+ * Shader variants (zb_shade.h): with Phong or Blinn the quad's corner normals
+ * are three more attributes, set up, stepped and put in the spans exactly as
+ * a; each edge's set-up then takes shade.sg_setup_cycles more cycles.
  * Table overflow: a quad that finds the table full is dropped and counted
  * (st.overflow); the engine reports it as an error after the frame.
  */
@@ -44,6 +47,7 @@ typedef struct sg_edge {
     int32_t j0, j1;       /* lines crossed; j1 < j0: no edge */
     fx_t x, z, a;         /* at the current line, E extra fraction bits */
     fx_t dx, dz, da;      /* per line */
+    fx_t n[3], dn[3];     /* i9shade: the normal (Phong, Blinn; 0 with Gouraud), like a */
     fx_t cover;           /* out * e, E extra fraction bits */
     fx_t cx0, cx1;        /* clamp of the covered crossing, E extra fraction bits */
     int8_t wind;

@@ -370,8 +370,30 @@ static uint64_t isqrt_u64(uint64_t n)
 
 static fx_t clampv(fx_t v, fx_t lo, fx_t hi) { return v < lo ? lo : v > hi ? hi : v; }
 
+/* i9shade hook: the unit normal n / |n| at cfg->shade_normal_bits fraction
+ * bits (rounded to nearest, ties away from zero), from the oriented corner
+ * normal of at most 20 bits: n << NB < 2^40, so the division is exact integer
+ * arithmetic. The length is the same integer square root as the intensity's. */
+static void su__unit_normal(const fx_t n[3], int nb, fx_t out[3])
+{
+    uint64_t nn = 0;
+    for (int c = 0; c < 3; c++)
+        nn += (uint64_t)(n[c] * n[c]);
+    fx_t len = (fx_t)isqrt_u64(nn);
+    for (int c = 0; c < 3; c++)
+        out[c] = len > 0 ? fx_div_round((fx_i128)n[c] * ((fx_t)1 << nb), len) : 0;
+}
+
 fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg)
 {
+    return su_shade_corner_n(p, ci, cj, k, cfg, NULL);
+}
+
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg,
+                       fx_t nout[3])
+{
+    if (nout)
+        nout[0] = nout[1] = nout[2] = 0;
     /* The world points, fitted to cfg.w (a no-op for in-range pieces) so that
      * the products below stay within int64 whatever a register holds:
      * su_init limits cfg.w to 31 bits, so differences are < 2^32. */
@@ -439,6 +461,8 @@ fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
     if (o < 0)
         for (int c = 0; c < 3; c++)
             n[c] = -n[c];
+    if (nout) /* i9shade: the normal for ZB's per-pixel variants */
+        su__unit_normal(n, cfg->shade_normal_bits, nout);
     /* 5. n . light, light in Q1.15 (clamped to [-1, 1]): < 3 * 2^35. */
     fx_t ndl = 0;
     for (int c = 0; c < 3; c++)
@@ -549,6 +573,7 @@ static void quad_geometry(su_t *s)
         q->y[k] = p->p[corner_i[k]][corner_j[k]][C_Y];
         q->z[k] = p->p[corner_i[k]][corner_j[k]][C_Z];
         q->a[k] = 0;
+        q->n[k][0] = q->n[k][1] = q->n[k][2] = 0; /* set in SHADE for Phong and Blinn (zb_shade.h) */
         for (int t = 1; t <= 2; t++) {
             int ii = corner_i[k] + (corner_i[b] - corner_i[k]) * t / 3;
             int jj = corner_j[k] + (corner_j[b] - corner_j[k]) * t / 3;
@@ -644,7 +669,8 @@ static unit_state_t op_cycle(su_t *s)
         uint32_t sc = (uint32_t)s->cfg.su_shade_cycles;
         if (s->countdown % sc == 0) {
             int c = 3 - (int)(s->countdown / sc);
-            s->quad.a[c] = su_shade_corner(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg);
+            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
+                                             s->cfg.shade_model ? s->quad.n[c] : NULL); /* i9shade */
             s->st.corners_shaded++;
         }
         if (s->countdown == 0)
@@ -856,7 +882,8 @@ void su_skip(su_t *s, uint64_t k)
         int64_t sc = s->cfg.su_shade_cycles, hi = (int64_t)s->countdown - 1, lo = (int64_t)s->countdown - (int64_t)t;
         for (int64_t v = hi - hi % sc; v >= lo; v -= sc) {
             int c = 3 - (int)(v / sc);
-            s->quad.a[c] = su_shade_corner(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg);
+            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
+                                             s->cfg.shade_model ? s->quad.n[c] : NULL); /* i9shade */
             s->st.corners_shaded++;
         }
         s->countdown = (uint32_t)lo;

@@ -144,6 +144,11 @@ uint32_t su_cull_adds(void);
 int su_backfacing(const rtl_piece_t *p);
 /* Corner intensity in cfg.a format (clamped to [0, 1]) of corner (ci, cj). */
 fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg);
+/* The same, and when nout != NULL the corner's unit normal (oriented to the
+ * eye; 0 when degenerate) at cfg->shade_normal_bits fraction bits, for ZB's
+ * Phong and Blinn variants (zb_shade.h). */
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg,
+                       fx_t nout[3]);
 /* Bytes of one piece in memory (stack spill, patch memory); the validation
  * sideband (rtl.h) is not counted. */
 uint32_t rtl_piece_bytes(const rtl_config_t *cfg);

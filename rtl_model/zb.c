@@ -41,6 +41,8 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
     if (cfg->sg_frac_bits < 0 || cfg->sg_frac_bits > 24)
         return -1;
     memset(z, 0, sizeof *z);
+    if (zbs_init(&z->sh, cfg)) /* i9shade: the shade.* keys and the tables */
+        return -1;
     z->cfg = *cfg;
     z->in = in;
     z->lo = lo;
@@ -61,6 +63,10 @@ void zb_reset(zb_t *z)
     z->i1 = -1;
     z->z = z->dz = z->a = z->da = 0;
     z->line = 0;
+    z->i0 = 0;
+    z->pt = z->pT = 0;
+    for (int c = 0; c < 3; c++)
+        z->n[c] = z->dn[c] = z->d[c] = z->dd[c] = 0;
     memset(&z->st, 0, sizeof z->st);
 }
 
@@ -90,6 +96,52 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     z->da = fx_div_round(dav * ((fx_t)1 << g), w);
     z->z = s->zl + fx_div_round(dzv * off2, 2 * w);
     z->a = s->al + fx_div_round(dav * off2, 2 * w);
+    /* i9shade: the pixel loop's length, and the variant's interpolators. */
+    uint64_t n = (uint64_t)(i1 - i0 + 1), C = (uint64_t)zbs_cycles_per_pixel(&z->cfg);
+    uint64_t P = (uint64_t)z->cfg.zb_pixels_per_clock;
+    z->i0 = (int32_t)i0;
+    z->pt = 0;
+    z->pT = (uint32_t)((n * C + P - 1) / P);
+    if (z->cfg.shade_model == ZBS_GOURAUD)
+        return;
+    z->st.shade.extra_cycles += z->pT - (n + P - 1) / P;
+    const zbs_consts_t *k = &z->sh.k;
+    for (int c = 0; c < 3; c++) {
+        fx_i128 dnv = (fx_i128)(s->nr[c] - s->nl[c]);
+        z->dn[c] = fx_div_round(dnv * ((fx_t)1 << g), w);
+        z->n[c] = s->nl[c] + fx_div_round(dnv * off2, 2 * w);
+        /* the ray at the centre (i0 + 1/2, y + 1/2), at ZBS_RAY_F + 1 bits: exact */
+        z->d[c] = 2 * k->d0[c] + k->ddx[c] * (2 * i0 + 1) + k->ddy[c] * (2 * (int64_t)s->y + 1);
+        z->dd[c] = 2 * k->ddx[c];
+    }
+}
+
+/* i9shade: the variant's intensity at the current pixel, in cfg.a (rounded
+ * half up from ZBS_F bits; fmt.attr_bits <= 16), and its counters. */
+static fx_t zb__shade(zb_t *z)
+{
+    zbs_stats_t *st = &z->st.shade;
+    int64_t in = zbs_shade(&z->sh, z->n, z->d);
+    st->pixels_shaded++;
+    if (z->cfg.shade_model == ZBS_PHONG) {
+        st->rsqrt_lookups += ZBS_PHONG_RSQRT;
+        st->newton_steps += ZBS_PHONG_RSQRT;
+        st->log_lookups++;
+        st->exp_lookups++;
+    } else {
+        st->rsqrt_lookups += ZBS_BLINN_RSQRT;
+        st->newton_steps += ZBS_BLINN_RSQRT;
+    }
+    int sh = ZBS_F - (int)z->cfg.a.frac_bits;
+    return sh > 0 ? (in + ((int64_t)1 << (sh - 1))) >> sh : in;
+}
+
+/* Pixels done after the pixel loop's t-th cycle: min(n, floor(t P / C)). */
+static int32_t zb__pixels_after(const zb_t *z, uint64_t t)
+{
+    uint64_t n = (uint64_t)((int64_t)z->i1 - z->i0 + 1);
+    uint64_t m = t * (uint64_t)z->cfg.zb_pixels_per_clock / (uint64_t)zbs_cycles_per_pixel(&z->cfg);
+    return z->i0 + (int32_t)(m < n ? m : n);
 }
 
 static void zb__pixel(zb_t *z, zb_line_t *b)
@@ -103,6 +155,8 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
         fx_t aq = fx_shr(z->a, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
         fx_t one = (fx_t)1 << abits;
         fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
+        if (z->cfg.shade_model != ZBS_GOURAUD) /* i9shade: the variant's intensity replaces a */
+            aq = zb__shade(z);
         if (aq < 0)
             aq = 0;
         if (aq > one)
@@ -120,6 +174,10 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
     if (i < z->i1) {
         z->z += z->dz;
         z->a += z->da;
+        for (int c = 0; c < 3; c++) { /* i9shade (0 with Gouraud) */
+            z->n[c] += z->dn[c];
+            z->d[c] += z->dd[c];
+        }
     }
     z->i = i + 1;
 }
@@ -166,9 +224,10 @@ void zb_tick(zb_t *z)
         break;
     case ZB_P_PIXELS: {
         zb_line_t *b = &z->buf[z->back];
-        for (int k = 0; k < z->cfg.zb_pixels_per_clock && z->i <= z->i1; k++)
+        int32_t to = zb__pixels_after(z, ++z->pt); /* P per cycle for Gouraud, as before */
+        while (z->i < to)
             zb__pixel(z, b);
-        if (z->i > z->i1)
+        if (z->pt >= z->pT)
             z->phase = ZB_P_IDLE;
         break;
     }
@@ -198,11 +257,7 @@ void zb_tick(zb_t *z)
  *  - HANDOFF while LO is active: stall_out, changes nothing; LO becomes ready
  *    only in a tick that finishes its write (not quiet).
  *  - anything else (a pop, a hand-off): 0. */
-static uint64_t zb__pixel_ticks(const zb_t *z)
-{
-    uint64_t n = (uint64_t)((int64_t)z->i1 - z->i + 1), ppc = (uint64_t)z->cfg.zb_pixels_per_clock;
-    return (n + ppc - 1) / ppc;
-}
+static uint64_t zb__pixel_ticks(const zb_t *z) { return (uint64_t)(z->pT - z->pt); }
 
 uint64_t zb_quiet(const zb_t *z)
 {
@@ -236,13 +291,14 @@ void zb_skip(zb_t *z, uint64_t k)
     }
     if (k > 0 && z->phase == ZB_P_PIXELS) {
         uint64_t r = zb__pixel_ticks(z), t = k < r ? k : r;
-        uint64_t n = (uint64_t)((int64_t)z->i1 - z->i + 1), m = t * (uint64_t)z->cfg.zb_pixels_per_clock;
         zb_line_t *b = &z->buf[z->back];
-        for (m = m < n ? m : n; m > 0; m--)
+        z->pt += (uint32_t)t;
+        int32_t to = zb__pixels_after(z, z->pt);
+        while (z->i < to)
             zb__pixel(z, b);
         unit_count_n(&z->st.u, U_BUSY, t);
         k -= t;
-        if (z->i > z->i1)
+        if (z->pt >= z->pT)
             z->phase = ZB_P_IDLE;
     }
     if (k > 0)

@@ -14,6 +14,12 @@
  * colour[i][c] = min(255, (aq * colour[c] + 2^(A-1)) >> A) with
  * aq = clamp(a >> sg.frac_bits, 0, 2^A) and A = fmt.attr_bits; else a depth
  * reject. Then z += dz, a += da.
+ * Shader variants (cfg.shade_model Phong or Blinn, zb_shade.h): the span also
+ * carries the normals nl, nr, set up and stepped as a; a passing pixel's
+ * colour uses the variant's intensity instead of a. Each pixel occupies the
+ * shader C = shade.phong_cycles or shade.blinn_cycles cycles, so a span's
+ * pixel loop takes ceil(n C / P) cycles (C = 1 for Gouraud: ceil(n / P));
+ * after its t-th cycle min(n, floor(t P / C)) pixels are done.
  * On EOL(j): ZB hands the back buffer (line j) to LO when LO can take it
  * (stall_out otherwise) and continues in the other buffer, which LO cleared.
  */
@@ -25,6 +31,7 @@
 #include "fifo.h"
 #include "lo.h"
 #include "rtl.h"
+#include "zb_shade.h"
 
 typedef struct zb_line {
     uint32_t *depth;  /* W entries, cfg.z raw; cleared to fx_max(z) */
@@ -35,6 +42,7 @@ typedef struct zb_line {
 typedef struct zb_stats {
     unit_stats_t u;
     uint64_t spans, pixels_tested, pixels_written, depth_rejects, lines;
+    zbs_stats_t shade; /* i9shade: the shader variant's counters (all 0 with Gouraud) */
 } zb_stats_t;
 
 typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF } zb_phase_t;
@@ -51,6 +59,12 @@ typedef struct zb {
     int32_t i, i1;     /* next pixel, last pixel of the span */
     fx_t z, dz, a, da; /* with sg.frac_bits extra fraction bits */
     int32_t line;      /* line of the handoff */
+    /* i9shade: shader variants (zb_shade.h) */
+    zbs_t sh;          /* tables and frame constants */
+    int32_t i0;        /* first pixel of the span */
+    uint32_t pt, pT;   /* pixel-loop cycles done, and in all: ceil(n * C / P) */
+    fx_t n[3], dn[3];  /* normal, shade.normal_bits + sg.frac_bits fraction bits */
+    int64_t d[3], dd[3]; /* eye ray at the pixel and its step, ZBS_RAY_F + 1 fraction bits */
     zb_stats_t st;
 } zb_t;
 
