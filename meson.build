@@ -39,6 +39,7 @@ core_src = files(
   'src/shading.c',
   'src/engine_float.c',
   'src/engine_rtl.c',
+  'src/rtl_shade.c',
   'src/hwcfg.c',
   'src/ysort.c',
   'src/stats.c',

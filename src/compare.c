@@ -195,6 +195,12 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     render_opts_default(&ro);
     ro.flat_tol = tol;
     ro.hw = &hw;
+    if (o->shade) { /* the same model and material for the engine and the reference */
+        ro.shading = o->shade->model;
+        ro.reflectance = o->shade->s;
+        ro.gloss = o->shade->g;
+        ro.exponent = o->shade->n;
+    }
     ro.on_piece = cmp_on_piece;
     ro.piece_ctx = &es;
     if ((rc = cmp_render(eng, &ss, cam, &ro, &fe, &r->st, d)))
@@ -316,6 +322,12 @@ int compare_write_json(const char *path, const compare_result_t *r, const char *
     S("rounding", cmp_round_name(hw.su_rounding));
     F("flatness_px", hw.su_flatness_px);
     F("flat_tol_px", o->flat_tol > 0.0 ? o->flat_tol : 0.5);
+    if (o->shade) {
+        S("shading", shade_model_name(o->shade->model));
+        F("reflectance", o->shade->s);
+        F("gloss", o->shade->g);
+        F("exponent", o->shade->n);
+    }
     U("covered_pixels", r->covered_pixels);
     U("ref_covered_pixels", r->ref_covered_pixels);
     U("mismatch_pixels", r->mismatch_pixels);
@@ -368,6 +380,9 @@ void compare_print(FILE *f, const compare_result_t *r, const char *scene, const 
                 hw.xy.frac_bits, hw.z.frac_bits, cmp_round_name(hw.su_rounding), hw.su_flatness_px);
     else
         fprintf(f, "  tolerance     %.3g px\n", o->flat_tol > 0.0 ? o->flat_tol : 0.5);
+    if (o->shade)
+        fprintf(f, "  model         %s, s %.3g, g %.3g, n %.4g (both renders)\n", shade_model_name(o->shade->model),
+                o->shade->s, o->shade->g, o->shade->n);
     fprintf(f, "  coverage      engine %llu px, reference %llu px\n", (unsigned long long)r->covered_pixels,
             (unsigned long long)r->ref_covered_pixels);
     fprintf(f, "  mismatch      %llu px (%.3f%% of the reference): %llu at silhouettes, %llu interior; cracks %llu\n",

@@ -17,6 +17,7 @@ typedef struct compare_opts {
     const engine_t *against;    /* engine_float or the raycast engine */
     const rtl_config_t *hw;     /* for rtl (NULL: defaults) */
     double flat_tol;            /* float's tolerance (rtl uses hw->su_flatness_px) */
+    const shade_params_t *shade; /* shading model and material for both renders (NULL: Gouraud, s = 1) */
 } compare_opts_t;
 
 typedef struct compare_result {

@@ -9,6 +9,7 @@
 #include "cli_common.h"
 #include "compare.h"
 #include "engine.h"
+#include "parse_opt.h"
 #include "scene.h"
 
 static void compare_help(FILE *f)
@@ -31,6 +32,10 @@ static void compare_help(FILE *f)
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --tolerance PX      flatness tolerance in pixels, (0, 64] (default 0.5; for\n"
           "                          engine rtl it also sets su.flatness_px)\n"
+          "      --shading MODEL     gouraud (default), phong or blinn, for both renders\n"
+          "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
+          "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
+          "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
           "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
           "      --json FILE.json    write the metrics as JSON\n"
           "  -q, --quiet             print nothing but errors and warnings\n"
@@ -50,7 +55,16 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON };
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT };
+
+/* --reflectance, --gloss, --exponent: a finite value in [lo, hi] (as render's). */
+static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
+{
+    int rc = parse_double(arg, out);
+    if (rc || !(*out >= lo && *out <= hi))
+        return cli_value_error("compare", rc ? rc : PL_ERR_RANGE, opt, arg, range);
+    return 0;
+}
 
 int cmd_compare(int argc, char **argv)
 {
@@ -58,6 +72,8 @@ int cmd_compare(int argc, char **argv)
         CLI_VIEW_HW_LONGOPTS,
         {"engine", required_argument, NULL, OPT_ENGINE},   {"against", required_argument, NULL, OPT_AGAINST},
         {"heatmap", required_argument, NULL, OPT_HEAT},    {"json", required_argument, NULL, OPT_JSON},
+        {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
+        {"gloss", required_argument, NULL, OPT_GLOSS},     {"exponent", required_argument, NULL, OPT_EXPONENT},
         {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
@@ -66,7 +82,10 @@ int cmd_compare(int argc, char **argv)
     cli_opts_init(&vo, &ho);
     const char *engine_name = ENGINE_DEFAULT, *against_name = "raycast";
     const char *heat_path = NULL, *json_path = NULL;
-    int quiet = 0, c, rc;
+    int quiet = 0, c, rc, shade_set = 0;
+    render_opts_t dro;
+    render_opts_default(&dro);
+    shade_params_t sp = render_opts_shade_params(&dro);
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
@@ -77,6 +96,26 @@ int cmd_compare(int argc, char **argv)
         case OPT_AGAINST: against_name = optarg; break;
         case OPT_HEAT: heat_path = optarg; break;
         case OPT_JSON: json_path = optarg; break;
+        case OPT_SHADING:
+            if (shade_model_parse(optarg, &sp.model))
+                return usage_error("unknown shading model (gouraud, phong or blinn):", optarg);
+            shade_set = 1;
+            break;
+        case OPT_REFL:
+            if ((rc = unit_option("--reflectance", optarg, 0.0, 1.0, "in [0, 1]", &sp.s)))
+                return rc;
+            shade_set = 1;
+            break;
+        case OPT_GLOSS:
+            if ((rc = unit_option("--gloss", optarg, 0.0, 1.0, "in [0, 1]", &sp.g)))
+                return rc;
+            shade_set = 1;
+            break;
+        case OPT_EXPONENT:
+            if ((rc = unit_option("--exponent", optarg, 1.0, 1000.0, "in [1, 1000]", &sp.n)))
+                return rc;
+            shade_set = 1;
+            break;
         default:
             if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
                 return rc;
@@ -100,7 +139,7 @@ int cmd_compare(int argc, char **argv)
     if (cli_load_scene_camera(argv[optind], &vo, &scene, &cam))
         return 1;
     pl_diag_t d = {0};
-    compare_opts_t co = {eng, ref, &hw, ho.tol};
+    compare_opts_t co = {eng, ref, &hw, ho.tol, shade_set ? &sp : NULL};
     compare_result_t r;
     int status = 0;
     if (compare_run(&scene, &cam, &co, &r, heat_path, &d) || (json_path && compare_write_json(json_path, &r,

@@ -66,8 +66,8 @@ typedef struct render_opts {
     double flat_tol;    /* flatness tolerance in pixels (default 0.5) */
     int max_depth;      /* subdivision depth cap (default 24) */
     double reflectance; /* s in s * max(0, L.N) */
-    shade_model_t shading; /* SHADE_GOURAUD (default), SHADE_PHONG, SHADE_BLINN (float,
-                              raycast; engine rtl has Gouraud only). docs/shading.md */
+    shade_model_t shading; /* SHADE_GOURAUD (default), SHADE_PHONG, SHADE_BLINN (every engine;
+                              rtl: ZB's shader variants, rtl_model/zb_shade.h). docs/shading.md */
     double gloss;       /* g, in [0, 1] (default 0.5): phong and blinn only */
     double exponent;    /* n, in [1, 1000] (default 40): phong and blinn only */
     vec3 colour;        /* surface colour, linear, each in [0,1] */

@@ -17,6 +17,7 @@
 #include "bezier.h"
 #include "engine.h"
 #include "pipeline.h"
+#include "rtl_shade.h"
 
 #define GUARD_MAX_DEPTH 12
 #define RTL_EXTRA_SLOTS 16384 /* patch-memory slots for returned subpatches */
@@ -166,6 +167,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cfg.colour[1] = to8c(o->colour.y);
     h.cfg.colour[2] = to8c(o->colour.z);
     h.tol = h.cfg.su_flatness_px;
+    rtl_shade_config(&h.cfg, o); /* i9shade: --shading selects ZB's variant */
 
     /* Normalised world frame: centred on the look-at point, scaled by a power
      * of two so that the scene and the eye fit half the w format's range. */
@@ -244,6 +246,9 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         goto done;
     }
     pipe->skip = !o->rtl_tick_each_cycle;
+    zbs_consts_t zk; /* i9shade: the shader variant's frame constants */
+    rtl_shade_consts(cam, o, &zk);
+    zbs_load(&pipe->zb.sh, &zk);
     rtl_quad_t tap[RTL_TAP_CAP];
     if (o->on_piece) {
         pipe->su.tap = tap;

@@ -97,6 +97,17 @@ static const hw_key_t hw_keys[] = {
     {"link", "format", HW_LINK_FORMAT, OFF(link_format), 0, 0, "pixels on the wire: rgb565 (2 bytes) or rgb888 (3 bytes)"},
     {"link", "buffer_bytes", HW_INT, OFF(link_buffer_bytes), 1, 16777216,
      "FIFO between LO and the wire in bytes; a larger line goes in only when it is empty"},
+
+    /* ZB's shader variants (rtl_model/zb_shade.h; read only with --shading phong or blinn) */
+    {"shade", "normal_bits", HW_INT, OFF(shade_normal_bits), 6, 20,
+     "fraction bits of the unit normals SU sends through SG to ZB (signed, 1 integer bit)"},
+    {"shade", "rsqrt_bits", HW_INT, OFF(shade_rsqrt_bits), 4, 12, "index bits of the 1/sqrt table (3/4 of 2^bits entries used)"},
+    {"shade", "log_bits", HW_INT, OFF(shade_log_bits), 2, 12, "index bits of the log2 table (2^bits + 1 entries, phong)"},
+    {"shade", "exp_bits", HW_INT, OFF(shade_exp_bits), 2, 12, "index bits of the exp2 table (2^bits + 1 entries, phong)"},
+    {"shade", "phong_cycles", HW_INT, OFF(shade_phong_cycles), 1, 64, "ZB cycles per pixel with --shading phong"},
+    {"shade", "blinn_cycles", HW_INT, OFF(shade_blinn_cycles), 1, 64, "ZB cycles per pixel with --shading blinn"},
+    {"shade", "sg_setup_cycles", HW_INT, OFF(shade_sg_cycles), 0, 100,
+     "extra SG cycles per edge set-up for the normals' slopes (phong, blinn)"},
 };
 
 #define HW_NKEYS (sizeof hw_keys / sizeof hw_keys[0])

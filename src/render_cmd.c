@@ -39,8 +39,8 @@ static void render_help(FILE *f)
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --print-hw          print the effective hardware description as INI and exit\n"
           "      --cull-backfaces    drop back-facing pieces (float; rtl: su.cull_backfaces=1)\n"
-          "      --shading MODEL     gouraud (default), phong or blinn (engines float and raycast;\n"
-          "                          engine rtl has Gouraud only); see docs/shading.md\n"
+          "      --shading MODEL     gouraud (default), phong or blinn (every engine; in rtl the\n"
+          "                          shader variants of ZB); see docs/shading.md\n"
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
           "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
           "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
@@ -186,9 +186,6 @@ int cmd_render(int argc, char **argv)
         return usage_error("--vcd, --trace and --per-line need engine rtl, not", engine_name);
     if (have_vwin && !vcd_path)
         return usage_error("--vcd-lines and --vcd-cycles need --vcd", "");
-    if (eng == &engine_rtl && ro.shading != SHADE_GOURAUD)
-        return usage_error("engine rtl has Gouraud only (issue 9; use --engine float or raycast): --shading",
-                           shade_model_name(ro.shading));
 
     scene_t scene = {0};
     camera_t cam;

@@ -67,6 +67,13 @@ static const spec_t specs[] = {
     {"link.efficiency", K_DBL, 0, 1, {0}},
     {"link.format", K_ENUM, 0, 0, {"rgb565", "rgb888", NULL, NULL}},
     {"link.buffer_bytes", K_INT, 1, 16777216, {0}},
+    {"shade.normal_bits", K_INT, 6, 20, {0}},
+    {"shade.rsqrt_bits", K_INT, 4, 12, {0}},
+    {"shade.log_bits", K_INT, 2, 12, {0}},
+    {"shade.exp_bits", K_INT, 2, 12, {0}},
+    {"shade.phong_cycles", K_INT, 1, 64, {0}},
+    {"shade.blinn_cycles", K_INT, 1, 64, {0}},
+    {"shade.sg_setup_cycles", K_INT, 0, 100, {0}},
 };
 #define NSPECS (sizeof specs / sizeof specs[0])
 

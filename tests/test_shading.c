@@ -292,10 +292,13 @@ static void test_cli(void **state)
     runcli_expect(&r, 0, NULL);
     RUN(&r, "render", "teapot", "--size", "32x24", "--reflectance", "0.5", "-o", "x.png", "-q");
     runcli_expect(&r, 0, NULL); /* rtl takes --reflectance */
-    RUN(&r, "render", "teapot", "--shading", "phong", "-o", "x.png");
-    runcli_expect(&r, 2, "engine rtl has Gouraud only");
-    RUN(&r, "render", "teapot", "--engine", "rtl", "--shading", "blinn", "-o", "x.png");
-    runcli_expect(&r, 2, "engine rtl has Gouraud only");
+    /* engine rtl has the variants since i9shade (tests/test_zb_shade.c checks them) */
+    RUN(&r, "render", "teapot", "--size", "32x24", "--shading", "phong", "-o", "x.png", "-q");
+    runcli_expect(&r, 0, NULL);
+    runcli_check_png(png, 32, 24);
+    RUN(&r, "render", "teapot", "--engine", "rtl", "--size", "32x24", "--shading", "blinn", "-o", "x.png", "-q");
+    runcli_expect(&r, 0, NULL);
+    runcli_check_png(png, 32, 24);
     RUN(&r, "render", "teapot", "--engine", "float", "--shading", "toon", "-o", "x.png");
     runcli_expect(&r, 2, "unknown shading model");
     RUN(&r, "render", "teapot", "--engine", "float", "--gloss", "1.5", "-o", "x.png");
