@@ -5,6 +5,8 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "zb_shade.h"
+
 #define S(field, desc) {#field, desc, offsetof(engine_stats_t, field)}
 const stat_def_t stat_defs[] = {
     S(patches, "screen-space patches given to the engine"),
@@ -124,6 +126,23 @@ static void add_hw(json_object *root, const engine_stats_t *st)
     OP(o, r->lo, stall_link);
     add_unit(units, "lo", &r->unit[U_LO], o);
     json_object_object_add(root, "units", units);
+
+    /* i9shade: ZB's shader variant (rtl_model/zb_shade.h); zeros with Gouraud */
+    static const char *const shade_names[] = {"gouraud", "phong", "blinn"};
+    json_object *sh = json_object_new_object();
+    int sm = c->shade_model >= 0 && c->shade_model <= 2 ? c->shade_model : 0;
+    json_object_object_add(sh, "model", json_object_new_string(shade_names[sm]));
+    json_object_object_add(sh, "cycles_per_pixel", u64((uint64_t)zbs_cycles_per_pixel(c)));
+    OP(sh, r->zb.shade, pixels_shaded);
+    OP(sh, r->zb.shade, rsqrt_lookups);
+    OP(sh, r->zb.shade, newton_steps);
+    OP(sh, r->zb.shade, log_lookups);
+    OP(sh, r->zb.shade, exp_lookups);
+    OP(sh, r->zb.shade, extra_cycles);
+    json_object_object_add(sh, "table_bits", u64(zbs_table_bits(c)));
+    json_object_object_add(sh, "quad_extra_bits", u64(zbs_quad_extra_bits(c)));
+    json_object_object_add(sh, "span_extra_bits", u64(zbs_span_extra_bits(c)));
+    json_object_object_add(root, "shader", sh);
 
     json_object *mem = json_object_new_object();
     uint64_t rb = 0, wb = 0;
@@ -268,6 +287,13 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
+        if (st->hw_cfg.shade_model != 0) /* i9shade */
+            fprintf(f, "  shader: %s, %d cycles a pixel (+%llu ZB cycles), %llu pixels shaded, %llu rsqrt lookups "
+                       "and Newton steps, %llu log2 + %llu exp2 lookups, tables %llu bits on chip\n",
+                    st->hw_cfg.shade_model == 1 ? "phong" : "blinn", zbs_cycles_per_pixel(&st->hw_cfg),
+                    (unsigned long long)r->zb.shade.extra_cycles, (unsigned long long)r->zb.shade.pixels_shaded,
+                    (unsigned long long)r->zb.shade.rsqrt_lookups, (unsigned long long)r->zb.shade.log_lookups,
+                    (unsigned long long)r->zb.shade.exp_lookups, (unsigned long long)zbs_table_bits(&st->hw_cfg));
         if (r->link_speed != RTL_LINK_NONE)
             fprintf(f, "  link: %s speed, %llu B a frame at %.3g MB/s (link-bound %.1f fps), busy %llu cycles, "
                        "LO waited %llu; limit: %s\n",

@@ -99,9 +99,61 @@ static void test_teaspoon(void **state)
     check_scene("teaspoon", 128, 96);
 }
 
+/* i9shade: ZB's Phong and Blinn variants (a pixel loop of ceil(n C / P)
+ * cycles, SG's longer edge set-up) skip exactly too. */
+static void shade_ppc3(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->zb_pixels_per_clock = 3;
+    c->shade_phong_cycles = 5;
+    c->shade_blinn_cycles = 7;
+}
+static void shade_mix(rtl_config_t *c)
+{
+    cfg_mix(c);
+    c->shade_sg_cycles = 3;
+    c->shade_phong_cycles = 4;
+    c->shade_blinn_cycles = 2;
+}
+
+static void test_shade_variants(void **state)
+{
+    (void)state;
+    static void (*const makes[])(rtl_config_t *) = {cfg_default, cfg_fifo1, shade_ppc3, shade_mix};
+    static const shade_model_t models[] = {SHADE_PHONG, SHADE_BLINN};
+    fixture_t fx;
+    fixture_setup_ex(&fx, "teapot", 160, 120, NULL, NULL);
+    size_t npx = 160u * 120u;
+    for (size_t m = 0; m < 2; m++)
+        for (size_t k = 0; k < sizeof makes / sizeof makes[0]; k++) {
+            rtl_config_t hw;
+            makes[k](&hw);
+            framebuffer_t fb[2];
+            engine_stats_t st[2];
+            for (int skip = 0; skip < 2; skip++) {
+                render_opts_t o;
+                fixture_opts(&o, &hw, !skip, NULL, NULL);
+                o.shading = models[m];
+                o.reflectance = 0.6;
+                o.gloss = 0.8;
+                assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb[skip], &st[skip]), PL_OK);
+            }
+            printf("# teapot 160x120 %s config %zu: %llu cycles, %llu pixels shaded\n", shade_model_name(models[m]), k,
+                   (unsigned long long)st[1].hw.cycles_total, (unsigned long long)st[1].hw.zb.shade.pixels_shaded);
+            assert_true(st[1].hw.zb.shade.pixels_shaded > 0);
+            assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+            assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
+            assert_memory_equal(fb[0].mask, fb[1].mask, npx);
+            fb_free(&fb[0]);
+            fb_free(&fb[1]);
+        }
+    fixture_teardown(&fx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_shade_variants),
         cmocka_unit_test(test_teapot),
         cmocka_unit_test(test_teacup),
         cmocka_unit_test(test_teaspoon),
