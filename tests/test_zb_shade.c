@@ -21,6 +21,7 @@
 #include "mem.h"
 #include "rtl.h"
 #include "rtl_shade.h"
+#include "runcli.h"
 #include "shading.h"
 #include "zb.h"
 #include "zb_shade.h"
@@ -543,6 +544,68 @@ static void test_table_bits(void **state)
     assert_int_equal(zbs_init(&g_s, &c), -1);
 }
 
+/* ---- the CLI: render and compare take the variants; bad values are refused ---- */
+static char g_cli[4096], g_tmp[4096];
+#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 300000)
+
+static void test_cli(void **state)
+{
+    (void)state;
+    static runcli_result_t r;
+    char json[4200];
+    runcli_path(json, sizeof json, g_tmp, "c.json");
+    RUN(&r, "render", "teapot", "--size", "48x32", "--shading", "blinn", "--stats", "s.json", "-o", "x.png");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "shader: blinn, 4 cycles a pixel"));
+    RUN(&r, "compare", "teapot", "--size", "48x32", "--against", "float", "--shading", "phong", "--reflectance",
+        "0.6", "--gloss", "0.8", "--exponent", "20", "--json", "c.json");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "model         phong, s 0.6, g 0.8, n 20 (both renders)"));
+    FILE *f = fopen(json, "r");
+    assert_non_null(f);
+    char buf[8192];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    assert_non_null(strstr(buf, "\"shading\":\"phong\""));
+    RUN(&r, "compare", "teapot", "--size", "48x32", "--shading", "toon");
+    runcli_expect(&r, 2, "unknown shading model");
+    RUN(&r, "compare", "teapot", "--size", "48x32", "--gloss", "1.5");
+    runcli_expect(&r, 1, "--gloss 1.5: out of range");
+    RUN(&r, "compare", "teapot", "--size", "48x32", "--exponent", "x");
+    runcli_expect(&r, 2, "invalid value 'x' for --exponent");
+    RUN(&r, "render", "teapot", "--size", "48x32", "--shading", "phong", "--hw-set", "shade.rsqrt_bits=13", "-o",
+        "x.png");
+    runcli_expect(&r, 1, "shade.rsqrt_bits");
+    RUN(&r, "render", "teapot", "--size", "48x32", "--hw-set", "shade.phong_cycles=0", "-o", "x.png");
+    runcli_expect(&r, 1, "shade.phong_cycles");
+    RUN(&r, "compare", "--help");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "--shading MODEL"));
+    static const char *const files[] = {"x.png", "s.json", "c.json"};
+    for (size_t k = 0; k < 3; k++) {
+        char p[4200];
+        runcli_path(p, sizeof p, g_tmp, files[k]);
+        remove(p);
+    }
+}
+
+static int group_setup(void **state)
+{
+    (void)state;
+    return runcli_find_cli("test_zb_shade", g_cli, sizeof g_cli) ||
+                   fixture_tmpdir("test_zb_shade", g_tmp, sizeof g_tmp)
+               ? -1
+               : 0;
+}
+
+static int group_teardown(void **state)
+{
+    (void)state;
+    remove(g_tmp);
+    return 0;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -550,7 +613,7 @@ int main(void)
         cmocka_unit_test(test_pow),           cmocka_unit_test(test_pixel_against_float),
         cmocka_unit_test(test_pixel_guards),  cmocka_unit_test(test_span_against_float),
         cmocka_unit_test(test_teapot_psnr),   cmocka_unit_test(test_cost),
-        cmocka_unit_test(test_table_bits),
+        cmocka_unit_test(test_table_bits),    cmocka_unit_test(test_cli),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
