@@ -397,6 +397,69 @@ static void test_span_against_float(void **state)
     }
 }
 
+/* The pixel loop's length: a span of n pixels takes zb.setup_cycles +
+ * ceil(n C / P) busy cycles, then 1 for the hand-off, for any P and C; the
+ * pixels are the same whatever the timing. */
+static void test_pixel_loop_cycles(void **state)
+{
+    (void)state;
+    static const int pc[][2] = {{1, 1}, {1, 2}, {3, 5}, {4, 2}, {2, 7}, {64, 3}, {5, 64}};
+    static uint8_t first[W * 3];
+    view_t v;
+    memset(&v, 0, sizeof v);
+    v.width = W;
+    v.height = H;
+    v.eye = v3(0.0, 0.0, -3.0);
+    v.look_at = v3(0, 0, 0);
+    v.up = v3(0, 1, 0);
+    v.fov_deg = 40.0;
+    v.light = v3(-0.5, 0.6, -1.0);
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    render_opts_t o;
+    render_opts_default(&o);
+    o.shading = SHADE_PHONG;
+    o.reflectance = 0.5;
+    zbs_consts_t k;
+    rtl_shade_consts(&cam, &o, &k);
+    for (size_t t = 0; t < sizeof pc / sizeof pc[0]; t++) {
+        bench_t *b = &g_b;
+        memset(b, 0, sizeof *b);
+        rtl_config_default(&b->c);
+        b->c.width = W;
+        b->c.height = H;
+        b->c.shade_model = ZBS_PHONG;
+        b->c.zb_pixels_per_clock = pc[t][0];
+        b->c.shade_phong_cycles = pc[t][1];
+        int e_bits = b->c.shade_normal_bits + b->c.sg_frac_bits, g = b->c.xy.frac_bits + b->c.sg_frac_bits;
+        rtl_span_t sp[2];
+        memset(sp, 0, sizeof sp);
+        sp[0].kind = K_ITEM;
+        sp[0].y = 1;
+        sp[0].xl = llrint(ldexp(0.3, g)); /* centres 0.5 .. 44.5: n = 45 */
+        sp[0].xr = llrint(ldexp(44.9, g));
+        sp[0].zl = sp[0].zr = (fx_t)1 << 30;
+        sp[0].nl[2] = -((fx_t)1 << e_bits);
+        sp[0].nr[0] = (fx_t)1 << (e_bits - 1);
+        sp[0].nr[2] = -((fx_t)1 << (e_bits - 1));
+        sp[1].kind = K_EOL;
+        sp[1].y = 1;
+        bench_init(b);
+        zbs_load(&b->z.sh, &k);
+        bench_run(b, sp, 2, 1);
+        uint64_t n = 45, want = (uint64_t)b->c.zb_setup_cycles + (n * (uint64_t)pc[t][1] + (uint64_t)pc[t][0] - 1) /
+                                                                      (uint64_t)pc[t][0] + 1;
+        assert_int_equal(b->z.st.pixels_tested, n);
+        assert_int_equal(b->z.st.u.busy, want);
+        uint64_t base = (n + (uint64_t)pc[t][0] - 1) / (uint64_t)pc[t][0];
+        assert_int_equal(b->z.st.shade.extra_cycles, want - (uint64_t)b->c.zb_setup_cycles - 1 - base);
+        if (t == 0)
+            memcpy(first, &b->fb[W * 3], sizeof first);
+        else
+            assert_memory_equal(first, &b->fb[W * 3], sizeof first);
+    }
+}
+
 /* ---- the teapot against engine float with the same shading ----
  * PSNR over the pixels both cover, as `patchline compare --against float`.
  * At the default formats the geometry (silhouette pixels, where the two
@@ -612,6 +675,7 @@ int main(void)
         cmocka_unit_test(test_rsqrt),         cmocka_unit_test(test_recip),
         cmocka_unit_test(test_pow),           cmocka_unit_test(test_pixel_against_float),
         cmocka_unit_test(test_pixel_guards),  cmocka_unit_test(test_span_against_float),
+        cmocka_unit_test(test_pixel_loop_cycles),
         cmocka_unit_test(test_teapot_psnr),   cmocka_unit_test(test_cost),
         cmocka_unit_test(test_table_bits),    cmocka_unit_test(test_cli),
     };
