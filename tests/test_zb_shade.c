@@ -530,10 +530,18 @@ static void test_cost(void **state)
     (void)state;
     fixture_t fx;
     fixture_setup(&fx, "teapot", 128, 96);
-    static engine_stats_t g, p1, p3, b4, b4sg;
+    static engine_stats_t g, g2, p1, p3, b4, b4sg;
     rtl_config_t c;
     rtl_config_default(&c);
     render_cost(&fx, SHADE_GOURAUD, &c, &g);
+    /* Gouraud reads no shade.* key: the same frame and counts with odd values */
+    c.shade_phong_cycles = c.shade_blinn_cycles = 9;
+    c.shade_sg_cycles = 5;
+    c.shade_rsqrt_bits = 4;
+    c.shade_normal_bits = 6;
+    render_cost(&fx, SHADE_GOURAUD, &c, &g2);
+    assert_memory_equal(&g.hw, &g2.hw, sizeof g.hw);
+    rtl_config_default(&c);
     c.shade_phong_cycles = 1;
     render_cost(&fx, SHADE_PHONG, &c, &p1);
     c.shade_phong_cycles = 3;
