@@ -277,6 +277,33 @@ static int orbit_camera(const camera_t *cam0, const cli_view_opts_t *vo, double 
     return rc;
 }
 
+/* The board's own counts after streaming: GET_STATUS's frames and errors by
+ * kind, and GET_COUNTERS when the board knows it (a stall: an older board,
+ * nothing printed). Never fails the command. */
+static void print_board_counters(plt_t *t, const plp_status_t *s)
+{
+    printf("  board: %u frames shown, last CRC 0x%08x, errors:", (unsigned)s->frames_shown, (unsigned)s->last_crc);
+    int any = 0;
+    for (unsigned e = 0; e < PLP_E_COUNT; e++) {
+        if (!s->errors[e])
+            continue;
+        printf("%s %s %u", any ? "," : "", e ? pls_board_error_name(e) : "malformed bytes skipped",
+               (unsigned)s->errors[e]);
+        any = 1;
+    }
+    if (any)
+        printf(" (last: %s)\n", pls_board_error_name(s->last_error));
+    else
+        printf(" none\n");
+    plt_counters_t c;
+    int rc = plt_get_counters(t, &c);
+    if (rc == PLT_OK)
+        printf("  board counters: %u bytes received, %u frames begun, %u bus resets, %u USB errors\n",
+               (unsigned)c.bytes_received, (unsigned)c.frames_begun, (unsigned)c.bus_resets, (unsigned)c.usb_errors);
+    else if (rc != PLT_E_STALL)
+        fprintf(stderr, "patchline: note: the board's GET_COUNTERS failed: %s\n", t->msg);
+}
+
 static const char *fmt_name(uint8_t f) { return f == PLP_FMT_RGB565 ? "RGB565" : "RGB888"; }
 
 int cmd_stream(int argc, char **argv)
@@ -407,6 +434,7 @@ int cmd_stream(int argc, char **argv)
     uint64_t bytes_sum = 0;
     double t_start = now_s(), render_sum = 0.0;
     uint32_t shown = st0.frames_shown;
+    plp_status_t last_st = st0;
     for (long i = 0; i < frames; i++) {
         camera_t cam;
         rc = orbit_camera(&cam0, &vo, orbit * (double)i, &cam, &d);
@@ -424,6 +452,7 @@ int cmd_stream(int argc, char **argv)
             goto done;
         }
         shown = res.status.frames_shown;
+        last_st = res.status;
         bytes_sum += res.bytes;
         render_sum += res.render_s;
         if (!quiet)
@@ -449,6 +478,7 @@ int cmd_stream(int argc, char **argv)
             printf("  link: %.1f kB/s (virtual board: no link; USB full speed carries at most 1216 kB/s of bulk "
                    "data: %.1f%% of that, at most %.1f frames/s of this size)\n",
                    bps / 1000.0, 100.0 * bps / 1216000.0, 1216000.0 / per);
+        print_board_counters(t, &last_st);
     }
     status = 0;
 done:

@@ -114,6 +114,17 @@ int plt_open(const char *s, plt_t **out, char *msg);
 /* GET_STATUS, decoded; 0 or a negative plt_err (PLT_E_PROTOCOL: short reply). */
 int plt_get_status(plt_t *t, plp_status_t *st);
 
+/* GET_COUNTERS (PLP_REQ_GET_COUNTERS), decoded; 0 or a negative plt_err:
+ * PLT_E_STALL from a board older than the request, PLT_E_PROTOCOL for a
+ * reply that is not PLP_COUNTERS_BYTES long. */
+typedef struct plt_counters {
+    uint32_t bytes_received; /* bulk OUT stream bytes since the last PLP_REQ_RESET */
+    uint32_t frames_begun;   /* FRAME_BEGIN messages taken since then */
+    uint32_t bus_resets;     /* USB bus resets seen */
+    uint32_t usb_errors;     /* USB-level errors (stalled requests, ...) */
+} plt_counters_t;
+int plt_get_counters(plt_t *t, plt_counters_t *c);
+
 /* The virtual board's last completed frame (NULL before one): w * h pixels in
  * RGB888, the board's RGB565 expanded by bit replication (r5 -> r5 << 3 |
  * r5 >> 2, g6 -> g6 << 2 | g6 >> 4), and the same frame in its wire format

@@ -139,6 +139,30 @@ int plt_get_status(plt_t *t, plp_status_t *st)
     return PLT_OK;
 }
 
+static uint32_t get32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+int plt_get_counters(plt_t *t, plt_counters_t *c)
+{
+    uint8_t buf[PLP_COUNTERS_BYTES];
+    memset(c, 0, sizeof *c);
+    int n = t->be->control_in(t, PLP_REQ_GET_COUNTERS, buf, (uint16_t)sizeof buf);
+    if (n < 0)
+        return n;
+    if (n != PLP_COUNTERS_BYTES) {
+        snprintf(t->msg, PLT_MSG_MAX, "%s: GET_COUNTERS replied %d bytes, not %u", t->desc, n,
+                 (unsigned)PLP_COUNTERS_BYTES);
+        return PLT_E_PROTOCOL;
+    }
+    c->bytes_received = get32(buf);
+    c->frames_begun = get32(buf + 4);
+    c->bus_resets = get32(buf + 8);
+    c->usb_errors = get32(buf + 12);
+    return PLT_OK;
+}
+
 /* --------------------------------------------------------- virtual board */
 
 #define VB_MAX_DIM 16384
@@ -157,6 +181,7 @@ typedef struct vboard {
     int last_w, last_h;
     uint8_t last_format;
     int nomem;             /* a frame could not be allocated */
+    uint32_t bytes_received, frames_begun; /* GET_COUNTERS, cleared by PLP_REQ_RESET */
 } vboard_t;
 
 static void wire_to_rgb(uint8_t format, const uint8_t *px, uint8_t *rgb)
@@ -175,6 +200,7 @@ static void wire_to_rgb(uint8_t format, const uint8_t *px, uint8_t *rgb)
 static void vb_frame_begin(void *ctx, uint16_t width, uint16_t height, uint8_t format, uint32_t background)
 {
     vboard_t *v = ctx;
+    v->frames_begun++;
     size_t npx = (size_t)width * height;
     int bpp = pls_bpp(format);
     if (width != v->w || height != v->h || format != v->format || !v->work_rgb) {
@@ -247,6 +273,16 @@ static const plb_display_t vb_display = {
 static int vb_control_in(plt_t *t, uint8_t request, uint8_t *buf, uint16_t len)
 {
     vboard_t *v = (vboard_t *)t;
+    if (request == PLP_REQ_GET_COUNTERS) { /* the board's own counters, not the core's */
+        uint8_t c[PLP_COUNTERS_BYTES] = {0};
+        for (int k = 0; k < 4; k++) {
+            c[k] = (uint8_t)(v->bytes_received >> 8 * k);
+            c[4 + k] = (uint8_t)(v->frames_begun >> 8 * k);
+        }
+        int n = len < PLP_COUNTERS_BYTES ? len : PLP_COUNTERS_BYTES;
+        memcpy(buf, c, (size_t)n);
+        return n;
+    }
     int n = plb_control(&v->plb, request, buf, len);
     if (n < 0) {
         snprintf(t->msg, PLT_MSG_MAX, "virtual board: request %u stalled", request);
@@ -265,6 +301,8 @@ static int vb_control_out(plt_t *t, uint8_t request, const uint8_t *buf, uint16_
         snprintf(t->msg, PLT_MSG_MAX, "virtual board: request %u stalled", request);
         return PLT_E_STALL;
     }
+    if (request == PLP_REQ_RESET)
+        v->bytes_received = v->frames_begun = 0;
     return PLT_OK;
 }
 
@@ -304,7 +342,9 @@ static int vb_get_info(plt_t *t, plp_info_t *info)
 
 static int vb_bulk_write(plt_t *t, const uint8_t *data, size_t n)
 {
-    plb_feed(&((vboard_t *)t)->plb, data, n);
+    vboard_t *v = (vboard_t *)t;
+    v->bytes_received += (uint32_t)n; /* wraps, as a board's u32 counter */
+    plb_feed(&v->plb, data, n);
     return PLT_OK;
 }
 

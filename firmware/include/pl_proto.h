@@ -94,7 +94,12 @@ enum plp_request {
     PLP_REQ_GET_INFO = 1,   /* IN, plp_info_t */
     PLP_REQ_GET_STATUS = 2, /* IN, plp_status_t */
     PLP_REQ_RESET = 3,      /* OUT, no data: drop any partial frame, clear counters */
+    PLP_REQ_GET_COUNTERS = 4, /* IN, 16 bytes (below); older boards stall it */
 };
+
+/* GET_COUNTERS reply, 16 bytes: four u32 LE, in this order: bytes_received
+ * (bulk OUT stream bytes), frames_begun, bus_resets, usb_errors. */
+#define PLP_COUNTERS_BYTES 16
 
 #define PLP_INFO_MAGIC 0x31424C50u /* "PLB1" */
 enum plp_feature {
