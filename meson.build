@@ -77,7 +77,7 @@ core_dep = declare_dependency(link_with : core_lib,
   dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, usb_dep])
 
 # The board's portable core must stay freestanding C99 (the firmware builds it).
-static_library('plb_freestanding', 'firmware/core/plb.c', 'firmware/core/rld565.c',
+static_library('plb_freestanding', 'firmware/core/plb.c', 'firmware/core/rld565.c', 'firmware/core/panel.c',
   include_directories : fw_inc,
   override_options : ['c_std=c99', 'werror=true'],
   c_args : ['-ffreestanding'])

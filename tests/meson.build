@@ -1,3 +1,4 @@
+fs = import('fs')
 shared_data = meson.project_source_root() / '..' / 'shared' / 'data'
 test_env = environment()
 test_env.set('PL_SHARED_DATA', shared_data)
@@ -35,4 +36,39 @@ if usb_dep.found() and umockdev_dep.found()
   usb_env.set('PL_BROKEN_HOST', broken_host.full_path())
   test('usb', executable('test_usb', 'test_usb.c', dependencies : [core_dep, umockdev_dep]),
     env : usb_env, timeout : 600, depends : [patchline_exe, broken_host])
+
+  # End to end to a board in another process, over the runner's line protocol
+  # (docs/firmware-e2e.md): the native plb_linedev, and the firmware image in
+  # rp2040js when the firmware and firmware/emu/node_modules are there.
+  plb_linedev = executable('plb_linedev', 'plb_linedev.c', '../firmware/core/plb.c', '../firmware/core/rld565.c',
+    '../firmware/core/panel.c', include_directories : fw_inc)
+  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [umockdev_dep])
+  test_usb_emu = executable('test_usb_emu', 'test_usb_emu.c', link_with : usb_bridge_lib,
+    dependencies : [core_dep, cmocka_dep, umockdev_dep, zlib_dep])
+  fw_emu_serve = meson.project_source_root() / 'firmware' / 'emu' / 'serve.mjs'
+  fw_emu_node = find_program('node', 'nodejs', required : false)
+  fw_emu_ready = fw_emu_node.found() and fs.exists(fw_emu_serve) and fs.is_dir(
+    meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js')
+  e2e_envs = {}
+  foreach dev : ['linedev', 'emu']
+    e = environment()
+    e.set('PL_CLI', patchline_exe.full_path())
+    e.set('PL_BROKEN_HOST', broken_host.full_path())
+    e.set('PL_LINEDEV', plb_linedev.full_path())
+    e.set('PL_E2E_DEVICE', dev)
+    if dev == 'emu' and fw_emu_ready
+      # CONTRACT 1: the image the firmware build writes; skipped if absent.
+      e.set('PL_NODE', fw_emu_node.full_path())
+      e.set('PL_EMU_SERVE', fw_emu_serve)
+      e.set('PL_FW_IMAGE', meson.project_build_root() / 'firmware' / 'patchline-board.bin')
+    endif
+    e2e_envs += {dev : e}
+  endforeach
+  test('usb_e2e_linedev', test_usb_emu, env : e2e_envs['linedev'], timeout : 600,
+    depends : [patchline_exe, broken_host, plb_linedev])
+  test('usb_e2e_rp2040js', test_usb_emu, env : e2e_envs['emu'], timeout : 900,
+    depends : [patchline_exe, broken_host])
 endif
+
+test('panel', executable('test_panel', 'test_panel.c', '../firmware/core/panel.c', include_directories : fw_inc,
+  dependencies : [cmocka_dep]))

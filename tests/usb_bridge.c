@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -69,9 +70,12 @@ static char *tohex(char *o, const uint8_t *p, size_t n)
 
 /* ------------------------------------------------------ the device process */
 
-static int fail(ub_dev_t *d, const char *fmt, const char *detail)
+__attribute__((format(printf, 2, 3))) static int fail(ub_dev_t *d, const char *fmt, ...)
 {
-    snprintf(d->msg, sizeof d->msg, fmt, detail ? detail : "");
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(d->msg, sizeof d->msg, fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -95,17 +99,17 @@ static int read_line(ub_dev_t *d, double deadline)
         }
         if (d->acc_len + 65536 > d->acc_cap) {
             if (d->acc_cap >= UB_LINE_MAX)
-                return fail(d, "device process: a reply line longer than 1 MiB%s", NULL);
+                return fail(d, "device process: a reply line longer than 1 MiB");
             size_t cap = d->acc_cap ? 2 * d->acc_cap : 131072;
             char *p = realloc(d->acc, cap);
             if (!p)
-                return fail(d, "device process: out of memory%s", NULL);
+                return fail(d, "device process: out of memory");
             d->acc = p;
             d->acc_cap = cap;
         }
         double left = deadline - now_s();
         if (left <= 0)
-            return fail(d, "device process: no reply within the time limit%s", NULL);
+            return fail(d, "device process: no reply within the time limit");
         struct pollfd pf = {d->from_fd, POLLIN, 0};
         int r = poll(&pf, 1, (int)(left * 1000.0) + 1);
         if (r < 0 && errno == EINTR)
@@ -116,7 +120,7 @@ static int read_line(ub_dev_t *d, double deadline)
         if (n < 0 && errno == EINTR)
             continue;
         if (n <= 0)
-            return fail(d, "device process: it exited (end of its output)%s", NULL);
+            return fail(d, "device process: it exited (end of its output)");
         d->acc_len += (size_t)n;
     }
 }
@@ -164,12 +168,12 @@ int ub_dev_spawn(ub_dev_t *d, char *const argv[])
     const char *a = d->line + 6, *sp = strchr(a, ' ');
     if (!sp || unhex(a, (size_t)(sp - a), d->dev_desc, sizeof d->dev_desc) != 18 || d->dev_desc[0] != 18 ||
         d->dev_desc[1] != 1) {
-        fail(d, "device process: READY without an 18-byte device descriptor%s", NULL);
+        fail(d, "device process: READY without an 18-byte device descriptor");
         goto bad;
     }
     long n = unhex(sp + 1, strlen(sp + 1), d->cfg_desc, sizeof d->cfg_desc);
     if (n < 9 || d->cfg_desc[1] != 2 || (d->cfg_desc[2] | d->cfg_desc[3] << 8) != n) {
-        fail(d, "device process: READY without a whole configuration descriptor%s", NULL);
+        fail(d, "device process: READY without a whole configuration descriptor");
         goto bad;
     }
     d->cfg_len = (size_t)n;
@@ -215,7 +219,7 @@ void ub_dev_close(ub_dev_t *d)
 int ub_dev_request(ub_dev_t *d, const char *req)
 {
     if (d->pid <= 0 || d->to_fd < 0)
-        return fail(d, "device process: not running%s", NULL);
+        return fail(d, "device process: not running");
     size_t n = strlen(req);
     const char *p = req;
     int nl = 0;
@@ -263,7 +267,7 @@ int ub_dev_ctrl(ub_dev_t *d, const uint8_t setup[8], const uint8_t *out, size_t 
 {
     char *req = malloc(32 + 2 * n);
     if (!req)
-        return fail(d, "out of memory%s", NULL);
+        return fail(d, "out of memory");
     char *o = req + sprintf(req, "CTRL ");
     o = tohex(o, setup, 8);
     *o++ = ' ';
@@ -281,7 +285,7 @@ int ub_dev_bulkout(ub_dev_t *d, const uint8_t *p, size_t n, size_t *accepted)
     *accepted = 0;
     char *req = malloc(32 + 2 * n);
     if (!req)
-        return fail(d, "out of memory%s", NULL);
+        return fail(d, "out of memory");
     tohex(req + sprintf(req, "BULKOUT 1 "), p, n);
     int rc = ub_dev_request(d, req);
     free(req);
@@ -366,7 +370,7 @@ int ub_dev_string(ub_dev_t *d, uint8_t index, char *out, size_t cap)
     if (rc)
         return rc;
     if (n < 2 || b[1] != 3 || b[0] != n || n % 2)
-        return fail(d, "string descriptor: malformed%s", NULL);
+        return fail(d, "string descriptor: malformed");
     size_t k = 0;
     for (size_t i = 2; i + 1 < n && k + 1 < cap; i += 2)
         out[k++] = b[i + 1] || b[i] > 0x7E || b[i] < 0x20 ? '?' : (char)b[i];

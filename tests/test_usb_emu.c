@@ -1,0 +1,493 @@
+/* test_usb_emu.c - end to end through real libusb to a display board in
+ * another process (docs/firmware-e2e.md):
+ *
+ *   patchline stream -> libusb -> umockdev preload -> bridge (tests/usb_bridge.c)
+ *     -> pipe -> the device: the firmware image in rp2040js (firmware/emu/serve.mjs)
+ *                            or tests/plb_linedev (the board core, native)
+ *
+ * PL_E2E_DEVICE says which: "emu" needs PL_NODE, PL_EMU_SERVE and PL_FW_IMAGE
+ * (CONTRACT 1) and skips without them; "linedev" needs PL_LINEDEV.
+ *
+ * The reference is independent of the device: `patchline render --engine rtl`
+ * writes the rtl framebuffer; the test converts it to RGB565 by truncation
+ * and crops or centres it on the panel itself (CONTRACT 3, restated here per
+ * pixel), and compares with the device's decoded panel bit for bit. The frame
+ * CRC the host prints is checked against zlib's crc32 of that RGB565 frame.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+#include <zlib.h>
+
+#include "image.h"
+#include "pl_proto.h"
+#include "usb_bridge.h"
+
+#define WATCHDOG_S 300
+
+typedef struct env {
+    int skip;                 /* the device is not available here */
+    char why[256];
+    int emu;                  /* the firmware in rp2040js */
+    ub_dev_t dev;
+    ub_bridge_t br;
+    const char *cli;
+    const char *broken;
+    char tmp[256];
+    unsigned pw, ph;          /* the panel, from PANEL */
+    int have_counters;        /* the device answers GET_COUNTERS */
+    int black0;               /* the panel was all black before any frame */
+} env_t;
+
+static env_t g;
+static char out[65536], err[65536];
+
+#define SKIP_UNLESS_DEVICE()                                                                                          \
+    do {                                                                                                               \
+        if (g.skip) {                                                                                                  \
+            print_message("SKIP: %s\n", g.why);                                                                        \
+            skip();                                                                                                    \
+        }                                                                                                              \
+    } while (0)
+
+/* ------------------------------------------------------------- helpers */
+
+static uint32_t get32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
+
+/* The rtl framebuffer of the teapot at w x h, as RGB888 (malloc'ed). */
+static uint8_t *rtl_frame(int w, int h)
+{
+    char size[32], png[300];
+    snprintf(size, sizeof size, "%dx%d", w, h);
+    snprintf(png, sizeof png, "%s/ref_%dx%d.png", g.tmp, w, h);
+    const char *argv[] = {g.cli, "render", "teapot", "--engine", "rtl", "--size", size, "-q", "-o", png, NULL};
+    pid_t pid = fork();
+    if (pid == 0) {
+        execv(g.cli, (char *const *)(uintptr_t)argv);
+        _exit(127);
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    int rw = 0, rh = 0;
+    void *px = NULL;
+    pl_diag_t d = {0};
+    assert_int_equal(image_read_png(png, 3, &rw, &rh, &px, &d), 0);
+    assert_int_equal(rw, w);
+    assert_int_equal(rh, h);
+    unlink(png);
+    return px;
+}
+
+static uint16_t rgb565(const uint8_t *p) { return (uint16_t)((p[0] >> 3) << 11 | (p[1] >> 2) << 5 | (p[2] >> 3)); }
+
+/* CRC-32 of the frame as RGB565 LE on the wire. */
+static uint32_t frame_crc565(const uint8_t *rgb, int w, int h)
+{
+    uLong c = crc32(0L, Z_NULL, 0);
+    for (int k = 0; k < w * h; k++) {
+        uint16_t v = rgb565(rgb + 3 * k);
+        uint8_t b[2] = {(uint8_t)v, (uint8_t)(v >> 8)};
+        c = crc32(c, b, 2);
+    }
+    return (uint32_t)c;
+}
+
+/* CONTRACT 3, per panel pixel: the frame column it shows, or -1 (background). */
+static int src_of(int p, int frame, int panel)
+{
+    int f = frame >= panel ? p + (frame - panel) / 2 : p - (panel - frame) / 2;
+    return f >= 0 && f < frame ? f : -1;
+}
+
+/* The panel as CONTRACT 3 says it shows frame rgb (background black). */
+static uint16_t *expected_panel(const uint8_t *rgb, int w, int h)
+{
+    uint16_t *e = calloc((size_t)g.pw * g.ph, sizeof *e);
+    assert_non_null(e);
+    for (int y = 0; y < (int)g.ph; y++)
+        for (int x = 0; x < (int)g.pw; x++) {
+            int fx = src_of(x, w, (int)g.pw), fy = src_of(y, h, (int)g.ph);
+            e[(size_t)y * g.pw + x] = fx < 0 || fy < 0 ? 0 : rgb565(rgb + 3 * ((size_t)fy * w + fx));
+        }
+    return e;
+}
+
+/* The device's panel (malloc'ed RGB565), its CRC checked against the file. */
+static uint16_t *device_panel(void)
+{
+    char path[300];
+    snprintf(path, sizeof path, "%s/panel.raw", g.tmp);
+    unsigned w, h;
+    uint32_t crc;
+    assert_int_equal(ub_dev_panel(&g.dev, path, &w, &h, &crc), UB_OK);
+    assert_int_equal(w, g.pw);
+    assert_int_equal(h, g.ph);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    size_t n = (size_t)w * h;
+    uint8_t *raw = malloc(2 * n);
+    uint16_t *p = malloc(2 * n);
+    assert_true(raw && p);
+    assert_int_equal(fread(raw, 1, 2 * n, f), 2 * n);
+    assert_int_equal(fgetc(f), EOF);
+    fclose(f);
+    unlink(path);
+    assert_int_equal((uint32_t)crc32(crc32(0L, Z_NULL, 0), raw, (uInt)(2 * n)), crc);
+    for (size_t k = 0; k < n; k++)
+        p[k] = (uint16_t)(raw[2 * k] | raw[2 * k + 1] << 8);
+    free(raw);
+    return p;
+}
+
+/* Compare; on a difference, say where and how much. */
+static void assert_panel_equals(const uint16_t *want, const char *what)
+{
+    uint16_t *got = device_panel();
+    size_t n = (size_t)g.pw * g.ph, bad = 0, first = 0;
+    for (size_t k = 0; k < n; k++)
+        if (got[k] != want[k] && !bad++)
+            first = k;
+    if (bad)
+        print_error("%s: %zu of %zu panel pixels differ; first at (%zu, %zu): 0x%04x, want 0x%04x\n", what, bad, n,
+                    first % g.pw, first / g.pw, got[first], want[first]);
+    free(got);
+    assert_int_equal(bad, 0);
+}
+
+/* patchline stream teapot --device usb ARGS... through the bridge. */
+static int stream(const char *size, const char *const *extra)
+{
+    const char *argv[32] = {g.cli, "stream", "teapot", "--device", "usb", "--size", size};
+    int n = 7;
+    for (int k = 0; extra && extra[k] && n < 30; k++)
+        argv[n++] = extra[k];
+    argv[n] = NULL;
+    int rc = ub_run_preloaded(&g.br, argv, out, sizeof out, err, sizeof err, WATCHDOG_S);
+    if (rc)
+        print_message("patchline stream --size %s: exit %d\nstdout: %s\nstderr: %s\n", size, rc, out, err);
+    return rc;
+}
+
+static void get_status(plp_status_t *st)
+{
+    uint8_t b[PLP_STATUS_BYTES];
+    size_t n = 0;
+    assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_STATUS, b, sizeof b, &n), UB_OK);
+    assert_int_equal(n, PLP_STATUS_BYTES);
+    st->frames_shown = get32(b);
+    st->last_crc = get32(b + 4);
+    for (int e = 0; e < PLP_E_COUNT; e++)
+        st->errors[e] = get32(b + 8 + 4 * e);
+    st->last_error = (uint16_t)(b[8 + 4 * PLP_E_COUNT] | b[9 + 4 * PLP_E_COUNT] << 8);
+}
+
+/* Stream the teapot at w x h with extra options; the panel must equal the
+ * reference, and the host's printed CRC and the board's status agree with
+ * the reference frame's CRC. */
+static void stream_and_check(int w, int h, const char *const *extra, int crc565)
+{
+    char size[32];
+    snprintf(size, sizeof size, "%dx%d", w, h);
+    uint8_t *ref = rtl_frame(w, h);
+    uint16_t *want = expected_panel(ref, w, h);
+    uint64_t bytes0 = g.br.bulk_out_bytes;
+    assert_int_equal(stream(size, extra), 0);
+    uint64_t sent = g.br.bulk_out_bytes - bytes0;
+    assert_true(sent > 0);
+    if (crc565) { /* the wire format is RGB565: the frame CRC is known here */
+        char line[64];
+        snprintf(line, sizeof line, "board CRC 0x%08x matches", (unsigned)frame_crc565(ref, w, h));
+        if (!strstr(out, line))
+            print_error("no '%s' in: %s\n", line, out);
+        assert_non_null(strstr(out, line));
+        plp_status_t st;
+        get_status(&st);
+        assert_int_equal(st.last_crc, frame_crc565(ref, w, h));
+        assert_int_equal(st.frames_shown, 1);
+    }
+    /* the status lines patchline prints from the board */
+    assert_non_null(strstr(out, "board: 1 frames shown"));
+    if (g.have_counters) {
+        char line[96];
+        snprintf(line, sizeof line, "board counters: %llu bytes received", (unsigned long long)sent);
+        if (!strstr(out, line))
+            print_error("no '%s' in: %s\n", line, out);
+        assert_non_null(strstr(out, line));
+    }
+    assert_panel_equals(want, size);
+    free(want);
+    free(ref);
+}
+
+/* --------------------------------------------------------------- setup */
+
+static int group_setup(void **state)
+{
+    (void)state;
+    const char *which = getenv("PL_E2E_DEVICE");
+    g.cli = getenv("PL_CLI");
+    g.broken = getenv("PL_BROKEN_HOST");
+    const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
+    snprintf(g.tmp, sizeof g.tmp, "%s/test_usb_emu_%d", tmp, (int)getpid());
+    if (!which || !g.cli || !g.broken) {
+        fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE, PL_CLI and PL_BROKEN_HOST must be set\n");
+        return -1;
+    }
+    char *argv[8] = {0};
+    if (!strcmp(which, "emu")) {
+        const char *node = getenv("PL_NODE"), *serve = getenv("PL_EMU_SERVE"), *img = getenv("PL_FW_IMAGE");
+        if (!node || !*node || !serve || !*serve || !img || !*img) {
+            g.skip = 1;
+            snprintf(g.why, sizeof g.why,
+                     "the rp2040js runner is not available (PL_NODE, PL_EMU_SERVE, PL_FW_IMAGE unset: the firmware "
+                     "is not built or firmware/emu/node_modules is missing; run scripts/setup.sh)");
+            return 0;
+        }
+        if (access(img, R_OK) || access(serve, R_OK)) {
+            g.skip = 1;
+            snprintf(g.why, sizeof g.why, "%s or %s does not exist (build the firmware first)", img, serve);
+            return 0;
+        }
+        g.emu = 1;
+        argv[0] = (char *)(uintptr_t)node;
+        argv[1] = (char *)(uintptr_t)serve;
+        argv[2] = (char *)"--image";
+        argv[3] = (char *)(uintptr_t)img;
+    } else if (!strcmp(which, "linedev")) {
+        const char *ld = getenv("PL_LINEDEV");
+        if (!ld) {
+            fprintf(stderr, "test_usb_emu: PL_LINEDEV must be set\n");
+            return -1;
+        }
+        argv[0] = (char *)(uintptr_t)ld;
+    } else {
+        fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE is emu or linedev, not '%s'\n", which);
+        return -1;
+    }
+    if (mkdir(g.tmp, 0700)) {
+        perror(g.tmp);
+        return -1;
+    }
+    if (ub_dev_spawn(&g.dev, argv)) {
+        fprintf(stderr, "test_usb_emu: %s\n", g.dev.msg);
+        return -1;
+    }
+    if (ub_bridge_up(&g.br, &g.dev)) {
+        fprintf(stderr, "test_usb_emu: %s\n", g.br.msg);
+        return -1;
+    }
+    /* the panel size, and whether GET_COUNTERS is answered */
+    char path[300];
+    snprintf(path, sizeof path, "%s/panel0.raw", g.tmp);
+    uint32_t crc;
+    if (ub_dev_panel(&g.dev, path, &g.pw, &g.ph, &crc) || !g.pw || !g.ph) {
+        fprintf(stderr, "test_usb_emu: %s\n", g.dev.msg);
+        return -1;
+    }
+    FILE *f = fopen(path, "rb");
+    int ch, nz = 0;
+    long nb = 0;
+    while (f && (ch = fgetc(f)) != EOF)
+        nz |= ch, nb++;
+    if (f)
+        fclose(f);
+    g.black0 = !nz && nb == 2L * g.pw * g.ph;
+    unlink(path);
+    uint8_t c[PLP_COUNTERS_BYTES];
+    size_t n = 0;
+    g.have_counters = ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n) == UB_OK &&
+                      n == PLP_COUNTERS_BYTES;
+    printf("# device: %s, panel %ux%u, GET_COUNTERS %s\n", g.emu ? "firmware in rp2040js" : "plb_linedev", g.pw,
+           g.ph, g.have_counters ? "answered" : "not answered");
+    return 0;
+}
+
+static int group_teardown(void **state)
+{
+    (void)state;
+    if (g.skip)
+        return 0;
+    ub_bridge_down(&g.br);
+    ub_dev_close(&g.dev);
+    rmdir(g.tmp);
+    return 0;
+}
+
+/* --------------------------------------------------------------- cases */
+
+/* READY's descriptors are what a host needs, and the strings and GET_INFO
+ * are served over EP0. */
+static void test_enumeration(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    const uint8_t *dd = g.dev.dev_desc, *cd = g.dev.cfg_desc;
+    assert_int_equal(dd[8] | dd[9] << 8, PLP_DEFAULT_VID);
+    assert_int_equal(dd[10] | dd[11] << 8, PLP_DEFAULT_PID);
+    assert_int_equal(dd[7], 64); /* EP0 max packet */
+    assert_int_equal(dd[17], 1); /* one configuration */
+    assert_int_equal(cd[5], 1);  /* bConfigurationValue */
+    int vendor_if = 0, out_ep = 0, in_ep = 0;
+    for (size_t k = 0; k + 2 <= g.dev.cfg_len && cd[k] >= 2; k += cd[k]) {
+        if (cd[k + 1] == 4 && cd[k + 2] == 0)
+            vendor_if = cd[k + 5] == 0xFF;
+        if (cd[k + 1] == 5 && (cd[k + 3] & 3) == 2 && (cd[k + 4] | cd[k + 5] << 8) == 64) {
+            out_ep |= cd[k + 2] == 0x01;
+            in_ep |= cd[k + 2] == 0x81;
+        }
+    }
+    assert_true(vendor_if && out_ep && in_ep);
+    char s[128];
+    assert_int_equal(ub_dev_string(&g.dev, dd[14], s, sizeof s), UB_OK);
+    assert_string_equal(s, "patchline");
+    assert_int_equal(ub_dev_string(&g.dev, dd[15], s, sizeof s), UB_OK);
+    assert_string_equal(s, "patchline display board");
+    assert_int_equal(ub_dev_string(&g.dev, dd[16], s, sizeof s), UB_OK);
+    if (g.emu)
+        assert_string_equal(s, "EMU00000000");
+    else
+        assert_true(strlen(s) > 0);
+    uint8_t info[PLP_INFO_BYTES];
+    size_t n = 0;
+    assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_INFO, info, sizeof info, &n), UB_OK);
+    assert_int_equal(n, PLP_INFO_BYTES);
+    assert_int_equal(get32(info), PLP_INFO_MAGIC);
+    assert_int_equal(info[4] | info[5] << 8, PLP_VERSION);
+    assert_int_equal(info[6] | info[7] << 8, 1024); /* the largest frame taken, CONTRACT 3 */
+    assert_int_equal(info[8] | info[9] << 8, 1024);
+    assert_int_equal(info[10] & 3, 3);            /* RGB565 and RGB888 */
+    assert_true(info[11] & PLP_FEAT_RLD565);
+    /* an unknown vendor request is refused (a stall; rp2040js shows silence) */
+    int rc = ub_dev_vendor_in(&g.dev, 0x7F, info, sizeof info, &n);
+    assert_true(rc == UB_STALL || rc == UB_TIMEOUT);
+}
+
+static void test_black_before_any_frame(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    assert_true(g.black0);
+}
+
+/* The teapot on the default panel: 240x240, RGB565. */
+static void test_teapot_panel_size(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+}
+
+/* Frames larger than the panel: the panel shows their centre. */
+static void test_larger_frames_cropped(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    stream_and_check(320, 240, NULL, 1);
+    stream_and_check(401, 301, NULL, 1); /* odd differences: floor */
+}
+
+/* A smaller frame is centred on black; RGB888 is truncated to RGB565; RLD565
+ * decodes to the same pixels. */
+static void test_smaller_frames_centred(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    const char *const rgb888[] = {"--format", "rgb888", NULL};
+    stream_and_check(160, 120, rgb888, 0);
+    const char *const rld[] = {"--compress", "rld565", NULL};
+    stream_and_check(201, 151, rld, 1); /* odd differences: floor */
+}
+
+/* A malformed stream: the status reports the errors; the next frame is right. */
+static void test_malformed_then_good(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    const char *argv[] = {g.broken, NULL};
+    int rc = ub_run_preloaded(&g.br, argv, out, sizeof out, err, sizeof err, WATCHDOG_S);
+    if (rc)
+        print_error("broken host: exit %d: %s\n", rc, err);
+    assert_int_equal(rc, 0);
+    plp_status_t st;
+    get_status(&st);
+    print_message("# after the broken host: skipped %u, magic %u, span %u, truncated %u, last %u\n",
+                  (unsigned)st.errors[0], (unsigned)st.errors[PLP_E_MAGIC], (unsigned)st.errors[PLP_E_SPAN],
+                  (unsigned)st.errors[PLP_E_TRUNCATED], (unsigned)st.last_error);
+    /* 64 bytes without magic, then a FRAME_BEGIN of 3 bytes: while out of
+     * sync the core takes that header for more garbage (plb.c) */
+    assert_true(st.errors[PLP_E_MAGIC] > 0);
+    assert_true(st.errors[0] >= 64);
+    assert_true(st.errors[PLP_E_SPAN] > 0);      /* x 6 + 4 > width 8 */
+    assert_true(st.errors[PLP_E_TRUNCATED] > 0); /* a begin inside an open frame */
+    assert_int_not_equal(st.last_error, PLP_OK);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+}
+
+/* A bus reset after 20000 bytes of a frame: the host's transfer fails, the
+ * panel is left partly drawn; the next stream shows the whole frame. */
+static void test_bus_reset_mid_frame(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    uint8_t c[PLP_COUNTERS_BYTES];
+    size_t n;
+    uint32_t resets0 = 0;
+    if (g.have_counters) {
+        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+        resets0 = get32(c + 8);
+    }
+    uint8_t *ref = rtl_frame((int)g.pw, (int)g.ph);
+    uint16_t *want = expected_panel(ref, (int)g.pw, (int)g.ph);
+    g.br.fault = UB_FAULT_RESET;
+    g.br.fault_after = g.br.bulk_out_bytes + 20000;
+    g.br.fault_struck = 0;
+    uint64_t resets_b = g.br.resets;
+    char size[32];
+    snprintf(size, sizeof size, "%ux%u", g.pw, g.ph);
+    int rc = stream(size, NULL);
+    g.br.fault = UB_FAULT_NONE;
+    assert_int_equal(g.br.fault_struck, 1);
+    assert_int_equal(g.br.resets, resets_b + 1);
+    assert_int_equal(rc, 1);
+    assert_non_null(strstr(err, "bulk OUT"));
+    if (g.have_counters) {
+        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+        assert_int_equal(get32(c + 8), resets0 + 1);
+    }
+    /* partly drawn: not the whole frame */
+    uint16_t *got = device_panel();
+    assert_memory_not_equal(got, want, (size_t)g.pw * g.ph * 2);
+    free(got);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    free(want);
+    free(ref);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_black_before_any_frame),
+        cmocka_unit_test(test_enumeration),
+        cmocka_unit_test(test_teapot_panel_size),
+        cmocka_unit_test(test_larger_frames_cropped),
+        cmocka_unit_test(test_smaller_frames_centred),
+        cmocka_unit_test(test_malformed_then_good),
+        cmocka_unit_test(test_bus_reset_mid_frame),
+    };
+    int failed = cmocka_run_group_tests(tests, group_setup, group_teardown);
+    if (!failed && g.skip) {
+        fprintf(stderr, "test_usb_emu: SKIP: %s\n", g.why);
+        return 77;
+    }
+    return failed;
+}
