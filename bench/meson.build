@@ -8,3 +8,21 @@ bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_de
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
+
+# The end-to-end stream to the board through libusb, umockdev and the bridge
+# (docs/firmware-e2e.md): wall time, URBs, bytes, and the firmware's CPU cycles
+# per byte and per frame in rp2040js; plb_linedev when the emulator is absent.
+if is_variable('plb_linedev') and is_variable('usb_bridge_lib')
+  fw_e2e_env = environment()
+  fw_e2e_env.set('PL_CLI', patchline_exe.full_path())
+  fw_e2e_env.set('PL_LINEDEV', plb_linedev.full_path())
+  if fw_emu_ready
+    fw_e2e_env.set('PL_NODE', fw_emu_node.full_path())
+    fw_e2e_env.set('PL_EMU_SERVE', fw_emu_serve)
+    fw_e2e_env.set('PL_FW_IMAGE', meson.project_build_root() / 'firmware' / 'patchline-board.bin')
+  endif
+  bench_fw_e2e = executable('bench_fw_e2e', 'bench_fw_e2e.c', link_with : usb_bridge_lib,
+    include_directories : include_directories('../tests'), dependencies : [umockdev_dep])
+  benchmark('fw_e2e', bench_fw_e2e, args : ['3'], env : fw_e2e_env, timeout : 1800,
+    depends : [patchline_exe, plb_linedev])
+endif

@@ -429,8 +429,17 @@ static int forward(ub_bridge_t *b, struct usbdevfs_urb *urb, UMockdevIoctlData *
                 return 1;
             }
         } else {
+            uint64_t c0 = 0, c1 = 0;
+            if (b->measure_cycles && ub_dev_cycles(d, &c0) != UB_OK)
+                b->cycles_failed = 1;
             rc = ub_dev_bulkout(d, buf->data, n, &got);
             b->bulk_out_bytes += got;
+            if (b->measure_cycles && rc == UB_OK) {
+                if (ub_dev_cycles(d, &c1) != UB_OK || c1 < c0)
+                    b->cycles_failed = 1;
+                else
+                    b->bulk_cycles += c1 - c0;
+            }
         }
     } else if (urb->type == USBDEVFS_URB_TYPE_BULK && urb->endpoint == 0x81) {
         b->bulk_in_urbs++;

@@ -88,6 +88,11 @@ typedef struct ub_bridge {
     uint64_t fault_after;
     int fault_struck;
     int dev_failed;           /* a device request failed: every URB gets -EPROTO */
+    /* Bench: ask the device's CYCLES before and after each BULKOUT and add
+     * the difference to bulk_cycles (the CPU cycles the firmware spent
+     * taking the bulk data). cycles_failed: a CYCLES request failed. */
+    int measure_cycles, cycles_failed;
+    uint64_t bulk_cycles;
     /* counts */
     uint64_t urbs, ctrl_urbs, bulk_out_urbs, bulk_in_urbs, resets, timeouts, stalls;
     uint64_t bulk_out_bytes;
