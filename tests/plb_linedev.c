@@ -8,7 +8,9 @@
  * model makes: one window per visible run of a span, one for the background
  * fill at each frame begin).
  *
- *   plb_linedev [--panel WxH]     (240x240 by default; 320x240, 240x135, ...)
+ *   plb_linedev [--panel WxH] [--no-counters]
+ *     --panel WxH      the panel, 1..1024 each (240x240 by default)
+ *     --no-counters    stall GET_COUNTERS, as a board older than it does
  *
  * Requests it cannot parse are answered `ERR <reason>`; EOF on stdin ends it.
  */
@@ -37,6 +39,7 @@ typedef struct linedev {
     uint8_t address, configured;
     /* GET_COUNTERS */
     uint32_t bytes_received, frames_begun, bus_resets, usb_errors;
+    int no_counters;    /* behave as a board without GET_COUNTERS */
     /* LCD */
     uint64_t windows, ramwr_bytes;
 } linedev_t;
@@ -173,7 +176,7 @@ static int control(linedev_t *d, const uint8_t s[8], uint8_t *in, uint16_t cap)
     if (type == 0x01 && req == 11) /* SET_INTERFACE */
         return value == 0 && index == 0 ? 0 : -1;
     if (type == PLP_REQ_TYPE_IN && index == 0) {
-        if (req == PLP_REQ_GET_COUNTERS) {
+        if (req == PLP_REQ_GET_COUNTERS && !d->no_counters) {
             uint8_t c[PLP_COUNTERS_BYTES];
             put32(c, d->bytes_received);
             put32(c + 4, d->frames_begun);
@@ -295,8 +298,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--panel") && i + 1 < argc && !parse_panel(argv[i + 1], &d.pw, &d.ph)) {
             i++;
+        } else if (!strcmp(argv[i], "--no-counters")) {
+            d.no_counters = 1;
         } else {
-            fprintf(stderr, "plb_linedev: bad argument '%s'; usage: plb_linedev [--panel WxH, 1..%d each]\n",
+            fprintf(stderr,
+                    "plb_linedev: bad argument '%s'; usage: plb_linedev [--panel WxH, 1..%d each] [--no-counters]\n",
                     argv[i], LD_MAX_PANEL);
             printf("FAIL bad arguments\n");
             return 2;

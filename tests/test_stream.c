@@ -646,6 +646,36 @@ static void test_cli_frames_orbit_rld(void **state)
     assert_string_equal(r.out, "");
 }
 
+/* After streaming, the board's own counts are printed: frames shown and
+ * errors from GET_STATUS, and GET_COUNTERS' bytes received, which must be the
+ * sum of the bytes the host says it sent frame by frame. */
+static void test_cli_board_counters(void **state)
+{
+    (void)state;
+    SKIP_WITHOUT_CLI();
+    cli_run_t r;
+    const char *a[] = {"stream", "teapot", "-d", "virtual", "--size", "80x60", "--frames", "3", "--orbit", "40", NULL};
+    run(&r, a);
+    if (r.status)
+        fail_msg("stream: %d: %s", r.status, r.err);
+    unsigned long long sum = 0;
+    for (int i = 1; i <= 3; i++) {
+        char key[32];
+        snprintf(key, sizeof key, "frame %d/3: ", i);
+        const char *p = strstr(r.out, key);
+        assert_non_null(p);
+        sum += strtoull(p + strlen(key), NULL, 10);
+    }
+    assert_true(sum > 0);
+    char want[160];
+    snprintf(want, sizeof want, "board counters: %llu bytes received, 3 frames begun, 0 bus resets, 0 USB errors",
+             sum);
+    if (!strstr(r.out, want))
+        fail_msg("no '%s' in:\n%s", want, r.out);
+    assert_non_null(strstr(r.out, "board: 3 frames shown"));
+    assert_non_null(strstr(r.out, "errors: none"));
+}
+
 static void test_cli_no_device(void **state)
 {
     (void)state;
@@ -750,6 +780,7 @@ int main(void)
         cmocka_unit_test(test_e2e_rgb565_none),
         cmocka_unit_test(test_cli_png_equals_render),
         cmocka_unit_test(test_cli_frames_orbit_rld),
+        cmocka_unit_test(test_cli_board_counters),
         cmocka_unit_test(test_cli_no_device),
         cmocka_unit_test(test_cli_usage),
     };

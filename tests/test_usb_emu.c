@@ -473,6 +473,59 @@ static void test_bus_reset_mid_frame(void **state)
     free(ref);
 }
 
+/* Other boards, on plb_linedev only (the firmware's panel is fixed when it is
+ * built): a 240x135 panel (a 240x240 frame loses 52 rows top and bottom,
+ * floor(105 / 2)), and a board without GET_COUNTERS, which `patchline stream`
+ * must take without an error and without a counters line. */
+static void swap_device(char *const argv[], ub_dev_t *keep)
+{
+    ub_bridge_down(&g.br);
+    *keep = g.dev;
+    assert_int_equal(ub_dev_spawn(&g.dev, argv), 0);
+    assert_int_equal(ub_bridge_up(&g.br, &g.dev), 0);
+}
+
+static void restore_device(ub_dev_t *keep)
+{
+    ub_bridge_down(&g.br);
+    ub_dev_close(&g.dev);
+    g.dev = *keep;
+    assert_int_equal(ub_bridge_up(&g.br, &g.dev), 0);
+}
+
+static void test_other_linedev_boards(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    if (g.emu) {
+        print_message("SKIP: the firmware's panel and requests are fixed at build time (meson option fw_panel)\n");
+        skip();
+    }
+    ub_dev_t keep;
+    const char *ld = getenv("PL_LINEDEV");
+    char *small[] = {(char *)(uintptr_t)ld, (char *)"--panel", (char *)"240x135", NULL};
+    swap_device(small, &keep);
+    unsigned pw = g.pw, ph = g.ph;
+    int hc = g.have_counters;
+    g.pw = 240;
+    g.ph = 135;
+    stream_and_check(240, 240, NULL, 1);
+    stream_and_check(100, 200, NULL, 1); /* centred across, cropped down */
+    restore_device(&keep);
+    g.pw = pw;
+    g.ph = ph;
+
+    char *old[] = {(char *)(uintptr_t)ld, (char *)"--no-counters", NULL};
+    swap_device(old, &keep);
+    g.have_counters = 0;
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    assert_null(strstr(out, "board counters"));
+    assert_null(strstr(err, "GET_COUNTERS")); /* a stall is no error, and no note */
+    assert_int_equal(g.br.stalls, 1);
+    restore_device(&keep);
+    g.have_counters = hc;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -483,6 +536,7 @@ int main(void)
         cmocka_unit_test(test_smaller_frames_centred),
         cmocka_unit_test(test_malformed_then_good),
         cmocka_unit_test(test_bus_reset_mid_frame),
+        cmocka_unit_test(test_other_linedev_boards),
     };
     int failed = cmocka_run_group_tests(tests, group_setup, group_teardown);
     if (!failed && g.skip) {
