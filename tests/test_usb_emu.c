@@ -201,6 +201,13 @@ static void stream_and_check(int w, int h, const char *const *extra, int crc565)
     uint8_t *ref = rtl_frame(w, h);
     uint16_t *want = expected_panel(ref, w, h);
     uint64_t bytes0 = g.br.bulk_out_bytes;
+    uint32_t rx0 = 0; /* the board's bytes_received before: PLP_REQ_RESET may or may not clear it */
+    if (g.have_counters) {
+        uint8_t c[PLP_COUNTERS_BYTES];
+        size_t n = 0;
+        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+        rx0 = get32(c);
+    }
     assert_int_equal(stream(size, extra), 0);
     uint64_t sent = g.br.bulk_out_bytes - bytes0;
     assert_true(sent > 0);
@@ -218,11 +225,15 @@ static void stream_and_check(int w, int h, const char *const *extra, int crc565)
     /* the status lines patchline prints from the board */
     assert_non_null(strstr(out, "board: 1 frames shown"));
     if (g.have_counters) {
-        char line[96];
-        snprintf(line, sizeof line, "board counters: %llu bytes received", (unsigned long long)sent);
-        if (!strstr(out, line))
-            print_error("no '%s' in: %s\n", line, out);
-        assert_non_null(strstr(out, line));
+        const char *p = strstr(out, "board counters: ");
+        if (!p)
+            print_error("no board counters in: %s\n", out);
+        assert_non_null(p);
+        unsigned long long rx = strtoull(p + strlen("board counters: "), NULL, 10);
+        if (rx != sent && rx != rx0 + sent)
+            print_error("the board received %llu bytes; the bridge forwarded %llu (%u before)\n", rx,
+                        (unsigned long long)sent, (unsigned)rx0);
+        assert_true(rx == sent || rx == rx0 + sent);
     }
     assert_panel_equals(want, size);
     free(want);
