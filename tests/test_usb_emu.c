@@ -42,6 +42,7 @@ typedef struct env {
     ub_bridge_t br;
     const char *cli;
     const char *broken;
+    const char *reset_host;
     char tmp[256];
     unsigned pw, ph;          /* the panel, from PANEL */
     int have_counters;        /* the device answers GET_COUNTERS */
@@ -248,10 +249,11 @@ static int group_setup(void **state)
     const char *which = getenv("PL_E2E_DEVICE");
     g.cli = getenv("PL_CLI");
     g.broken = getenv("PL_BROKEN_HOST");
+    g.reset_host = getenv("PL_RESET_HOST");
     const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     snprintf(g.tmp, sizeof g.tmp, "%s/test_usb_emu_%d", tmp, (int)getpid());
-    if (!which || !g.cli || !g.broken) {
-        fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE, PL_CLI and PL_BROKEN_HOST must be set\n");
+    if (!which || !g.cli || !g.broken || !g.reset_host) {
+        fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE, PL_CLI, PL_BROKEN_HOST and PL_RESET_HOST must be set\n");
         return -1;
     }
     char *argv[8] = {0};
@@ -484,6 +486,47 @@ static void test_bus_reset_mid_frame(void **state)
     free(ref);
 }
 
+/* A host resets the board through libusb_reset_device (USBDEVFS_RESET) in
+ * the middle of a frame: the reset reaches the device, the 16 pixels sent
+ * before it are on the panel, and the next stream is shown correctly. */
+static void test_libusb_reset_device(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    uint8_t c[PLP_COUNTERS_BYTES];
+    size_t n;
+    uint32_t resets0 = 0;
+    if (g.have_counters) {
+        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+        resets0 = get32(c + 8);
+    }
+    uint64_t r0 = g.br.resets;
+    const char *argv[] = {g.reset_host, NULL};
+    int rc = ub_run_preloaded(&g.br, argv, out, sizeof out, err, sizeof err, WATCHDOG_S);
+    if (rc)
+        print_error("reset host: exit %d: %s\n", rc, err);
+    assert_int_equal(rc, 0);
+    assert_int_equal(g.br.resets, r0 + 1);
+    if (g.have_counters) {
+        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+        assert_int_equal(get32(c + 8), resets0 + 1);
+    }
+    /* the 240x240 frame's span: white at (50..65, 100), on a black panel,
+     * placed per CONTRACT 3 on this panel */
+    uint16_t *got = device_panel();
+    for (int x = 50; x < 66; x++) {
+        int px = x - (240 - (int)g.pw) / 2, py = 100 - (240 - (int)g.ph) / 2;
+        if ((int)g.pw > 240)
+            px = x + ((int)g.pw - 240) / 2;
+        if ((int)g.ph > 240)
+            py = 100 + ((int)g.ph - 240) / 2;
+        if (px >= 0 && px < (int)g.pw && py >= 0 && py < (int)g.ph)
+            assert_int_equal(got[(size_t)py * g.pw + px], 0xFFFF);
+    }
+    free(got);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+}
+
 /* Other boards, on plb_linedev only (the firmware's panel is fixed when it is
  * built): a 240x135 panel (a 240x240 frame loses 52 rows top and bottom,
  * floor(105 / 2)), and a board without GET_COUNTERS, which `patchline stream`
@@ -537,6 +580,42 @@ static void test_other_linedev_boards(void **state)
     g.have_counters = hc;
 }
 
+/* plb_linedev refuses bad arguments and bad request lines with a message and
+ * keeps serving; the bridge reports a device that does not start. */
+static void test_linedev_bad_input(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    if (g.emu) {
+        print_message("SKIP: plb_linedev's own input checks\n");
+        skip();
+    }
+    const char *ld = getenv("PL_LINEDEV");
+    const char *bad[][3] = {{"--panel", "0x5", NULL}, {"--panel", "2000x10", NULL}, {"--panel", "12x", NULL},
+                            {"--bogus", NULL, NULL}};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char *argv[4] = {(char *)(uintptr_t)ld, (char *)(uintptr_t)bad[k][0], (char *)(uintptr_t)bad[k][1], NULL};
+        ub_dev_t d;
+        assert_int_equal(ub_dev_spawn(&d, argv), -1);
+        if (!strstr(d.msg, "did not start"))
+            print_error("%s\n", d.msg);
+        assert_non_null(strstr(d.msg, "did not start: 'FAIL bad arguments'"));
+    }
+    static char longline[40000];
+    memset(longline, 'a', sizeof longline - 1);
+    const char *lines[] = {"BULKOUT 1 zz", "BULKOUT 1 abc", "NOPE", "CTRL 0011 -", "CTRL", "", longline,
+                           "PANEL /nonexistent/dir/p.raw"};
+    for (size_t k = 0; k < sizeof lines / sizeof lines[0]; k++) {
+        assert_int_equal(ub_dev_request(&g.dev, lines[k]), 0);
+        if (strncmp(g.dev.line, "ERR ", 4))
+            print_error("request %zu: reply '%s'\n", k, g.dev.line);
+        assert_memory_equal(g.dev.line, "ERR ", 4);
+    }
+    uint64_t cyc = 1;
+    assert_int_equal(ub_dev_cycles(&g.dev, &cyc), UB_OK); /* still serving */
+    assert_int_equal(cyc, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -547,7 +626,9 @@ int main(void)
         cmocka_unit_test(test_smaller_frames_centred),
         cmocka_unit_test(test_malformed_then_good),
         cmocka_unit_test(test_bus_reset_mid_frame),
+        cmocka_unit_test(test_libusb_reset_device),
         cmocka_unit_test(test_other_linedev_boards),
+        cmocka_unit_test(test_linedev_bad_input),
     };
     int failed = cmocka_run_group_tests(tests, group_setup, group_teardown);
     if (!failed && g.skip) {
