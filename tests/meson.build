@@ -49,8 +49,12 @@ if usb_dep.found() and umockdev_dep.found()
     dependencies : [core_dep, cmocka_dep, umockdev_dep, zlib_dep])
   fw_emu_serve = meson.project_source_root() / 'firmware' / 'emu' / 'serve.mjs'
   fw_emu_node = find_program('node', 'nodejs', required : false)
-  fw_emu_ready = fw_emu_node.found() and fs.exists(fw_emu_serve) and fs.is_dir(
-    meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js')
+  # The firmware is built when its meson file is there and the cross compiler
+  # is found (issue 7, CONTRACT 1); then a missing image fails the test.
+  fw_cross_cc = find_program('arm-none-eabi-gcc', required : false)
+  fw_emu_ready = fw_emu_node.found() and fw_cross_cc.found() and fs.exists(fw_emu_serve) and fs.is_dir(
+    meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js') and fs.exists(
+    meson.project_source_root() / 'firmware' / 'meson.build')
   e2e_envs = {}
   foreach dev : ['linedev', 'emu']
     e = environment()

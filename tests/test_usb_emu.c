@@ -266,10 +266,10 @@ static int group_setup(void **state)
                      "is not built or firmware/emu/node_modules is missing; run scripts/setup.sh)");
             return 0;
         }
-        if (access(img, R_OK) || access(serve, R_OK)) {
-            g.skip = 1;
-            snprintf(g.why, sizeof g.why, "%s or %s does not exist (build the firmware first)", img, serve);
-            return 0;
+        if (access(img, R_OK) || access(serve, R_OK)) { /* set, so it should be there: a failure */
+            fprintf(stderr, "test_usb_emu: %s or %s cannot be read (the firmware build did not write it?)\n", img,
+                    serve);
+            return -1;
         }
         g.emu = 1;
         argv[0] = (char *)(uintptr_t)node;
