@@ -151,9 +151,28 @@ static uint16_t *device_panel(void)
 }
 
 /* Compare; on a difference, say where and how much. */
+/* PL_E2E_KEEP_PANELS=DIR keeps each compared panel as DIR/<device>_<panel>_<what>.raw
+ * (RGB565 LE; scripts/panel2png.py turns it into a PNG for the docs). */
+static void keep_panel(const uint16_t *p, const char *what)
+{
+    const char *dir = getenv("PL_E2E_KEEP_PANELS");
+    if (!dir || !*dir)
+        return;
+    char path[600];
+    snprintf(path, sizeof path, "%s/%s_%ux%u_%s.raw", dir, g.emu ? "rp2040js" : "linedev", g.pw, g.ph, what);
+    FILE *f = fopen(path, "wb");
+    for (size_t k = 0; f && k < (size_t)g.pw * g.ph; k++) {
+        fputc(p[k] & 0xFF, f);
+        fputc(p[k] >> 8, f);
+    }
+    if (f)
+        fclose(f);
+}
+
 static void assert_panel_equals(const uint16_t *want, const char *what)
 {
     uint16_t *got = device_panel();
+    keep_panel(got, what);
     size_t n = (size_t)g.pw * g.ph, bad = 0, first = 0;
     for (size_t k = 0; k < n; k++)
         if (got[k] != want[k] && !bad++)
