@@ -411,12 +411,37 @@ static void test_black_before_any_frame(void **state)
     assert_true(g.black0);
 }
 
-/* The teapot on the default panel: 240x240, RGB565. */
+typedef struct lcd {
+    unsigned long long cmds, ramwr_bytes, windows, errors, inits;
+} lcd_t;
+
+static void get_lcd(lcd_t *l)
+{
+    assert_int_equal(ub_dev_request(&g.dev, "LCD"), 0);
+    char tail;
+    int n = sscanf(g.dev.line, "OK cmds=%llu ramwr_bytes=%llu windows=%llu errors=%llu inits=%llu%c", &l->cmds,
+                   &l->ramwr_bytes, &l->windows, &l->errors, &l->inits, &tail);
+    if (n != 5)
+        print_error("LCD reply: '%s'\n", g.dev.line);
+    assert_int_equal(n, 5);
+}
+
+/* The teapot on the default panel: 240x240, RGB565. The panel's decoder saw
+ * its init sequence, at least one full repaint's RAMWR bytes and windows, and
+ * nothing it would ignore or reject. */
 static void test_teapot_panel_size(void **state)
 {
     (void)state;
     SKIP_UNLESS_DEVICE();
+    lcd_t a, b;
+    get_lcd(&a);
     stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    get_lcd(&b);
+    assert_true(b.inits >= 1);
+    assert_int_equal(b.errors, 0);
+    assert_true(b.windows > a.windows);
+    assert_true(b.cmds > a.cmds);
+    assert_true(b.ramwr_bytes - a.ramwr_bytes >= 2ull * g.pw * g.ph);
 }
 
 /* Frames larger than the panel: the panel shows their centre. */
