@@ -15,12 +15,14 @@
  * CRC the host prints is checked against zlib's crc32 of that RGB565 frame.
  */
 #include <setjmp.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -624,6 +626,30 @@ static void test_other_linedev_boards(void **state)
     g.have_counters = hc;
 }
 
+/* The device process dies mid-session: the bridge reports it, the URBs fail
+ * with an I/O error, and patchline exits 1 at once instead of hanging. */
+static void test_device_process_dies(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    if (g.emu) {
+        print_message("SKIP: shown with plb_linedev (one runner per test process)\n");
+        skip();
+    }
+    ub_dev_t keep;
+    char *argv[] = {(char *)(uintptr_t)getenv("PL_LINEDEV"), NULL};
+    swap_device(argv, &keep);
+    assert_int_equal(kill(g.dev.pid, SIGKILL), 0); /* the process this test started */
+    time_t t0 = time(NULL);
+    int rc = stream("240x240", NULL);
+    assert_int_equal(rc, 1);
+    assert_true(time(NULL) - t0 < 60);
+    assert_true(g.br.dev_failed);
+    assert_non_null(strstr(g.br.msg, "device process"));
+    assert_non_null(strstr(err, "input/output error"));
+    restore_device(&keep);
+}
+
 /* plb_linedev refuses bad arguments and bad request lines with a message and
  * keeps serving; the bridge reports a device that does not start. */
 static void test_linedev_bad_input(void **state)
@@ -673,6 +699,7 @@ int main(void)
         cmocka_unit_test(test_libusb_reset_device),
         cmocka_unit_test(test_other_linedev_boards),
         cmocka_unit_test(test_linedev_bad_input),
+        cmocka_unit_test(test_device_process_dies),
     };
     int failed = cmocka_run_group_tests(tests, group_setup, group_teardown);
     if (!failed && g.skip) {
