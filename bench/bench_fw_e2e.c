@@ -9,8 +9,8 @@
  * the emulator's cycle counter (CYCLES):
  *   - bulk cycles per byte: CPU cycles spent inside the BULKOUT requests
  *     (CYCLES asked before and after each one) over the bytes they carried;
- *   - cycles per frame: every cycle of the run (control requests included)
- *     over the frames;
+ *   - run cycles per byte and per frame: every cycle of the run (control
+ *     requests and the idle loop included) over the bytes and the frames;
  * and whether a 133 MHz RP2040 keeps up with full-speed USB's ~1.0 MB/s of
  * bulk payload: cycles/byte * 1.0e6 < 133e6. plb_linedev has no CPU model
  * (CYCLES is 0): its rows show the bridge's own cost only.
@@ -90,17 +90,26 @@ static int run(ub_dev_t *dev, const char *cli, const char *name, const char *fmt
     return 0;
 }
 
+/* The verdict: from all cycles of the run per byte (an upper bound: it holds
+ * the control requests and the idle loop too) when no request timed out
+ * (each timeout runs the emulator for its whole budget), else from the
+ * BULKOUT windows only (a lower bound: processing of a URB's last packet may
+ * fall after its window). */
 static void print_row(const row_t *r)
 {
-    double cpb = r->bytes ? (double)r->bulk_cycles / (double)r->bytes : 0.0;
-    printf("%-10s %-8s %8.2f %7llu %7llu %10llu %5llu %12.1f %14.0f  ", r->device, r->format, r->wall_s,
+    double bulk = r->bytes ? (double)r->bulk_cycles / (double)r->bytes : 0.0;
+    double all = r->bytes ? (double)r->run_cycles / (double)r->bytes : 0.0;
+    printf("%-10s %-8s %8.2f %7llu %7llu %10llu %5llu %9.1f %9.1f %12.0f  ", r->device, r->format, r->wall_s,
            (unsigned long long)r->urbs, (unsigned long long)r->bulk_urbs, (unsigned long long)r->bytes,
-           (unsigned long long)r->timeouts, cpb, (double)r->run_cycles / r->frames);
-    if (!r->run_cycles)
+           (unsigned long long)r->timeouts, bulk, all, (double)r->run_cycles / r->frames);
+    if (!r->run_cycles) {
         printf("n/a (no CPU model)\n");
-    else
-        printf("%s: %.0f MHz needed for %.1f MB/s (%.0f%% of 133 MHz)\n", cpb * FS_BULK_BPS < RP2040_HZ ? "yes" : "NO",
-               cpb * FS_BULK_BPS / 1e6, FS_BULK_BPS / 1e6, 100.0 * cpb * FS_BULK_BPS / RP2040_HZ);
+        return;
+    }
+    double cpb = r->timeouts ? bulk : all;
+    printf("%s%s: %.0f MHz needed for %.1f MB/s (%.0f%% of 133 MHz)\n", cpb * FS_BULK_BPS < RP2040_HZ ? "yes" : "NO",
+           r->timeouts ? " (bulk windows only: requests timed out)" : "", cpb * FS_BULK_BPS / 1e6, FS_BULK_BPS / 1e6,
+           100.0 * cpb * FS_BULK_BPS / RP2040_HZ);
 }
 
 int main(int argc, char **argv)
@@ -123,8 +132,8 @@ int main(int argc, char **argv)
     int have_emu = node && *node && serve && *serve && img && *img;
     static const char *const raw[] = {NULL}, *const rld[] = {"--compress", "rld565", NULL};
     printf("# the teapot streamed %d times at 240x240 through libusb, umockdev and the bridge\n", frames);
-    printf("%-10s %-8s %8s %7s %7s %10s %5s %12s %14s  %s\n", "device", "format", "wall s", "URBs", "bulk", "bytes",
-           "t/o", "cyc/byte", "cyc/frame", "133 MHz keeps up with full speed?");
+    printf("%-10s %-8s %8s %7s %7s %10s %5s %9s %9s %12s  %s\n", "device", "format", "wall s", "URBs", "bulk", "bytes",
+           "t/o", "c/B bulk", "c/B run", "cyc/frame", "133 MHz keeps up with full speed?");
     int fails = 0;
     for (int k = 0; k < 2; k++) {
         if (k == 0 && !have_emu) {
@@ -149,7 +158,8 @@ int main(int argc, char **argv)
             fails++;
         ub_dev_close(&dev);
     }
-    printf("# cyc/byte: CPU cycles inside BULKOUT requests per bulk byte; cyc/frame: all cycles of the run "
-           "(control requests and any t/o = timed-out requests included) per frame\n");
+    printf("# c/B bulk: CPU cycles inside BULKOUT requests per bulk byte (a lower bound); c/B run and cyc/frame: all "
+           "cycles of the run (control requests, idle loop and any t/o = timed-out request included) per bulk byte "
+           "and per frame (an upper bound)\n");
     return fails ? 1 : 0;
 }
