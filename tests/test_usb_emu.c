@@ -215,13 +215,16 @@ static void get_status(plp_status_t *st)
 
 /* Stream the teapot at w x h with extra options; the panel must equal the
  * reference, and the host's printed CRC and the board's status agree with
- * the reference frame's CRC. */
-static void stream_and_check(int w, int h, const char *const *extra, int crc565)
+ * the reference frame's CRC in its wire format (RGB565, or RGB888 when
+ * rgb888: the bytes of the render itself). */
+static void stream_and_check(int w, int h, const char *const *extra, int rgb888)
 {
     char size[32];
     snprintf(size, sizeof size, "%dx%d", w, h);
     uint8_t *ref = rtl_frame(w, h);
     uint16_t *want = expected_panel(ref, w, h);
+    uint32_t crc = rgb888 ? (uint32_t)crc32(crc32(0L, Z_NULL, 0), ref, (uInt)((size_t)w * h * 3))
+                          : frame_crc565(ref, w, h);
     uint64_t bytes0 = g.br.bulk_out_bytes;
     uint32_t rx0 = 0; /* the board's bytes_received before: PLP_REQ_RESET may or may not clear it */
     if (g.have_counters) {
@@ -233,17 +236,15 @@ static void stream_and_check(int w, int h, const char *const *extra, int crc565)
     assert_int_equal(stream(size, extra), 0);
     uint64_t sent = g.br.bulk_out_bytes - bytes0;
     assert_true(sent > 0);
-    if (crc565) { /* the wire format is RGB565: the frame CRC is known here */
-        char line[64];
-        snprintf(line, sizeof line, "board CRC 0x%08x matches", (unsigned)frame_crc565(ref, w, h));
-        if (!strstr(out, line))
-            print_error("no '%s' in: %s\n", line, out);
-        assert_non_null(strstr(out, line));
-        plp_status_t st;
-        get_status(&st);
-        assert_int_equal(st.last_crc, frame_crc565(ref, w, h));
-        assert_int_equal(st.frames_shown, 1);
-    }
+    char line[64];
+    snprintf(line, sizeof line, "board CRC 0x%08x matches", (unsigned)crc);
+    if (!strstr(out, line))
+        print_error("no '%s' in: %s\n", line, out);
+    assert_non_null(strstr(out, line));
+    plp_status_t st;
+    get_status(&st);
+    assert_int_equal(st.last_crc, crc);
+    assert_int_equal(st.frames_shown, 1);
     /* the status lines patchline prints from the board */
     assert_non_null(strstr(out, "board: 1 frames shown"));
     if (g.have_counters) {
@@ -437,7 +438,7 @@ static void test_teapot_panel_size(void **state)
     SKIP_UNLESS_DEVICE();
     lcd_t a, b;
     get_lcd(&a);
-    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 0);
     get_lcd(&b);
     assert_true(b.inits >= 1);
     assert_int_equal(b.errors, 0);
@@ -451,8 +452,8 @@ static void test_larger_frames_cropped(void **state)
 {
     (void)state;
     SKIP_UNLESS_DEVICE();
-    stream_and_check(320, 240, NULL, 1);
-    stream_and_check(401, 301, NULL, 1); /* odd differences: floor */
+    stream_and_check(320, 240, NULL, 0);
+    stream_and_check(401, 301, NULL, 0); /* odd differences: floor */
 }
 
 /* A smaller frame is centred on black; RGB888 is truncated to RGB565; RLD565
@@ -462,9 +463,9 @@ static void test_smaller_frames_centred(void **state)
     (void)state;
     SKIP_UNLESS_DEVICE();
     const char *const rgb888[] = {"--format", "rgb888", NULL};
-    stream_and_check(160, 120, rgb888, 0);
+    stream_and_check(160, 120, rgb888, 1);
     const char *const rld[] = {"--compress", "rld565", NULL};
-    stream_and_check(201, 151, rld, 1); /* odd differences: floor */
+    stream_and_check(201, 151, rld, 0); /* odd differences: floor */
 }
 
 /* A malformed stream: the status reports the errors; the next frame is right. */
@@ -489,7 +490,7 @@ static void test_malformed_then_good(void **state)
     assert_true(st.errors[PLP_E_SPAN] > 0);      /* x 6 + 4 > width 8 */
     assert_true(st.errors[PLP_E_TRUNCATED] > 0); /* a begin inside an open frame */
     assert_int_not_equal(st.last_error, PLP_OK);
-    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 0);
 }
 
 /* A bus reset after 20000 bytes of a frame: the host's transfer fails, the
@@ -527,7 +528,7 @@ static void test_bus_reset_mid_frame(void **state)
     uint16_t *got = device_panel();
     assert_memory_not_equal(got, want, (size_t)g.pw * g.ph * 2);
     free(got);
-    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 0);
     free(want);
     free(ref);
 }
@@ -570,7 +571,7 @@ static void test_libusb_reset_device(void **state)
             assert_int_equal(got[(size_t)py * g.pw + px], 0xFFFF);
     }
     free(got);
-    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 0);
 }
 
 /* Other boards, on plb_linedev only (the firmware's panel is fixed when it is
@@ -609,8 +610,8 @@ static void test_other_linedev_boards(void **state)
     int hc = g.have_counters;
     g.pw = 240;
     g.ph = 135;
-    stream_and_check(240, 240, NULL, 1);
-    stream_and_check(100, 200, NULL, 1); /* centred across, cropped down */
+    stream_and_check(240, 240, NULL, 0);
+    stream_and_check(100, 200, NULL, 0); /* centred across, cropped down */
     restore_device(&keep);
     g.pw = pw;
     g.ph = ph;
@@ -618,7 +619,7 @@ static void test_other_linedev_boards(void **state)
     char *old[] = {(char *)(uintptr_t)ld, (char *)"--no-counters", NULL};
     swap_device(old, &keep);
     g.have_counters = 0;
-    stream_and_check((int)g.pw, (int)g.ph, NULL, 1);
+    stream_and_check((int)g.pw, (int)g.ph, NULL, 0);
     assert_null(strstr(out, "board counters"));
     assert_null(strstr(err, "GET_COUNTERS")); /* a stall is no error, and no note */
     assert_int_equal(g.br.stalls, 1);
