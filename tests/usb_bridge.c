@@ -407,10 +407,12 @@ static int forward(ub_bridge_t *b, struct usbdevfs_urb *urb, UMockdevIoctlData *
             urb->status = -EINVAL;
             return 1;
         }
-        if (s[0] & 0x80)
+        if (s[0] & 0x80) {
             rc = ub_dev_ctrl(d, s, NULL, 0, s + 8, wlen, &got);
-        else
-            rc = ub_dev_ctrl(d, s, s + 8, wlen, NULL, 0, &got), got = wlen;
+        } else {
+            rc = ub_dev_ctrl(d, s, s + 8, wlen, NULL, 0, &got);
+            got = wlen; /* an OUT data stage is taken whole */
+        }
     } else if (urb->type == USBDEVFS_URB_TYPE_BULK && urb->endpoint == 0x01) {
         b->bulk_out_urbs++;
         size_t n = (size_t)urb->buffer_length;
