@@ -246,7 +246,9 @@ static void stream_help(FILE *f)
           "\n"
           "Prints a line per frame (bytes sent, the board's CRC) and a summary: frames per\n"
           "second, bytes per frame against the raw frame (W*H*bytes per pixel) and the\n"
-          "share of the link's bulk capacity used.\n"
+          "share of the link's bulk capacity used; then the board's status (frames shown,\n"
+          "errors by kind) and, if the board answers GET_COUNTERS, its counters (bytes\n"
+          "received, frames begun, bus resets, USB errors).\n"
           "\n"
           "Exit status: 0 success, 2 usage error, 1 any other failure (no device, a\n"
           "transfer error or timeout, the board's CRC differing from the host's).\n",
