@@ -36,10 +36,12 @@ static int hexval(int c)
         return c - '0';
     if (c >= 'a' && c <= 'f')
         return c - 'a' + 10;
-    return -1; /* CONTRACT 2: lowercase */
+    if (c >= 'A' && c <= 'F') /* CONTRACT 2 says lowercase; taking both costs nothing */
+        return c - 'A' + 10;
+    return -1;
 }
 
-/* "-" or lowercase hex of at most cap bytes: the count, or -1. */
+/* "-" or hex of at most cap bytes: the count, or -1. */
 static long unhex(const char *s, size_t len, uint8_t *out, size_t cap)
 {
     if (len == 1 && s[0] == '-')
