@@ -252,6 +252,8 @@ static int reply_data(ub_dev_t *d, const char *what, uint8_t *in, size_t cap, si
         return UB_TIMEOUT;
     if (!strcmp(d->line, "STALL"))
         return UB_STALL;
+    if (!strcmp(d->line, "OK")) /* "OK -" by CONTRACT 2; a bare OK means no data too */
+        return UB_OK;
     if (!strncmp(d->line, "OK ", 3)) {
         long n = unhex(d->line + 3, strlen(d->line + 3), in, cap);
         if (n >= 0) {
