@@ -42,6 +42,8 @@ if usb_dep.found() and umockdev_dep.found()
   # rp2040js when the firmware and firmware/emu/node_modules are there.
   reset_host = executable('usb_reset_host', 'usb_reset_host.c', dependencies : [usb_dep],
     include_directories : fw_inc)
+  info_host = executable('usb_info_host', 'usb_info_host.c', dependencies : [usb_dep],
+    include_directories : fw_inc)
   plb_linedev = executable('plb_linedev', 'plb_linedev.c', '../firmware/core/plb.c', '../firmware/core/rld565.c',
     '../firmware/core/panel.c', include_directories : fw_inc)
   usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [umockdev_dep])
@@ -61,6 +63,7 @@ if usb_dep.found() and umockdev_dep.found()
     e.set('PL_CLI', patchline_exe.full_path())
     e.set('PL_BROKEN_HOST', broken_host.full_path())
     e.set('PL_RESET_HOST', reset_host.full_path())
+    e.set('PL_INFO_HOST', info_host.full_path())
     e.set('PL_LINEDEV', plb_linedev.full_path())
     e.set('PL_E2E_DEVICE', dev)
     if dev == 'emu' and fw_emu_ready
@@ -72,9 +75,9 @@ if usb_dep.found() and umockdev_dep.found()
     e2e_envs += {dev : e}
   endforeach
   test('usb_e2e_linedev', test_usb_emu, env : e2e_envs['linedev'], timeout : 600,
-    depends : [patchline_exe, broken_host, reset_host, plb_linedev])
+    depends : [patchline_exe, broken_host, reset_host, info_host, plb_linedev])
   test('usb_e2e_rp2040js', test_usb_emu, env : e2e_envs['emu'], timeout : 900,
-    depends : [patchline_exe, broken_host, reset_host])
+    depends : [patchline_exe, broken_host, reset_host, info_host])
 endif
 
 test('panel', executable('test_panel', 'test_panel.c', '../firmware/core/panel.c', include_directories : fw_inc,

@@ -407,6 +407,26 @@ static void test_enumeration(void **state)
     assert_true(rc == UB_STALL || rc == UB_TIMEOUT);
 }
 
+/* The strings as a user's tool reads them: through libusb, under the
+ * preload, as control transfers the bridge forwards. */
+static void test_strings_through_libusb(void **state)
+{
+    (void)state;
+    SKIP_UNLESS_DEVICE();
+    const char *host = getenv("PL_INFO_HOST");
+    assert_non_null(host);
+    const char *argv[] = {host, NULL};
+    uint64_t ctrl0 = g.br.ctrl_urbs;
+    int rc = ub_run_preloaded(&g.br, argv, out, sizeof out, err, sizeof err, WATCHDOG_S);
+    if (rc)
+        print_error("info host: exit %d: %s\n", rc, err);
+    assert_int_equal(rc, 0);
+    assert_true(g.br.ctrl_urbs >= ctrl0 + 3); /* they reached the device */
+    assert_non_null(strstr(out, "manufacturer=patchline\n"));
+    assert_non_null(strstr(out, "product=patchline display board\n"));
+    assert_non_null(strstr(out, g.emu ? "serial=EMU00000000\n" : "serial=LINEDEV0001\n"));
+}
+
 static void test_black_before_any_frame(void **state)
 {
     (void)state;
@@ -692,6 +712,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_black_before_any_frame),
         cmocka_unit_test(test_enumeration),
+        cmocka_unit_test(test_strings_through_libusb),
         cmocka_unit_test(test_teapot_panel_size),
         cmocka_unit_test(test_larger_frames_cropped),
         cmocka_unit_test(test_smaller_frames_centred),
