@@ -114,7 +114,15 @@ static void print_row(const row_t *r)
 
 int main(int argc, char **argv)
 {
-    int frames = argc > 1 ? atoi(argv[1]) : 3;
+    long frames = 3;
+    if (argc > 2) {
+        frames = 0; /* usage */
+    } else if (argc == 2) {
+        char *e;
+        frames = strtol(argv[1], &e, 10);
+        if (e == argv[1] || *e)
+            frames = 0;
+    }
     const char *cli = getenv("PL_CLI"), *ld = getenv("PL_LINEDEV");
     const char *node = getenv("PL_NODE"), *serve = getenv("PL_EMU_SERVE"), *img = getenv("PL_FW_IMAGE");
     if (frames < 1 || frames > 1000 || !cli || !ld) {
@@ -131,7 +139,7 @@ int main(int argc, char **argv)
     };
     int have_emu = node && *node && serve && *serve && img && *img;
     static const char *const raw[] = {NULL}, *const rld[] = {"--compress", "rld565", NULL};
-    printf("# the teapot streamed %d times at 240x240 through libusb, umockdev and the bridge\n", frames);
+    printf("# the teapot streamed %ld times at 240x240 through libusb, umockdev and the bridge\n", frames);
     printf("%-10s %-8s %8s %7s %7s %10s %5s %9s %9s %12s  %s\n", "device", "format", "wall s", "URBs", "bulk", "bytes",
            "t/o", "c/B bulk", "c/B run", "cyc/frame", "133 MHz keeps up with full speed?");
     int fails = 0;
@@ -148,11 +156,11 @@ int main(int argc, char **argv)
             continue;
         }
         row_t r;
-        if (!run(&dev, cli, devs[k].name, "rgb565", raw, frames, &r))
+        if (!run(&dev, cli, devs[k].name, "rgb565", raw, (int)frames, &r))
             print_row(&r);
         else
             fails++;
-        if (!run(&dev, cli, devs[k].name, "rld565", rld, frames, &r))
+        if (!run(&dev, cli, devs[k].name, "rld565", rld, (int)frames, &r))
             print_row(&r);
         else
             fails++;
