@@ -38,6 +38,7 @@ core_src = files(
   'src/engine.c',
   'src/shading.c',
   'src/engine_float.c',
+  'src/aa_float.c',
   'src/engine_rtl.c',
   'src/hwcfg.c',
   'src/ysort.c',

@@ -33,17 +33,22 @@ int rtl_pipe_init(rtl_pipe_t *p, const rtl_config_t *cfg, const rtl_storage_t *s
     for (int f = 0; f < RTL_NFIFOS; f++)
         fifo_init(&p->fifo[f], rtl_fifo_names[f], s->fifo_buf[f], (uint32_t)rtl_fifo_entry_size(f),
                   (uint32_t)rtl_fifo_depth(cfg, f));
-    if (ps_init(&p->ps, cfg, &p->fifo[F_PS_SU], &p->fifo[F_SU_PS], &p->mem, s->slots, s->links, s->n_slots, s->heads,
+    /* anti-aliasing: the blocks before LO run on the sample grid (aa.h) */
+    if (aa_check(cfg))
+        return -1;
+    rtl_config_t sc;
+    aa_sample_config(cfg, &sc);
+    if (ps_init(&p->ps, &sc, &p->fifo[F_PS_SU], &p->fifo[F_SU_PS], &p->mem, s->slots, s->links, s->n_slots, s->heads,
                 s->bucket_n, n_host))
         return -1;
-    if (su_init(&p->su, cfg, &p->fifo[F_PS_SU], &p->fifo[F_SU_SG], &p->fifo[F_SU_PS], &p->mem))
+    if (su_init(&p->su, &sc, &p->fifo[F_PS_SU], &p->fifo[F_SU_SG], &p->fifo[F_SU_PS], &p->mem))
         return -1;
     p->su.k = *k;
-    if (sg_init(&p->sg, cfg, &p->fifo[F_SU_SG], &p->fifo[F_SG_ZB], s->sg_table))
+    if (sg_init(&p->sg, &sc, &p->fifo[F_SU_SG], &p->fifo[F_SG_ZB], s->sg_table))
         return -1;
     if (lo_init(&p->lo, cfg, &p->mem, s->fb_rgb, s->tap_depth, s->tap_cov))
         return -1;
-    if (zb_init(&p->zb, cfg, &p->fifo[F_SG_ZB], &p->lo, s->lines[0], s->lines[1]))
+    if (zb_init(&p->zb, &sc, &p->fifo[F_SG_ZB], &p->lo, s->lines[0], s->lines[1]) || zb_set_aa(&p->zb, s->aa))
         return -1;
     if (link_init(&p->link, cfg))
         return -1;
@@ -197,6 +202,8 @@ int32_t rtl_unit_line(const rtl_pipe_t *p, int unit)
     case U_ZB: l = (int64_t)p->zb.st.lines; break;
     default: l = p->lo.active ? p->lo.line : (int64_t)p->lo.st.lines; break;
     }
+    if (unit == U_PS || unit == U_SU || unit == U_SG) /* anti-aliasing: sub-lines to pixel rows */
+        l /= aa_n(&p->cfg);
     if (l < 0)
         l = 0;
     if (l > p->cfg.height - 1)

@@ -8,6 +8,10 @@
  *
  * All storage is caller-owned (rtl_storage_t), sized from the configuration
  * with rtl_storage_sizes(); nothing here allocates.
+ * Anti-aliasing (zb.aa_samples = N > 1, aa.h): cfg is the pixel frame; PS, SU,
+ * SG and ZB get aa_sample_config(cfg) (W*N x H*N), so heads and bucket_n hold
+ * H*N entries, the host's patches are in sample coordinates, and LO (and the
+ * link) get cfg.
  */
 #ifndef RTL_PIPELINE_H
 #define RTL_PIPELINE_H
@@ -20,6 +24,7 @@
 #include "lo.h"
 #include "mem.h"
 #include "ps.h"
+#include "aa.h"
 #include "rtl.h"
 #include "sg.h"
 #include "su.h"
@@ -40,6 +45,7 @@ typedef struct rtl_storage {
     uint8_t *fb_rgb;             /* width * height * 3 */
     uint32_t *tap_depth;         /* width * height, or NULL */
     uint8_t *tap_cov;            /* width * height, or NULL */
+    aa_buf_t aa;                 /* anti-aliasing (aa.h): aa_buffer_sizes; unused (NULLs) when off */
 } rtl_storage_t;
 
 typedef struct rtl_pipe {

@@ -56,6 +56,10 @@ typedef struct rtl_config {
     int zb_pixels_per_clock;    /* zb.pixels_per_clock, default 1 */
     int zb_setup_cycles;        /* zb.setup_cycles: cycles per span set-up, default 2 */
     uint8_t colour[3];          /* surface colour, 8 bits per channel (render option) */
+    /* anti-aliasing (aa.h; issue 9 item 5): N x N ordered-grid samples per pixel,
+     * made as N sub-scan-lines per pixel row; 1 = off (then nothing changes) */
+    int zb_aa_samples;          /* zb.aa_samples: N in {1, 2, 4, 8, 16}, default 1 (render --aa) */
+    int zb_aa_resolve_per_clock; /* zb.aa_resolve_per_clock: pixels per clock of the sub-line resolve, default 4 */
     /* memory */
     int mem_bus_bytes;          /* mem.bus_bytes, default 8 */
     int mem_latency;            /* mem.latency: cycles before the first beat of a burst, default 20 */

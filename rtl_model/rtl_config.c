@@ -38,6 +38,8 @@ void rtl_config_default(rtl_config_t *c)
     c->colour[0] = 255;
     c->colour[1] = 219;
     c->colour[2] = 158;
+    c->zb_aa_samples = 1; /* anti-aliasing off (aa.h) */
+    c->zb_aa_resolve_per_clock = 4;
 
     c->mem_bus_bytes = 8;
     c->mem_latency = 20;

@@ -8,20 +8,27 @@
  * The pixel loop steps z and a between pixels, not after the last one (no
  * observable difference, and a one-pixel span's slope may be saturated).
  * A depth below 0 (rounding at a crossing) is stored as 0.
+ * Anti-aliasing (aa.h, zb.aa_samples = N > 1): a pixel cycle tests the up to
+ * N samples of one pixel, so a span's cost counts the pixels it touches; an
+ * EOL is 1 cycle, then aa_resolve's cycles (phase AA_RESOLVE), then for a
+ * row's last sub-line the hand-off (in the pop cycle when there is nothing
+ * to resolve).
  */
 #include "zb.h"
 
+#include <assert.h>
 #include <string.h>
 
 #define ZB__MAX_DIM 16384
 
-static void zb__clear(const rtl_config_t *cfg, zb_line_t *b)
+/* Clears the first w entries (the pixel width: cfg->width / N with AA). */
+static void zb__clear(const rtl_config_t *cfg, zb_line_t *b, int w)
 {
     uint32_t far = (uint32_t)fx_max(&cfg->z);
-    for (int i = 0; i < cfg->width; i++)
+    for (int i = 0; i < w; i++)
         b->depth[i] = far;
-    memset(b->rgb, 0, (size_t)cfg->width * 3);
-    memset(b->cov, 0, (size_t)cfg->width);
+    memset(b->rgb, 0, (size_t)w * 3);
+    memset(b->cov, 0, (size_t)w);
 }
 
 int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t buf0, zb_line_t buf1)
@@ -40,20 +47,37 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
         return -1;
     if (cfg->sg_frac_bits < 0 || cfg->sg_frac_bits > 24)
         return -1;
+    /* anti-aliasing: cfg is the sample grid (aa_sample_config), W*N wide */
+    if (aa_n(cfg) > 1 && (cfg->zb_aa_samples > AA_MAX_SAMPLES || (cfg->zb_aa_samples & (cfg->zb_aa_samples - 1)) ||
+                          cfg->width % aa_n(cfg) || cfg->height % aa_n(cfg) || cfg->zb_aa_resolve_per_clock < 1 ||
+                          cfg->zb_aa_resolve_per_clock > 64))
+        return -1;
     memset(z, 0, sizeof *z);
     z->cfg = *cfg;
     z->in = in;
     z->lo = lo;
     z->buf[0] = buf0;
     z->buf[1] = buf1;
+    aa_init(&z->aa, cfg);
     zb_reset(z);
+    return 0;
+}
+
+int zb_set_aa(zb_t *z, aa_buf_t b)
+{
+    if (aa_attach(&z->aa, b))
+        return -1;
+    z->aa_sub = (zb_line_t){b.sdepth, b.srgb, b.scov};
     return 0;
 }
 
 void zb_reset(zb_t *z)
 {
-    zb__clear(&z->cfg, &z->buf[0]);
-    zb__clear(&z->cfg, &z->buf[1]);
+    int w = z->cfg.width / z->aa.n; /* the pixel width */
+    zb__clear(&z->cfg, &z->buf[0], w);
+    zb__clear(&z->cfg, &z->buf[1], w);
+    aa_reset(&z->aa);
+    z->aa_last = 0;
     z->back = 0;
     z->phase = ZB_P_IDLE;
     z->countdown = 0;
@@ -114,6 +138,8 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
             b->rgb[3 * i + c] = (uint8_t)(v > 255 ? 255 : v);
         }
         z->st.pixels_written++;
+        if (z->aa.n > 1) /* anti-aliasing: the resolve's written range */
+            aa_mark(&z->aa, i);
     } else {
         z->st.depth_rejects++;
     }
@@ -123,6 +149,19 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
     }
     z->i = i + 1;
 }
+
+/* One pixel cycle: the samples of one pixel in the span (one sample without
+ * anti-aliasing; up to N with it, aa.h). */
+static void zb__pixel_cycle(zb_t *z, zb_line_t *b)
+{
+    int32_t p = z->i >> z->aa.shift;
+    do
+        zb__pixel(z, b);
+    while (z->i <= z->i1 && (z->i >> z->aa.shift) == p);
+}
+
+/* The buffer the span loop writes: the AA sub-line, or the back line. */
+static zb_line_t *zb__target(zb_t *z) { return z->aa.n > 1 ? &z->aa_sub : &z->buf[z->back]; }
 
 static unit_state_t zb__handoff(zb_t *z)
 {
@@ -137,6 +176,7 @@ static unit_state_t zb__handoff(zb_t *z)
 
 void zb_tick(zb_t *z)
 {
+    assert(z->aa.ready); /* zb_set_aa was called when zb.aa_samples > 1 */
     unit_state_t s = U_BUSY;
     switch (z->phase) {
     case ZB_P_IDLE: {
@@ -146,6 +186,19 @@ void zb_tick(zb_t *z)
         }
         rtl_span_t sp;
         fifo_pop(z->in, &sp);
+        if (sp.kind == K_EOL && z->aa.n > 1) { /* anti-aliasing: resolve the sub-line (aa.h) */
+            z->aa_last = aa_last(&z->aa, sp.y);
+            z->line = sp.y >> z->aa.shift;
+            zb_line_t *b = &z->buf[z->back];
+            z->countdown = aa_resolve(&z->aa, &z->st.aa, sp.y, b->depth, b->rgb, b->cov);
+            if (z->countdown > 0) {
+                z->phase = ZB_P_AA_RESOLVE;
+            } else if (z->aa_last) {
+                z->phase = ZB_P_HANDOFF;
+                s = zb__handoff(z);
+            }
+            break;
+        }
         if (sp.kind == K_EOL) {
             z->line = sp.y;
             z->phase = ZB_P_HANDOFF;
@@ -165,13 +218,18 @@ void zb_tick(zb_t *z)
             z->phase = z->i <= z->i1 ? ZB_P_PIXELS : ZB_P_IDLE;
         break;
     case ZB_P_PIXELS: {
-        zb_line_t *b = &z->buf[z->back];
+        zb_line_t *b = zb__target(z);
         for (int k = 0; k < z->cfg.zb_pixels_per_clock && z->i <= z->i1; k++)
-            zb__pixel(z, b);
+            zb__pixel_cycle(z, b);
+        z->st.aa.pixel_cycles += (uint64_t)(z->aa.n > 1);
         if (z->i > z->i1)
             z->phase = ZB_P_IDLE;
         break;
     }
+    case ZB_P_AA_RESOLVE:
+        if (--z->countdown == 0)
+            z->phase = z->aa_last ? ZB_P_HANDOFF : ZB_P_IDLE;
+        break;
     case ZB_P_HANDOFF:
         s = zb__handoff(z);
         break;
@@ -198,9 +256,15 @@ void zb_tick(zb_t *z)
  *  - HANDOFF while LO is active: stall_out, changes nothing; LO becomes ready
  *    only in a tick that finishes its write (not quiet).
  *  - anything else (a pop, a hand-off): 0. */
+/* Pixel cycles left in the span: pixels (groups of samples with AA) over P. */
+static uint64_t zb__pixel_groups(const zb_t *z)
+{
+    return (uint64_t)((int64_t)(z->i1 >> z->aa.shift) - (z->i >> z->aa.shift) + 1);
+}
+
 static uint64_t zb__pixel_ticks(const zb_t *z)
 {
-    uint64_t n = (uint64_t)((int64_t)z->i1 - z->i + 1), ppc = (uint64_t)z->cfg.zb_pixels_per_clock;
+    uint64_t n = zb__pixel_groups(z), ppc = (uint64_t)z->cfg.zb_pixels_per_clock;
     return (n + ppc - 1) / ppc;
 }
 
@@ -218,6 +282,13 @@ uint64_t zb_quiet(const zb_t *z)
         break;
     case ZB_P_HANDOFF:
         return lo_can_accept(z->lo) ? 0 : RTL_QUIET_FOREVER;
+    case ZB_P_AA_RESOLVE:
+        /* countdown busy ticks, the last moving to HANDOFF (quiet only while LO
+         * cannot accept: then it stalls for ever) or IDLE (as after SETUP) */
+        if (z->aa_last)
+            return lo_can_accept(z->lo) ? z->countdown : RTL_QUIET_FOREVER;
+        q = z->countdown;
+        break;
     default:
         return 0;
     }
@@ -226,6 +297,14 @@ uint64_t zb_quiet(const zb_t *z)
 
 void zb_skip(zb_t *z, uint64_t k)
 {
+    if (z->phase == ZB_P_AA_RESOLVE) {
+        uint64_t t = k < z->countdown ? k : z->countdown;
+        z->countdown -= (uint32_t)t;
+        unit_count_n(&z->st.u, U_BUSY, t);
+        k -= t;
+        if (z->countdown == 0)
+            z->phase = z->aa_last ? ZB_P_HANDOFF : ZB_P_IDLE;
+    }
     if (z->phase == ZB_P_SETUP) {
         uint64_t t = k < z->countdown ? k : z->countdown;
         z->countdown -= (uint32_t)t;
@@ -236,11 +315,13 @@ void zb_skip(zb_t *z, uint64_t k)
     }
     if (k > 0 && z->phase == ZB_P_PIXELS) {
         uint64_t r = zb__pixel_ticks(z), t = k < r ? k : r;
-        uint64_t n = (uint64_t)((int64_t)z->i1 - z->i + 1), m = t * (uint64_t)z->cfg.zb_pixels_per_clock;
-        zb_line_t *b = &z->buf[z->back];
+        uint64_t n = zb__pixel_groups(z), m = t * (uint64_t)z->cfg.zb_pixels_per_clock;
+        zb_line_t *b = zb__target(z);
         for (m = m < n ? m : n; m > 0; m--)
-            zb__pixel(z, b);
+            zb__pixel_cycle(z, b);
         unit_count_n(&z->st.u, U_BUSY, t);
+        if (z->aa.n > 1)
+            z->st.aa.pixel_cycles += t;
         k -= t;
         if (z->i > z->i1)
             z->phase = ZB_P_IDLE;

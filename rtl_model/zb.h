@@ -14,6 +14,9 @@
  * colour[i][c] = min(255, (aq * colour[c] + 2^(A-1)) >> A) with
  * aq = clamp(a >> sg.frac_bits, 0, 2^A) and A = fmt.attr_bits; else a depth
  * reject. Then z += dz, a += da.
+ * Anti-aliasing (zb.aa_samples = N > 1): ZB runs on the sample grid and
+ * resolves each sub-line into the pixel row, see aa.h; with N = 1 (default)
+ * nothing below changes.
  * On EOL(j): ZB hands the back buffer (line j) to LO when LO can take it
  * (stall_out otherwise) and continues in the other buffer, which LO cleared.
  */
@@ -22,6 +25,7 @@
 
 #include <stdint.h>
 
+#include "aa.h"
 #include "fifo.h"
 #include "lo.h"
 #include "rtl.h"
@@ -35,9 +39,11 @@ typedef struct zb_line {
 typedef struct zb_stats {
     unit_stats_t u;
     uint64_t spans, pixels_tested, pixels_written, depth_rejects, lines;
+    aa_stats_t aa;     /* anti-aliasing (aa.h); all 0 when off */
 } zb_stats_t;
 
-typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF } zb_phase_t;
+typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF,
+                        ZB_P_AA_RESOLVE /* anti-aliasing: the sub-line resolve (aa.h) */ } zb_phase_t;
 
 typedef struct zb {
     rtl_config_t cfg;
@@ -51,11 +57,17 @@ typedef struct zb {
     int32_t i, i1;     /* next pixel, last pixel of the span */
     fx_t z, dz, a, da; /* with sg.frac_bits extra fraction bits */
     int32_t line;      /* line of the handoff */
+    aa_t aa;           /* anti-aliasing unit (aa.h); off when zb.aa_samples = 1 */
+    zb_line_t aa_sub;  /* its sub-line sample buffer as a line (W*N) */
+    int aa_last;       /* the resolve under way ends a pixel row */
     zb_stats_t st;
 } zb_t;
 
 int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t buf0, zb_line_t buf1);
 void zb_reset(zb_t *z);
+/* Anti-aliasing: attach the aa.h storage after zb_init and before the first
+ * tick (required when zb.aa_samples > 1, a no-op otherwise); -1 if missing. */
+int zb_set_aa(zb_t *z, aa_buf_t b);
 void zb_tick(zb_t *z);
 /* Idle-stretch skipping, see rtl.h. */
 uint64_t zb_quiet(const zb_t *z);

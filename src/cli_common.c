@@ -87,6 +87,16 @@ int cli_view_hw_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo,
     }
 }
 
+int cli_aa_option(const char *cmd, const char *arg, int *n)
+{
+    long v;
+    int rc = parse_long(arg, 1, 16, &v);
+    if (rc || (v & (v - 1)) != 0)
+        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--aa", arg, "1 (off), 2, 4, 8 or 16");
+    *n = (int)v;
+    return 0;
+}
+
 int cli_hw_build(const cli_hw_opts_t *ho, rtl_config_t *hw)
 {
     pl_diag_t d = {0};

@@ -69,6 +69,15 @@ int cli_view_hw_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo,
  * message. */
 int cli_hw_build(const cli_hw_opts_t *ho, rtl_config_t *hw);
 
+/* --aa N (anti-aliasing, docs/antialiasing.md): N in {1, 2, 4, 8, 16}, else
+ * "patchline CMD: --aa ARG: out of range (...)" (exit 1) or a usage error for
+ * bad syntax. Returns 0 with *n set, or the exit code. */
+int cli_aa_option(const char *cmd, const char *arg, int *n);
+#define CLI_AA_HELP                                                                                              \
+    "      --aa N              anti-aliasing: N x N samples per pixel as N sub-scan-lines per\n"                \
+    "                          row, N = 1 (off, default), 2, 4, 8 or 16 (engines float and rtl;\n"              \
+    "                          rtl: zb.aa_samples); see docs/antialiasing.md\n"
+
 /* The camera: the scene's default view at vo's size, the options given
  * replacing the matching parts, and without --light the light from over the
  * viewer's left shoulder. Returns camera_init's result (message in d). */

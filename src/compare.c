@@ -195,6 +195,7 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     render_opts_default(&ro);
     ro.flat_tol = tol;
     ro.hw = &hw;
+    ro.aa = hw.zb_aa_samples; /* --aa: engines float and rtl anti-alias alike; raycast ignores it */
     ro.on_piece = cmp_on_piece;
     ro.piece_ctx = &es;
     if ((rc = cmp_render(eng, &ss, cam, &ro, &fe, &r->st, d)))
@@ -252,7 +253,7 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     }
     cmp_pixels(&fe, &fr, r, heat);
     if (heat) {
-        framebuffer_t hm = {fe.width, fe.height, heat, NULL, NULL};
+        framebuffer_t hm = {fe.width, fe.height, heat, NULL, NULL, NULL};
         rc = image_write_rgb(heatmap_path, &hm, d);
         free(heat);
     }

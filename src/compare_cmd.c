@@ -31,6 +31,8 @@ static void compare_help(FILE *f)
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --tolerance PX      flatness tolerance in pixels, (0, 64] (default 0.5; for\n"
           "                          engine rtl it also sets su.flatness_px)\n"
+          CLI_AA_HELP
+          "                          (both engines; raycast stays a pixel-centre reference)\n"
           "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
           "      --json FILE.json    write the metrics as JSON\n"
           "  -q, --quiet             print nothing but errors and warnings\n"
@@ -50,7 +52,7 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON };
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_AA };
 
 int cmd_compare(int argc, char **argv)
 {
@@ -59,6 +61,7 @@ int cmd_compare(int argc, char **argv)
         {"engine", required_argument, NULL, OPT_ENGINE},   {"against", required_argument, NULL, OPT_AGAINST},
         {"heatmap", required_argument, NULL, OPT_HEAT},    {"json", required_argument, NULL, OPT_JSON},
         {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
+        {"aa", required_argument, NULL, OPT_AA},
         {NULL, 0, NULL, 0},
     };
     cli_view_opts_t vo;
@@ -66,7 +69,7 @@ int cmd_compare(int argc, char **argv)
     cli_opts_init(&vo, &ho);
     const char *engine_name = ENGINE_DEFAULT, *against_name = "raycast";
     const char *heat_path = NULL, *json_path = NULL;
-    int quiet = 0, c, rc;
+    int quiet = 0, c, rc, aa = 0; /* aa: --aa N, 0 if not given */
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
@@ -77,6 +80,10 @@ int cmd_compare(int argc, char **argv)
         case OPT_AGAINST: against_name = optarg; break;
         case OPT_HEAT: heat_path = optarg; break;
         case OPT_JSON: json_path = optarg; break;
+        case OPT_AA:
+            if ((rc = cli_aa_option("compare", optarg, &aa)))
+                return rc;
+            break;
         default:
             if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
                 return rc;
@@ -86,6 +93,8 @@ int cmd_compare(int argc, char **argv)
     rtl_config_t hw;
     if ((rc = cli_hw_build(&ho, &hw)))
         return rc;
+    if (aa)
+        hw.zb_aa_samples = aa; /* --aa N is zb.aa_samples = N; both engines read it (compare.c) */
     const engine_t *eng;
     if ((rc = cli_scene_and_engine("compare", argc, argv, engine_name, &eng)))
         return rc;
@@ -94,6 +103,8 @@ int cmd_compare(int argc, char **argv)
                                                              : NULL;
     if (!ref)
         return usage_error("unknown reference (float or raycast)", against_name);
+    if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
+        return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
 
     scene_t scene = {0};
     camera_t cam;

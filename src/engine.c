@@ -39,6 +39,15 @@ void fb_clear(framebuffer_t *fb)
     memset(fb->mask, 0, n);
     for (size_t k = 0; k < n; k++)
         fb->depth[k] = 1.0f;
+    if (fb->cov)
+        memset(fb->cov, 0, n * sizeof *fb->cov);
+}
+
+int fb_alloc_cov(framebuffer_t *fb)
+{
+    free(fb->cov);
+    fb->cov = calloc((size_t)fb->width * (size_t)fb->height, sizeof *fb->cov);
+    return fb->cov ? PL_OK : PL_ERR_NOMEM;
 }
 
 void fb_free(framebuffer_t *fb)
@@ -46,6 +55,7 @@ void fb_free(framebuffer_t *fb)
     free(fb->rgb);
     free(fb->depth);
     free(fb->mask);
+    free(fb->cov);
     memset(fb, 0, sizeof *fb);
 }
 

@@ -20,11 +20,16 @@ typedef struct framebuffer {
     uint8_t *rgb;   /* width*height*3, RGB888, row 0 at the top; linear intensity */
     float *depth;   /* width*height screen depth zs (smaller is nearer); 1.0 where empty */
     uint8_t *mask;  /* width*height, 1 where a surface was drawn */
+    float *cov;     /* NULL (fb_alloc), or width*height set by the caller (fb_alloc_cov): engines
+                       float and rtl write each pixel's coverage in [0, 1] there, the fraction of
+                       its --aa samples covered (0 or 1 without anti-aliasing) */
 } framebuffer_t;
 
 int fb_alloc(framebuffer_t *fb, int width, int height);
 void fb_clear(framebuffer_t *fb);
 void fb_free(framebuffer_t *fb);
+/* Adds the optional coverage plane (fb->cov), cleared to 0; PL_ERR_NOMEM. */
+int fb_alloc_cov(framebuffer_t *fb);
 uint64_t fb_covered(const framebuffer_t *fb);
 
 /* An observer of engine rtl's pipeline (waveforms, traces, per-line profiles):

@@ -23,6 +23,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "aa_float.h"
 #include "bezier.h"
 #include "ysort.h"
 
@@ -69,6 +70,11 @@ typedef struct lcf {
     int perpix;          /* shade per pixel (phong, blinn) */
     shade_params_t sp;
     long jcur;           /* the scan line being converted */
+    /* anti-aliasing (--aa N, aa_float.h): w, h, the patches and jcur are on the
+     * N x N sample grid; tol_xy = flat_tol * N (the same tolerance in pixels) */
+    int aa;
+    double tol_xy;
+    aaf_t aaf;
 } lcf_t;
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -224,8 +230,8 @@ static void report_piece(const lcf_t *L, const piece_t *pc)
     r.vl = pc->g.vl;
     for (int k = 0; k < 4; k++) {
         vec3 s = pc->g.s[corner_i[k]][corner_j[k]];
-        r.x[k] = s.x;
-        r.y[k] = s.y;
+        r.x[k] = s.x / L->aa; /* anti-aliasing: samples to pixels */
+        r.y[k] = s.y / L->aa;
         r.z[k] = s.z;
     }
     L->o->on_piece(L->o->piece_ctx, &r);
@@ -360,7 +366,8 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
             L->zline[i] = z;
             if (L->perpix)
                 L->iline[i] = shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
-                                         eye_dir_at(L->cam, (double)i + 0.5, (double)L->jcur + 0.5));
+                                         eye_dir_at(L->cam, ((double)i + 0.5) / L->aa,
+                                                    ((double)L->jcur + 0.5) / L->aa));
             else
                 L->iline[i] = in;
             L->mline[i] = 1;
@@ -450,7 +457,7 @@ static int process_piece(lcf_t *L, int32_t id, long j)
     }
     piece_t *pc = &L->pool[id];
     int capped = pc->depth >= L->o->max_depth, dir = 0;
-    if (capped || lcf_flat(&pc->g, L->o->flat_tol, L->o->flat_tol * pc->g.zscale, &dir)) {
+    if (capped || lcf_flat(&pc->g, L->tol_xy, L->o->flat_tol * pc->g.zscale, &dir)) {
         L->st->flat_pieces++;
         L->st->depth_capped += (uint64_t)capped;
         int rc = emit_polygon(L, pc, j);
@@ -489,6 +496,7 @@ static void lcf_free(lcf_t *L)
     free(L->iline);
     free(L->mline);
     ysort_free(&L->ys);
+    aaf_free(&L->aaf);
 }
 
 static uint8_t to8(double v)
@@ -510,8 +518,13 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     L.cam = cam;
     L.o = o;
     L.st = st;
-    L.w = fb->width;
-    L.h = fb->height;
+    /* Anti-aliasing (aa_float.h): the sample grid. */
+    if (!aaf_valid(o->aa))
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "float engine: --aa %d: must be 1, 2, 4, 8 or 16", o->aa);
+    L.aa = o->aa;
+    L.tol_xy = o->flat_tol * L.aa;
+    L.w = fb->width * L.aa;
+    L.h = fb->height * L.aa;
     L.sp = render_opts_shade_params(o);
     L.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
     st->patches = ss->count;
@@ -521,7 +534,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     L.zline = malloc((size_t)L.w * sizeof *L.zline);
     L.iline = malloc((size_t)L.w * sizeof *L.iline);
     L.mline = malloc((size_t)L.w);
-    if (rc || !L.zline || !L.iline || !L.mline)
+    if (rc || !L.zline || !L.iline || !L.mline || (L.aa > 1 && aaf_init(&L.aaf, L.aa, fb->width)))
         goto nomem;
     fb_clear(fb);
 
@@ -529,6 +542,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     for (size_t k = 0; k < ss->count; k++) {
         double x0, x1, y0, y1;
         piece_bounds(&ss->patches[k], &x0, &x1, &y0, &y1);
+        x0 *= L.aa, x1 *= L.aa, y0 *= L.aa, y1 *= L.aa; /* anti-aliasing: sample grid (exact) */
         long line = ysort_line_of(y0);
         if (x1 < 0.5 || x0 > L.w - 0.5 || y1 < 0.5 || line >= L.h) {
             st->culled_pieces++;
@@ -539,6 +553,11 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             goto nomem;
         L.pool[id].g = ss->patches[k];
         L.pool[id].depth = 0;
+        for (int i = 0; i < 4 && L.aa > 1; i++) /* anti-aliasing: to the sample grid */
+            for (int m = 0; m < 4; m++) {
+                L.pool[id].g.s[i][m].x *= L.aa;
+                L.pool[id].g.s[i][m].y *= L.aa;
+            }
         if (ysort_push(&L.ys, (int)line, id))
             goto nomem;
     }
@@ -570,6 +589,16 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             L.mline[i] = 0;
         }
         scan_active(&L, j);
+        if (L.aa > 1) { /* anti-aliasing: accumulate the sub-line; the row after its last */
+            aaf_subline(&L.aaf, L.zline, L.iline, L.mline, o->colour);
+            if (j % L.aa == L.aa - 1) {
+                aaf_row(&L.aaf, fb, j / L.aa);
+                long r = j / L.aa + 1, hp = fb->height, stp = hp / 100 > 0 ? hp / 100 : 1;
+                if (o->progress && (r % stp == 0 || r == hp))
+                    o->progress(o->progress_ctx, (int)r, (int)hp);
+            }
+            continue;
+        }
         uint8_t *row = fb->rgb + (size_t)j * (size_t)L.w * 3;
         for (int i = 0; i < L.w; i++) {
             if (!L.mline[i])
@@ -580,6 +609,8 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             row[3 * i + 2] = to8(in * o->colour.z);
             fb->depth[(size_t)j * L.w + i] = (float)L.zline[i];
             fb->mask[(size_t)j * L.w + i] = 1;
+            if (fb->cov)
+                fb->cov[(size_t)j * L.w + i] = 1.0f;
         }
         if (o->progress && ((j + 1) % step == 0 || j + 1 == L.h))
             o->progress(o->progress_ctx, (int)j + 1, L.h);

@@ -31,6 +31,7 @@ typedef struct host {
     rtl_piece_t *out;
     int32_t n, cap;
     engine_stats_t *st;
+    int aa;            /* anti-aliasing: zb.aa_samples N; patches are scaled by N (rtl_model/aa.h) */
 } host_t;
 
 static int fits_xy(const host_t *h, const spatch_t *p)
@@ -53,7 +54,7 @@ static int offscreen(const host_t *h, const spatch_t *p)
             y0 = fmin(y0, p->s[i][j].y);
             y1 = fmax(y1, p->s[i][j].y);
         }
-    return x1 < 0.5 || y1 < 0.5 || x0 > h->cfg.width - 0.5 || y0 > h->cfg.height - 0.5;
+    return x1 < 0.5 || y1 < 0.5 || x0 > h->cfg.width * h->aa - 0.5 || y0 > h->cfg.height * h->aa - 0.5;
 }
 
 static int quantise(host_t *h, const spatch_t *p)
@@ -135,9 +136,10 @@ static void drain_tap(su_t *su, const render_opts_t *o)
         r.v0 = q->v0;
         r.ul = q->ul;
         r.vl = q->vl;
+        double sc = aa_n(&su->cfg); /* anti-aliasing: sample coordinates to pixels (exact) */
         for (int k = 0; k < 4; k++) {
-            r.x[k] = fx_to_double(q->x[k], &su->cfg.xy);
-            r.y[k] = fx_to_double(q->y[k], &su->cfg.xy);
+            r.x[k] = fx_to_double(q->x[k], &su->cfg.xy) / sc;
+            r.y[k] = fx_to_double(q->y[k], &su->cfg.xy) / sc;
             r.z[k] = fx_to_double(q->z[k], &su->cfg.z);
         }
         o->on_piece(o->piece_ctx, &r);
@@ -166,6 +168,15 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cfg.colour[1] = to8c(o->colour.y);
     h.cfg.colour[2] = to8c(o->colour.z);
     h.tol = h.cfg.su_flatness_px;
+    /* Anti-aliasing: N x N samples per pixel (rtl_model/aa.h). */
+    h.aa = aa_n(&h.cfg);
+    if (o->aa > 1 && o->aa != h.aa)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: --aa %d but zb.aa_samples = %d; give one of them", o->aa,
+                           h.cfg.zb_aa_samples);
+    if (aa_check(&h.cfg))
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: --aa/zb.aa_samples %d at %dx%d: N must be 1, 2, 4, 8 or 16 and W*N, H*N at most %d",
+                           h.cfg.zb_aa_samples, h.cfg.width, h.cfg.height, AA_MAX_DIM);
 
     /* Normalised world frame: centred on the look-at point, scaled by a power
      * of two so that the scene and the eye fit half the w format's range. */
@@ -186,7 +197,13 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->near_splits = ss->near_splits;
     st->near_culled = ss->near_culled + ss->near_capped;
     for (size_t k = 0; k < ss->count; k++) {
-        int rc = guard(&h, &ss->patches[k], 0);
+        spatch_t sp = ss->patches[k];
+        for (int i = 0; i < 4 && h.aa > 1; i++) /* anti-aliasing: to the sample grid */
+            for (int j = 0; j < 4; j++) {
+                sp.s[i][j].x *= h.aa;
+                sp.s[i][j].y *= h.aa;
+            }
+        int rc = guard(&h, &sp, 0);
         if (rc) {
             free(h.out);
             return pl_diag_set(d, rc, NULL, 0, "rtl: out of memory quantising the scene");
@@ -204,8 +221,8 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     s.slots = malloc((size_t)n_slots * sizeof *s.slots);
     s.links = malloc((size_t)n_slots * sizeof *s.links);
     s.n_slots = n_slots;
-    s.heads = malloc((size_t)c->height * sizeof *s.heads);
-    s.bucket_n = malloc((size_t)c->height * sizeof *s.bucket_n);
+    s.heads = malloc((size_t)c->height * (size_t)h.aa * sizeof *s.heads); /* sample lines (aa.h) */
+    s.bucket_n = malloc((size_t)c->height * (size_t)h.aa * sizeof *s.bucket_n);
     s.sg_table = malloc((size_t)c->sg_max_active * sizeof *s.sg_table);
     size_t npx = (size_t)c->width * (size_t)c->height;
     for (int b = 0; b < 2; b++) {
@@ -213,6 +230,18 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         s.lines[b].rgb = malloc((size_t)c->width * 3);
         s.lines[b].cov = malloc((size_t)c->width);
         bad |= !s.lines[b].depth || !s.lines[b].rgb || !s.lines[b].cov;
+    }
+    size_t aa_ns, aa_np; /* anti-aliasing storage (aa.h); none when off */
+    aa_buffer_sizes(c, &aa_ns, &aa_np);
+    if (h.aa > 1) {
+        s.aa.sdepth = malloc(aa_ns * sizeof *s.aa.sdepth);
+        s.aa.srgb = malloc(aa_ns * 3);
+        s.aa.scov = malloc(aa_ns);
+        s.aa.acc = malloc(aa_np * 3 * sizeof *s.aa.acc);
+        s.aa.cnt = malloc(aa_np * sizeof *s.aa.cnt);
+        s.aa.zmin = malloc(aa_np * sizeof *s.aa.zmin);
+        s.aa.tap_cnt = calloc(npx, sizeof *s.aa.tap_cnt);
+        bad |= !s.aa.sdepth || !s.aa.srgb || !s.aa.scov || !s.aa.acc || !s.aa.cnt || !s.aa.zmin || !s.aa.tap_cnt;
     }
     s.fb_rgb = fb->rgb;
     s.tap_depth = malloc(npx * sizeof *s.tap_depth);
@@ -283,6 +312,9 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     double zscale = ldexp(1.0, -(int)c->z.frac_bits);
     for (size_t q = 0; q < npx; q++)
         fb->depth[q] = fb->mask[q] ? (float)((double)s.tap_depth[q] * zscale) : 1.0f;
+    if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
+        for (size_t q = 0; q < npx; q++)
+            fb->cov[q] = h.aa > 1 ? (float)s.aa.tap_cnt[q] / (float)(h.aa * h.aa) : (float)(fb->mask[q] != 0);
     st->splits = st->hw.su.splits;
     st->flat_pieces = st->hw.su.flat;
     st->culled_pieces = st->hw.su.culled + st->hw.ps.dropped;
@@ -318,6 +350,13 @@ done:
         free(s.lines[b].cov);
     }
     free(s.tap_depth);
+    free(s.aa.sdepth);
+    free(s.aa.srgb);
+    free(s.aa.scov);
+    free(s.aa.acc);
+    free(s.aa.cnt);
+    free(s.aa.zmin);
+    free(s.aa.tap_cnt);
     free(pipe);
     free(h.out);
     clock_gettime(CLOCK_MONOTONIC, &t1);

@@ -79,6 +79,11 @@ static const hw_key_t hw_keys[] = {
 
     {"zb", "pixels_per_clock", HW_INT, OFF(zb_pixels_per_clock), 1, 64, "z-buffer pixels per clock"},
     {"zb", "setup_cycles", HW_INT, OFF(zb_setup_cycles), 1, 100, "cycles per span set-up"},
+    /* anti-aliasing (rtl_model/aa.h) */
+    {"zb", "aa_samples", HW_POW2, OFF(zb_aa_samples), 1, 16,
+     "anti-aliasing: N sub-scan-lines per pixel row, N x N samples per pixel (1: off)"},
+    {"zb", "aa_resolve_per_clock", HW_INT, OFF(zb_aa_resolve_per_clock), 1, 64,
+     "anti-aliasing: pixels per clock of the resolve after each sub-line"},
 
     {"mem", "bus_bytes", HW_POW2, OFF(mem_bus_bytes), 1, 128, "memory bus width in bytes"},
     {"mem", "latency", HW_INT, OFF(mem_latency), 0, 10000, "cycles before the first beat of a burst"},

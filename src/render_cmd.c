@@ -44,6 +44,7 @@ static void render_help(FILE *f)
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
           "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
           "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
+          CLI_AA_HELP
           "      --vcd FILE.vcd      engine rtl: Value Change Dump of the pipeline (GTKWave)\n"
           "      --vcd-lines Y0:Y1   record only while SU works on scan lines Y0..Y1\n"
           "      --vcd-cycles C0:C1  record only cycles C0..C1 (Y1 or C1 may be empty: to the end)\n"
@@ -86,7 +87,7 @@ static void on_progress(void *ctx, int done, int total)
 }
 
 enum { OPT_ENGINE = CLI_OPT_OWN, OPT_DEPTH, OPT_STATS, OPT_PRINT_HW, OPT_VCD, OPT_VCD_LINES, OPT_VCD_CYCLES,
-       OPT_TRACE, OPT_PER_LINE, OPT_CULL, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT };
+       OPT_TRACE, OPT_PER_LINE, OPT_CULL, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA };
 
 /* --reflectance, --gloss, --exponent: a finite value in [lo, hi]. */
 static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
@@ -110,13 +111,14 @@ int cmd_render(int argc, char **argv)
         {"cull-backfaces", no_argument, NULL, OPT_CULL},
         {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
         {"gloss", required_argument, NULL, OPT_GLOSS},  {"exponent", required_argument, NULL, OPT_EXPONENT},
+        {"aa", required_argument, NULL, OPT_AA},
         {NULL, 0, NULL, 0},
     };
     const char *out = NULL, *depth_out = NULL, *stats_out = NULL, *engine_name = ENGINE_DEFAULT;
     cli_view_opts_t vo;
     cli_hw_opts_t ho;
     cli_opts_init(&vo, &ho);
-    int quiet = 0, print_hw = 0, cull = 0;
+    int quiet = 0, print_hw = 0, cull = 0, aa = 0; /* aa: --aa N, 0 if not given */
     render_opts_t ro;
     render_opts_default(&ro);
     const char *vcd_path = NULL, *trace_path = NULL, *perline_path = NULL;
@@ -132,6 +134,10 @@ int cmd_render(int argc, char **argv)
         case 'h': render_help(stdout); return 0;
         case OPT_PRINT_HW: print_hw = 1; break;
         case OPT_CULL: cull = 1; break;
+        case OPT_AA:
+            if ((rc = cli_aa_option("render", optarg, &aa)))
+                return rc;
+            break;
         case OPT_SHADING:
             if (shade_model_parse(optarg, &ro.shading))
                 return usage_error("unknown shading model (gouraud, phong or blinn):", optarg);
@@ -174,6 +180,8 @@ int cmd_render(int argc, char **argv)
         return rc;
     if (cull)
         hw.su_cull_backfaces = 1;
+    if (aa)
+        hw.zb_aa_samples = aa; /* --aa N is zb.aa_samples = N */
     if (print_hw) {
         hwcfg_print(stdout, &hw);
         return 0;
@@ -189,6 +197,9 @@ int cmd_render(int argc, char **argv)
     if (eng == &engine_rtl && ro.shading != SHADE_GOURAUD)
         return usage_error("engine rtl has Gouraud only (issue 9; use --engine float or raycast): --shading",
                            shade_model_name(ro.shading));
+
+    if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
+        return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
 
     scene_t scene = {0};
     camera_t cam;
@@ -211,6 +222,7 @@ int cmd_render(int argc, char **argv)
     ro.flat_tol = ho.tol;
     ro.hw = &hw;
     ro.cull_backfaces = hw.su_cull_backfaces; /* --cull-backfaces, or su.cull_backfaces=1 */
+    ro.aa = hw.zb_aa_samples;                 /* --aa, or zb.aa_samples */
     progress_state ps = {isatty(2), -1};
     if (!quiet && ps.tty) {
         ro.progress = on_progress;

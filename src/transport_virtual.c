@@ -278,7 +278,7 @@ static int vb_close(plt_t *t, char *msg)
                 snprintf(msg, PLT_MSG_MAX, "virtual board: no frame completed; %s not written", v->png);
             rc = PLT_E_IO;
         } else {
-            framebuffer_t fb = {v->last_w, v->last_h, v->last_rgb, NULL, NULL};
+            framebuffer_t fb = {v->last_w, v->last_h, v->last_rgb, NULL, NULL, NULL};
             pl_diag_t d = {0};
             if (image_write_rgb(v->png, &fb, &d)) {
                 if (msg)

@@ -55,6 +55,8 @@ static const spec_t specs[] = {
     {"sg.frac_bits", K_INT, 0, 24, {0}},
     {"zb.pixels_per_clock", K_INT, 1, 64, {0}},
     {"zb.setup_cycles", K_INT, 1, 100, {0}},
+    {"zb.aa_samples", K_POW2, 1, 16, {0}},
+    {"zb.aa_resolve_per_clock", K_INT, 1, 64, {0}},
     {"mem.bus_bytes", K_POW2, 1, 128, {0}},
     {"mem.latency", K_INT, 0, 10000, {0}},
     {"mem.burst", K_INT, 1, 256, {0}},
@@ -111,6 +113,8 @@ static void assert_cfg_equal(const rtl_config_t *a, const rtl_config_t *b)
     assert_int_equal(a->sg_frac_bits, b->sg_frac_bits);
     assert_int_equal(a->zb_pixels_per_clock, b->zb_pixels_per_clock);
     assert_int_equal(a->zb_setup_cycles, b->zb_setup_cycles);
+    assert_int_equal(a->zb_aa_samples, b->zb_aa_samples);
+    assert_int_equal(a->zb_aa_resolve_per_clock, b->zb_aa_resolve_per_clock);
     assert_memory_equal(a->colour, b->colour, 3);
     assert_int_equal(a->mem_bus_bytes, b->mem_bus_bytes);
     assert_int_equal(a->mem_latency, b->mem_latency);
@@ -252,6 +256,8 @@ static void test_defaults(void **state)
     assert_int_equal(c.sg_frac_bits, 16);
     assert_int_equal(c.zb_pixels_per_clock, 1);
     assert_int_equal(c.zb_setup_cycles, 2);
+    assert_int_equal(c.zb_aa_samples, 1); /* anti-aliasing off: today's frames */
+    assert_int_equal(c.zb_aa_resolve_per_clock, 4);
     assert_int_equal(c.colour[0], 255);
     assert_int_equal(c.colour[1], 219);
     assert_int_equal(c.colour[2], 158);
@@ -337,6 +343,9 @@ static void test_set_each_key(void **state)
     SET("sg.frac_bits=0", e.sg_frac_bits = 0);
     SET("zb.pixels_per_clock=64", e.zb_pixels_per_clock = 64);
     SET("zb.setup_cycles=1", e.zb_setup_cycles = 1);
+    SET("zb.aa_samples=16", e.zb_aa_samples = 16);
+    SET("zb.aa_samples=1", e.zb_aa_samples = 1);
+    SET("zb.aa_resolve_per_clock=64", e.zb_aa_resolve_per_clock = 64);
     for (int b = 1; b <= 128; b *= 2) {
         char a[32];
         snprintf(a, sizeof a, "mem.bus_bytes=%d", b);
@@ -578,7 +587,8 @@ static void check_round_trip(const rtl_config_t *c)
                            "fmt.xy_int_bits=5", "fmt.xy_frac_bits=23", "fmt.z_bits=31", "fmt.w_int_bits=15",
                            "fmt.w_frac_bits=29", "fmt.attr_bits=15", "fmt.overflow=wrap", "ps.buffer=65535",
                            "sg.max_active=1048575", "sg.setup_cycles=99", "sg.frac_bits=23",
-                           "zb.pixels_per_clock=63", "zb.setup_cycles=99", "mem.bus_bytes=64", "mem.latency=9999",
+                           "zb.pixels_per_clock=63", "zb.setup_cycles=99", "zb.aa_samples=8",
+                           "zb.aa_resolve_per_clock=63", "mem.bus_bytes=64", "mem.latency=9999",
                            "mem.burst=255", "fifo.ps_su=1021", "fifo.su_ps=1022", "fifo.su_sg=1023",
                            "fifo.sg_zb=1019"};
     pl_diag_t d;
@@ -620,9 +630,13 @@ static void test_round_trip(void **state)
             case K_INT:
                 snprintf(a, sizeof a, "%s=%lld", s->key, s->min + (long long)(r % (uint64_t)(s->max - s->min + 1)));
                 break;
-            case K_POW2:
-                snprintf(a, sizeof a, "%s=%d", s->key, 1 << (r % 8));
+            case K_POW2: { /* a power of two in [min, max] */
+                int np = 0;
+                while ((s->min << np) <= s->max)
+                    np++;
+                snprintf(a, sizeof a, "%s=%lld", s->key, s->min << (r % (uint64_t)np));
                 break;
+            }
             case K_DBL: {
                 double v = (double)(r >> 11) / 9007199254740992.0 * (double)s->max;
                 if (v <= 0)
