@@ -117,6 +117,14 @@ static void add_hw(json_object *root, const engine_stats_t *st)
     OP(o, r->zb, pixels_written);
     OP(o, r->zb, depth_rejects);
     OP(o, r->zb, lines);
+    /* anti-aliasing (rtl_model/aa.h): the key, its counters and its storage; 0 when off */
+    json_object_object_add(o, "aa_samples", u64((uint64_t)aa_n(c)));
+    json_object_object_add(o, "aa_sublines", u64(r->zb.aa.sublines));
+    json_object_object_add(o, "aa_pixel_cycles", u64(r->zb.aa.pixel_cycles));
+    json_object_object_add(o, "aa_resolve_pixels", u64(r->zb.aa.resolve_pixels));
+    json_object_object_add(o, "aa_resolve_cycles", u64(r->zb.aa.resolve_cycles));
+    json_object_object_add(o, "aa_samples_covered", u64(r->zb.aa.samples_covered));
+    json_object_object_add(o, "aa_buffer_bytes", u64((aa_buffer_bits(c) + 7u) / 8u));
     add_unit(units, "zb", &r->unit[U_ZB], o);
     o = json_object_new_object();
     OP(o, r->lo, lines);
@@ -268,6 +276,13 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
+        if (aa_n(&st->hw_cfg) > 1) /* anti-aliasing (rtl_model/aa.h) */
+            fprintf(f, "  anti-aliasing: %d x %d samples, %llu sub-lines, ZB %llu pixel cycles, resolve %llu cycles "
+                       "(%llu pixels), %llu B of sample and accumulator buffers\n",
+                    aa_n(&st->hw_cfg), aa_n(&st->hw_cfg), (unsigned long long)r->zb.aa.sublines,
+                    (unsigned long long)r->zb.aa.pixel_cycles, (unsigned long long)r->zb.aa.resolve_cycles,
+                    (unsigned long long)r->zb.aa.resolve_pixels,
+                    (unsigned long long)((aa_buffer_bits(&st->hw_cfg) + 7u) / 8u));
         if (r->link_speed != RTL_LINK_NONE)
             fprintf(f, "  link: %s speed, %llu B a frame at %.3g MB/s (link-bound %.1f fps), busy %llu cycles, "
                        "LO waited %llu; limit: %s\n",

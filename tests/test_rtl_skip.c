@@ -1,7 +1,8 @@
 /* test_rtl_skip.c - idle-stretch skipping (rtl_pipe_step with skip on, the
  * default) against one rtl_pipe_tick per cycle (rtl_tick_each_cycle): the tea set
- * rendered at several configurations must give the same rtl_report_t, byte
- * for byte, and the same framebuffer (colour, coverage, depth). */
+ * rendered at several configurations (anti-aliasing among them) must give the
+ * same rtl_report_t, byte for byte, and the same framebuffer (colour,
+ * coverage, depth). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -46,6 +47,20 @@ static void cfg_mix(rtl_config_t *c)
     c->su_shade_cycles = 3;
 }
 
+/* Anti-aliasing (rtl_model/aa.h): the sub-line resolve phase, pixel cycles of
+ * up to N samples, the row hand-off after N sub-lines. */
+static void cfg_aa2(rtl_config_t *c) { rtl_config_default(c); c->zb_aa_samples = 2; }
+static void cfg_aa4_slow(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->zb_aa_samples = 4;
+    c->zb_aa_resolve_per_clock = 1;
+    c->zb_pixels_per_clock = 3;
+    c->fifo_sg_zb = 1;
+    c->mem_latency = 200;
+}
+static void cfg_aa8(rtl_config_t *c) { rtl_config_default(c); c->zb_aa_samples = 8; c->zb_aa_resolve_per_clock = 64; }
+
 static const struct {
     const char *name;
     void (*make)(rtl_config_t *c);
@@ -53,6 +68,8 @@ static const struct {
     {"defaults", cfg_default},     {"su.adders=1", cfg_adders1}, {"mem.latency=200", cfg_latency200},
     {"zb.pixels_per_clock=4", cfg_ppc4}, {"fifo depth 1", cfg_fifo1}, {"ps.buffer=0", cfg_ps0},
     {"su.stack_depth=1", cfg_stack1}, {"mix", cfg_mix},
+    {"zb.aa_samples=2", cfg_aa2}, {"aa 4, resolve 1/clk, 3 px/clk, fifo 1, latency 200", cfg_aa4_slow},
+    {"zb.aa_samples=8, resolve 64/clk", cfg_aa8},
 };
 
 static void check_scene(const char *scene, int w, int h)
