@@ -169,10 +169,12 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cfg.colour[2] = to8c(o->colour.z);
     h.tol = h.cfg.su_flatness_px;
     /* Anti-aliasing: N x N samples per pixel (rtl_model/aa.h). */
-    h.aa = aa_n(&h.cfg);
-    if (o->aa > 1 && o->aa != h.aa)
+    if (o->aa > 1 && aa_n(&h.cfg) == 1) /* render_opts_t.aa alone (an API caller) sets the key */
+        h.cfg.zb_aa_samples = o->aa;
+    else if (o->aa > 1 && o->aa != h.cfg.zb_aa_samples)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: --aa %d but zb.aa_samples = %d; give one of them", o->aa,
                            h.cfg.zb_aa_samples);
+    h.aa = aa_n(&h.cfg);
     if (aa_check(&h.cfg))
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: --aa/zb.aa_samples %d at %dx%d: N must be 1, 2, 4, 8 or 16 and W*N, H*N at most %d",

@@ -428,6 +428,38 @@ static void test_off_unchanged(void **state)
     fb_free(&b);
 }
 
+/* render_opts_t.aa alone sets engine rtl's zb.aa_samples; a conflict is refused. */
+static void test_api(void **state)
+{
+    (void)state;
+    framebuffer_t a, b;
+    engine_stats_t sa, sb;
+    render_cov(&engine_rtl, &g_fx.ss, &g_fx.cam, 128, 128, 2, NULL, &a, &sa);
+    render_opts_t o;
+    fixture_opts(&o, NULL, 0, NULL, NULL);
+    o.aa = 2;
+    assert_int_equal(fixture_render_opts(&g_fx, &engine_rtl, &o, &b, &sb), PL_OK);
+    assert_int_equal(sb.hw_cfg.zb_aa_samples, 2);
+    assert_memory_equal(a.rgb, b.rgb, 128 * 128 * 3);
+    assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+    fb_free(&b);
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.zb_aa_samples = 4;
+    fixture_opts(&o, &hw, 0, NULL, NULL);
+    o.aa = 2;
+    pl_diag_t d = {0};
+    memset(&sb, 0, sizeof sb);
+    assert_int_equal(engine_rtl.render(&g_fx.ss, &g_fx.cam, &o, &a, &sb, &d), PL_ERR_RANGE);
+    assert_non_null(strstr(d.msg, "--aa 2 but zb.aa_samples = 4"));
+    o.aa = 3; /* not a power of two: both engines refuse it */
+    hw.zb_aa_samples = 1;
+    assert_int_equal(engine_rtl.render(&g_fx.ss, &g_fx.cam, &o, &a, &sb, &d), PL_ERR_RANGE);
+    assert_int_equal(engine_float.render(&g_fx.ss, &g_fx.cam, &o, &a, &sb, &d), PL_ERR_RANGE);
+    assert_non_null(strstr(d.msg, "--aa 3"));
+    fb_free(&a);
+}
+
 /* ------------------------------------------------------ CLI */
 
 #define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 60000)
@@ -490,7 +522,8 @@ int main(void)
         cmocka_unit_test(test_resolve_unit),  cmocka_unit_test(test_polygon_float),
         cmocka_unit_test(test_polygon_rtl),   cmocka_unit_test(test_teapot_area),
         cmocka_unit_test(test_float_rtl_agree), cmocka_unit_test(test_rtl_costs),
-        cmocka_unit_test(test_off_unchanged), cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_off_unchanged), cmocka_unit_test(test_api),
+        cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
