@@ -121,6 +121,8 @@ typedef struct engine_stats {
     uint64_t fallbacks;      /* solves finished by the fallback method */
     uint64_t edges;          /* edges created */
     uint64_t silhouette_defaults; /* silhouette generator 'defaults' handled (paper sec. 4) */
+    uint64_t aa_samples;     /* anti-aliasing (--aa N): N * N samples per pixel; 0 when off. With it,
+                                span_pixels and pixels_written count samples */
     /* engine rtl only (has_hw): the hardware counters and the host's quantisation */
     int has_hw;
     rtl_report_t hw;

@@ -522,6 +522,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     if (!aaf_valid(o->aa))
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "float engine: --aa %d: must be 1, 2, 4, 8 or 16", o->aa);
     L.aa = o->aa;
+    st->aa_samples = L.aa > 1 ? (uint64_t)L.aa * (uint64_t)L.aa : 0;
     L.tol_xy = o->flat_tol * L.aa;
     L.w = fb->width * L.aa;
     L.h = fb->height * L.aa;

@@ -31,6 +31,7 @@ const stat_def_t stat_defs[] = {
     S(fallbacks, "solves finished by the fallback method"),
     S(edges, "edges created"),
     S(silhouette_defaults, "silhouette generator defaults handled"),
+    S(aa_samples, "anti-aliasing samples per pixel (N x N; 0: off)"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
@@ -226,8 +227,11 @@ int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_
     json_object *dv = json_object_new_object();
     double px = (double)v->width * v->height;
     json_object_object_add(dv, "coverage", json_object_new_double(st->covered_pixels / px));
+    /* per pixel: with anti-aliasing span_pixels counts samples, aa_samples of them a pixel */
+    double spp = st->aa_samples > 1 ? (double)st->aa_samples : 1.0;
     json_object_object_add(dv, "depth_complexity",
-                           json_object_new_double(st->covered_pixels ? (double)st->span_pixels / st->covered_pixels : 0.0));
+                           json_object_new_double(st->covered_pixels ? (double)st->span_pixels / spp / st->covered_pixels
+                                                                     : 0.0));
     json_object_object_add(dv, "pieces_per_patch",
                            json_object_new_double(st->patches ? (double)st->flat_pieces / st->patches : 0.0));
     json_object_object_add(root, "derived", dv);
@@ -291,8 +295,9 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
                     (unsigned long long)r->link.busy, (unsigned long long)r->link_stall,
                     r->link_bound ? "link" : "pipeline");
     }
-    double px = (double)v->width * v->height;
+    double px = (double)v->width * v->height, spp = st->aa_samples > 1 ? (double)st->aa_samples : 1.0;
     fprintf(f, "  coverage %.2f%%, depth complexity %.2f, %.1f flat pieces per patch, %.1f ms\n",
-            100.0 * st->covered_pixels / px, st->covered_pixels ? (double)st->span_pixels / st->covered_pixels : 0.0,
+            100.0 * st->covered_pixels / px,
+            st->covered_pixels ? (double)st->span_pixels / spp / st->covered_pixels : 0.0,
             st->patches ? (double)st->flat_pieces / st->patches : 0.0, st->time_ns / 1e6);
 }

@@ -124,6 +124,8 @@ static void check_polygon(const engine_t *eng, int n, const camera_t *cam)
     framebuffer_t fb;
     engine_stats_t st;
     render_cov(eng, &ss, cam, W, H, n, NULL, &fb, &st);
+    assert_int_equal(st.aa_samples, (uint64_t)n * (uint64_t)n); /* and span_pixels counts samples: */
+    assert_true(st.span_pixels >= (uint64_t)(1682.0 * n * n * 0.99));
     double emax_edge = 0.0, emax = 0.0, sum = 0.0, exact_sum = 0.0;
     for (int j = 0; j < H; j++)
         for (int i = 0; i < W; i++) {
