@@ -19,6 +19,10 @@
 #include <cmocka.h>
 
 #include "aa.h"
+#include "fifo.h"
+#include "lo.h"
+#include "mem.h"
+#include "zb.h"
 #include "fixture.h"
 #include "refimage.h"
 #include "runcli.h"
@@ -406,6 +410,104 @@ static void test_resolve_unit(void **state)
     assert_int_equal(aa_check(&c), -1);
 }
 
+/* ------------------------------------------------------ ZB with AA, cycle by cycle */
+
+/* A span in samples; x at G = 24 fraction bits, z at 40, a at 28 (defaults). */
+static rtl_span_t sspan(int32_t y, double xl, double xr, double z, double a)
+{
+    rtl_span_t s;
+    memset(&s, 0, sizeof s);
+    s.kind = K_ITEM;
+    s.y = y;
+    s.xl = (fx_t)llround(ldexp(xl, 24));
+    s.xr = (fx_t)llround(ldexp(xr, 24));
+    s.zl = s.zr = (fx_t)llround(ldexp(z, 40));
+    s.al = s.ar = (fx_t)llround(ldexp(a, 28));
+    return s;
+}
+
+/* ZB on an 8 x 2 frame with N = 2 (a 16 x 4 sample grid), a real LO and bus:
+ * the pixel cycles, the resolve cycles, the row hand-off after two
+ * sub-lines, and the resolved colours, by hand. */
+static void test_zb_bench(void **state)
+{
+    (void)state;
+    enum { PW = 8, PH = 2, N = 2 };
+    rtl_config_t c;
+    rtl_config_default(&c);
+    c.width = PW;
+    c.height = PH;
+    c.zb_aa_samples = N;
+    c.zb_aa_resolve_per_clock = 1;
+    rtl_config_t sc;
+    aa_sample_config(&c, &sc);
+    static uint32_t depth[2][PW], tdepth[PW * PH], sdepth[PW * N], zmin[PW], acc[PW * 3];
+    static uint8_t rgb[2][PW * 3], cov[2][PW], fb[PW * PH * 3], tcov[PW * PH], srgb[PW * N * 3], scov[PW * N];
+    static uint16_t cnt[PW], tap[PW * PH];
+    static rtl_span_t ib[4];
+    mem_t m;
+    lo_t lo;
+    zb_t z;
+    fifo_t in;
+    mem_init(&m, c.mem_bus_bytes, c.mem_latency, c.mem_burst);
+    fifo_init(&in, "sg_zb", ib, sizeof ib[0], 4);
+    assert_int_equal(lo_init(&lo, &c, &m, fb, tdepth, tcov), 0);
+    zb_line_t l0 = {depth[0], rgb[0], cov[0]}, l1 = {depth[1], rgb[1], cov[1]};
+    assert_int_equal(zb_init(&z, &sc, &in, &lo, l0, l1), 0);
+    assert_int_equal(zb_set_aa(&z, (aa_buf_t){NULL, srgb, scov, acc, cnt, zmin, tap}), -1); /* a buffer missing */
+    assert_int_equal(zb_set_aa(&z, (aa_buf_t){sdepth, srgb, scov, acc, cnt, zmin, NULL}), 0); /* the tap is optional */
+    assert_int_equal(zb_set_aa(&z, (aa_buf_t){sdepth, srgb, scov, acc, cnt, zmin, tap}), 0);
+    rtl_span_t feed[] = {
+        sspan(0, 2.0, 6.0, 0.5, 1.0), /* samples 2..5: pixels 1 and 2, 2 pixel cycles */
+        {.kind = K_EOL, .y = 0},       /* resolve pixels 1..2: 2 cycles */
+        sspan(1, 3.0, 4.0, 0.5, 1.0), /* sample 3: pixel 1, 1 pixel cycle */
+        sspan(1, 3.0, 4.0, 0.75, 0.5), /* behind it: rejected */
+        {.kind = K_EOL, .y = 1},       /* the row: pixels 1..2, 2 cycles, then the hand-off */
+        {.kind = K_EOL, .y = 2},       /* nothing written: 1 cycle */
+        {.kind = K_EOL, .y = 3},       /* row 1 out in the pop cycle (after LO is free) */
+    };
+    size_t nf = sizeof feed / sizeof feed[0], fi = 0;
+    uint64_t cyc = 0;
+    while (fi < nf || fifo_valid(&in) || z.phase != ZB_P_IDLE || lo.active) {
+        lo_tick(&lo);
+        zb_tick(&z);
+        mem_tick(&m);
+        if (fi < nf && fifo_ready(&in))
+            fifo_push(&in, &feed[fi++]);
+        fifo_sample(&in);
+        cyc++;
+        assert_int_equal(z.st.u.busy + z.st.u.stall_in + z.st.u.stall_out + z.st.u.idle, cyc);
+        assert_true(cyc < 100000);
+    }
+    const zb_stats_t *st = &z.st;
+    assert_int_equal(st->lines, 2);
+    assert_int_equal(lo.st.lines, 2);
+    assert_int_equal(st->pixels_tested, 4 + 1 + 1);
+    assert_int_equal(st->pixels_written, 5);
+    assert_int_equal(st->aa.pixel_cycles, 2 + 1 + 1);
+    assert_int_equal(st->aa.sublines, 4);
+    assert_int_equal(st->aa.resolve_cycles, 4);
+    assert_int_equal(st->aa.samples_covered, 5);
+    /* 3 spans x 2 set-up + 4 pixel cycles + 4 EOL pops + 4 resolve + 1 hand-off after a resolve */
+    assert_int_equal(st->u.busy, 6 + 4 + 4 + 4 + 1);
+    /* pixel 1: 3 of 4 samples at full intensity, (3 c + 2) >> 2; pixel 2: 2 of 4 */
+    const uint8_t col[3] = {255, 219, 158};
+    for (int k = 0; k < 3; k++) {
+        assert_int_equal(fb[3 * 1 + k], (3 * col[k] + 2) >> 2);
+        assert_int_equal(fb[3 * 2 + k], (2 * col[k] + 2) >> 2);
+        assert_int_equal(fb[3 * 0 + k], 0);
+        assert_int_equal(fb[3 * 3 + k], 0);
+    }
+    assert_int_equal(tcov[0], 0);
+    assert_int_equal(tcov[1], 1);
+    assert_int_equal(tcov[2], 1);
+    assert_int_equal(tdepth[1], 1u << 23); /* z 0.5 at 24 bits */
+    assert_int_equal(tap[1], 3);
+    assert_int_equal(tap[2], 2);
+    for (int i = 0; i < PW; i++) /* row 1 is empty */
+        assert_int_equal(tcov[PW + i], 0);
+}
+
 /* ------------------------------------------------------ off is today */
 
 static void test_off_unchanged(void **state)
@@ -521,7 +623,8 @@ static int group_teardown(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_resolve_unit),  cmocka_unit_test(test_polygon_float),
+        cmocka_unit_test(test_resolve_unit),  cmocka_unit_test(test_zb_bench),
+        cmocka_unit_test(test_polygon_float),
         cmocka_unit_test(test_polygon_rtl),   cmocka_unit_test(test_teapot_area),
         cmocka_unit_test(test_float_rtl_agree), cmocka_unit_test(test_rtl_costs),
         cmocka_unit_test(test_off_unchanged), cmocka_unit_test(test_api),
