@@ -36,6 +36,8 @@ static void compare_help(FILE *f)
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
           "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
           "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
+          CLI_AA_HELP
+          "                          (both engines; raycast stays a pixel-centre reference)\n"
           "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
           "      --json FILE.json    write the metrics as JSON\n"
           "  -q, --quiet             print nothing but errors and warnings\n"
@@ -55,7 +57,7 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT };
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA };
 
 /* --reflectance, --gloss, --exponent: a finite value in [lo, hi] (as render's). */
 static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
@@ -75,6 +77,7 @@ int cmd_compare(int argc, char **argv)
         {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
         {"gloss", required_argument, NULL, OPT_GLOSS},     {"exponent", required_argument, NULL, OPT_EXPONENT},
         {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
+        {"aa", required_argument, NULL, OPT_AA},
         {NULL, 0, NULL, 0},
     };
     cli_view_opts_t vo;
@@ -82,7 +85,7 @@ int cmd_compare(int argc, char **argv)
     cli_opts_init(&vo, &ho);
     const char *engine_name = ENGINE_DEFAULT, *against_name = "raycast";
     const char *heat_path = NULL, *json_path = NULL;
-    int quiet = 0, c, rc, shade_set = 0;
+    int quiet = 0, c, rc, shade_set = 0, aa = 0; /* aa: --aa N, 0 if not given */
     render_opts_t dro;
     render_opts_default(&dro);
     shade_params_t sp = render_opts_shade_params(&dro);
@@ -116,6 +119,10 @@ int cmd_compare(int argc, char **argv)
                 return rc;
             shade_set = 1;
             break;
+        case OPT_AA:
+            if ((rc = cli_aa_option("compare", optarg, &aa)))
+                return rc;
+            break;
         default:
             if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
                 return rc;
@@ -125,6 +132,8 @@ int cmd_compare(int argc, char **argv)
     rtl_config_t hw;
     if ((rc = cli_hw_build(&ho, &hw)))
         return rc;
+    if (aa)
+        hw.zb_aa_samples = aa; /* --aa N is zb.aa_samples = N; both engines read it (compare.c) */
     const engine_t *eng;
     if ((rc = cli_scene_and_engine("compare", argc, argv, engine_name, &eng)))
         return rc;
@@ -133,6 +142,8 @@ int cmd_compare(int argc, char **argv)
                                                              : NULL;
     if (!ref)
         return usage_error("unknown reference (float or raycast)", against_name);
+    if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
+        return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
 
     scene_t scene = {0};
     camera_t cam;

@@ -33,6 +33,7 @@ const stat_def_t stat_defs[] = {
     S(fallbacks, "solves finished by the fallback method"),
     S(edges, "edges created"),
     S(silhouette_defaults, "silhouette generator defaults handled"),
+    S(aa_samples, "anti-aliasing samples per pixel (N x N; 0: off)"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
@@ -119,6 +120,14 @@ static void add_hw(json_object *root, const engine_stats_t *st)
     OP(o, r->zb, pixels_written);
     OP(o, r->zb, depth_rejects);
     OP(o, r->zb, lines);
+    /* anti-aliasing (rtl_model/aa.h): the key, its counters and its storage; 0 when off */
+    json_object_object_add(o, "aa_samples", u64((uint64_t)aa_n(c)));
+    json_object_object_add(o, "aa_sublines", u64(r->zb.aa.sublines));
+    json_object_object_add(o, "aa_pixel_cycles", u64(r->zb.aa.pixel_cycles));
+    json_object_object_add(o, "aa_resolve_pixels", u64(r->zb.aa.resolve_pixels));
+    json_object_object_add(o, "aa_resolve_cycles", u64(r->zb.aa.resolve_cycles));
+    json_object_object_add(o, "aa_samples_covered", u64(r->zb.aa.samples_covered));
+    json_object_object_add(o, "aa_buffer_bytes", u64((aa_buffer_bits(c) + 7u) / 8u));
     add_unit(units, "zb", &r->unit[U_ZB], o);
     o = json_object_new_object();
     OP(o, r->lo, lines);
@@ -237,8 +246,11 @@ int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_
     json_object *dv = json_object_new_object();
     double px = (double)v->width * v->height;
     json_object_object_add(dv, "coverage", json_object_new_double(st->covered_pixels / px));
+    /* per pixel: with anti-aliasing span_pixels counts samples, aa_samples of them a pixel */
+    double spp = st->aa_samples > 1 ? (double)st->aa_samples : 1.0;
     json_object_object_add(dv, "depth_complexity",
-                           json_object_new_double(st->covered_pixels ? (double)st->span_pixels / st->covered_pixels : 0.0));
+                           json_object_new_double(st->covered_pixels ? (double)st->span_pixels / spp / st->covered_pixels
+                                                                     : 0.0));
     json_object_object_add(dv, "pieces_per_patch",
                            json_object_new_double(st->patches ? (double)st->flat_pieces / st->patches : 0.0));
     json_object_object_add(root, "derived", dv);
@@ -294,6 +306,13 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
                     (unsigned long long)r->zb.shade.extra_cycles, (unsigned long long)r->zb.shade.pixels_shaded,
                     (unsigned long long)r->zb.shade.rsqrt_lookups, (unsigned long long)r->zb.shade.log_lookups,
                     (unsigned long long)r->zb.shade.exp_lookups, (unsigned long long)zbs_table_bits(&st->hw_cfg));
+        if (aa_n(&st->hw_cfg) > 1) /* anti-aliasing (rtl_model/aa.h) */
+            fprintf(f, "  anti-aliasing: %d x %d samples, %llu sub-lines, ZB %llu pixel cycles, resolve %llu cycles "
+                       "(%llu pixels), %llu B of sample and accumulator buffers\n",
+                    aa_n(&st->hw_cfg), aa_n(&st->hw_cfg), (unsigned long long)r->zb.aa.sublines,
+                    (unsigned long long)r->zb.aa.pixel_cycles, (unsigned long long)r->zb.aa.resolve_cycles,
+                    (unsigned long long)r->zb.aa.resolve_pixels,
+                    (unsigned long long)((aa_buffer_bits(&st->hw_cfg) + 7u) / 8u));
         if (r->link_speed != RTL_LINK_NONE)
             fprintf(f, "  link: %s speed, %llu B a frame at %.3g MB/s (link-bound %.1f fps), busy %llu cycles, "
                        "LO waited %llu; limit: %s\n",
@@ -302,8 +321,9 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
                     (unsigned long long)r->link.busy, (unsigned long long)r->link_stall,
                     r->link_bound ? "link" : "pipeline");
     }
-    double px = (double)v->width * v->height;
+    double px = (double)v->width * v->height, spp = st->aa_samples > 1 ? (double)st->aa_samples : 1.0;
     fprintf(f, "  coverage %.2f%%, depth complexity %.2f, %.1f flat pieces per patch, %.1f ms\n",
-            100.0 * st->covered_pixels / px, st->covered_pixels ? (double)st->span_pixels / st->covered_pixels : 0.0,
+            100.0 * st->covered_pixels / px,
+            st->covered_pixels ? (double)st->span_pixels / spp / st->covered_pixels : 0.0,
             st->patches ? (double)st->flat_pieces / st->patches : 0.0, st->time_ns / 1e6);
 }
