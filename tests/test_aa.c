@@ -591,6 +591,12 @@ static void test_cli(void **state)
     runcli_expect(&r, 2, "invalid value 'four' for --aa");
     RUN(&r, "render", "teapot", "--aa", "4", "--engine", "raycast", "-o", "x.png");
     runcli_expect(&r, 2, "needs engine float or rtl");
+    /* ZB's shader variants run per pixel: rtl refuses them with anti-aliasing; float takes both */
+    RUN(&r, "render", "teapot", "--size", "64x48", "--aa", "2", "--shading", "phong", "-o", "x.png");
+    runcli_expect(&r, 1, "not modelled");
+    RUN(&r, "render", "teapot", "--engine", "float", "--size", "64x48", "--aa", "2", "--shading", "blinn", "-o",
+        "x.png", "-q");
+    runcli_expect(&r, 0, NULL);
     RUN(&r, "render", "teapot", "--hw-set", "zb.aa_samples=3", "-o", "x.png");
     runcli_expect(&r, 1, "zb.aa_samples");
     RUN(&r, "render", "teapot", "--aa", "16", "--size", "2048x64", "-o", "x.png");
