@@ -45,6 +45,8 @@ int rtl_pipe_init(rtl_pipe_t *p, const rtl_config_t *cfg, const rtl_storage_t *s
         return -1;
     if (zb_init(&p->zb, cfg, &p->fifo[F_SG_ZB], &p->lo, s->lines[0], s->lines[1]))
         return -1;
+    if (zb_attach_vis(&p->zb, s->zb_vis))
+        return -1;
     if (link_init(&p->link, cfg))
         return -1;
     if (p->link.enabled)

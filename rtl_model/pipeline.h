@@ -37,6 +37,7 @@ typedef struct rtl_storage {
     uint32_t *bucket_n;          /* height */
     sg_entry_t *sg_table;        /* sg.max_active */
     zb_line_t lines[2];          /* width each */
+    zb_vis_store_t zb_vis;       /* zb.span_buffer entries, mask width + 1 (zb_vis.h); NULLs with the z-buffer */
     uint8_t *fb_rgb;             /* width * height * 3 */
     uint32_t *tap_depth;         /* width * height, or NULL */
     uint8_t *tap_cov;            /* width * height, or NULL */

@@ -56,6 +56,13 @@ typedef struct rtl_config {
     int zb_pixels_per_clock;    /* zb.pixels_per_clock, default 1 */
     int zb_setup_cycles;        /* zb.setup_cycles: cycles per span set-up, default 2 */
     uint8_t colour[3];          /* surface colour, 8 bits per channel (render option) */
+    /* visibility modes and transparency in ZB (zb_vis.h) */
+    int zb_visibility;          /* render option --visibility: 0 zbuffer (default), 1 x-before-z, 2 z-before-x */
+    uint32_t zb_alpha;          /* render option --alpha in cfg.a units (1.0 = 1 << fmt.attr_bits); 0: opaque */
+    int zb_span_buffer;         /* zb.span_buffer: spans one line's buffer holds, default 1024 */
+    int zb_sort_cycles;         /* zb.sort_cycles: cycles per sort compare, default 1 */
+    int zb_test_cycles;         /* zb.test_cycles: cycles per intersection test (a division), default 2 */
+    int zb_merge_depth;         /* zb.merge_depth: alpha: layers this close (cfg.z LSBs) are one surface, default 512 */
     /* memory */
     int mem_bus_bytes;          /* mem.bus_bytes, default 8 */
     int mem_latency;            /* mem.latency: cycles before the first beat of a burst, default 20 */

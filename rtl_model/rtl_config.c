@@ -38,6 +38,12 @@ void rtl_config_default(rtl_config_t *c)
     c->colour[0] = 255;
     c->colour[1] = 219;
     c->colour[2] = 158;
+    c->zb_visibility = 0;
+    c->zb_alpha = 0;
+    c->zb_span_buffer = 1024;
+    c->zb_sort_cycles = 1;
+    c->zb_test_cycles = 2;
+    c->zb_merge_depth = 512;
 
     c->mem_bus_bytes = 8;
     c->mem_latency = 20;

@@ -40,6 +40,8 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
         return -1;
     if (cfg->sg_frac_bits < 0 || cfg->sg_frac_bits > 24)
         return -1;
+    if (zb_vis_check(cfg)) /* visibility modes: zb_vis.h */
+        return -1;
     memset(z, 0, sizeof *z);
     z->cfg = *cfg;
     z->in = in;
@@ -47,6 +49,14 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
     z->buf[0] = buf0;
     z->buf[1] = buf1;
     zb_reset(z);
+    return 0;
+}
+
+int zb_attach_vis(zb_t *z, zb_vis_store_t s)
+{
+    if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER && (!s.spans || !s.order || !s.tmp || !s.mark || !s.under))
+        return -1;
+    z->vis = s;
     return 0;
 }
 
@@ -61,7 +71,11 @@ void zb_reset(zb_t *z)
     z->i1 = -1;
     z->z = z->dz = z->a = z->da = 0;
     z->line = 0;
+    z->vis_n = 0;
     memset(&z->st, 0, sizeof z->st);
+    z->st.vis.span_buffer_bytes = z->cfg.zb_visibility == ZB_VIS_ZBUFFER
+                                      ? 0
+                                      : ((uint64_t)z->cfg.zb_span_buffer * (uint64_t)zb_vis_entry_bits(&z->cfg) + 7) / 8;
 }
 
 /* Span set-up: pixel range and the interpolators at the first pixel centre. */
@@ -148,12 +162,25 @@ void zb_tick(zb_t *z)
         fifo_pop(z->in, &sp);
         if (sp.kind == K_EOL) {
             z->line = sp.y;
+            if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, resolve the buffered line */
+                z->countdown = zb_vis_resolve(&z->cfg, &z->vis, z->vis_n, &z->st.vis, &z->buf[z->back]) - 1u;
+                z->vis_n = 0;
+                z->phase = z->countdown ? ZB_P_RESOLVE : ZB_P_HANDOFF;
+                break;
+            }
             z->phase = ZB_P_HANDOFF;
             s = zb__handoff(z);
             break;
         }
         z->st.spans++;
         zb__setup(z, &sp);
+        if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, buffer the span, no pixel loop */
+            if (z->i <= z->i1)
+                z->st.pixels_tested += (uint64_t)(z->i1 - z->i + 1);
+            zb_vis_push(&z->cfg, &z->vis, &z->vis_n, &z->st.vis, z->i, z->i1, z->z, z->dz, z->a, z->da);
+            z->i = 0;
+            z->i1 = -1;
+        }
         z->countdown = (uint32_t)z->cfg.zb_setup_cycles - 1u;
         z->phase = ZB_P_SETUP;
         if (z->countdown == 0)
@@ -174,6 +201,10 @@ void zb_tick(zb_t *z)
     }
     case ZB_P_HANDOFF:
         s = zb__handoff(z);
+        break;
+    case ZB_P_RESOLVE:
+        if (--z->countdown == 0)
+            z->phase = ZB_P_HANDOFF;
         break;
     default:
         s = U_IDLE;
@@ -218,6 +249,8 @@ uint64_t zb_quiet(const zb_t *z)
         break;
     case ZB_P_HANDOFF:
         return lo_can_accept(z->lo) ? 0 : RTL_QUIET_FOREVER;
+    case ZB_P_RESOLVE: /* countdown busy ticks, the last moving to HANDOFF; then as HANDOFF */
+        return lo_can_accept(z->lo) ? z->countdown : RTL_QUIET_FOREVER;
     default:
         return 0;
     }
@@ -226,6 +259,14 @@ uint64_t zb_quiet(const zb_t *z)
 
 void zb_skip(zb_t *z, uint64_t k)
 {
+    if (z->phase == ZB_P_RESOLVE) {
+        uint64_t t = k < z->countdown ? k : z->countdown;
+        z->countdown -= (uint32_t)t;
+        unit_count_n(&z->st.u, U_BUSY, t);
+        k -= t;
+        if (z->countdown == 0)
+            z->phase = ZB_P_HANDOFF;
+    }
     if (z->phase == ZB_P_SETUP) {
         uint64_t t = k < z->countdown ? k : z->countdown;
         z->countdown -= (uint32_t)t;

@@ -16,6 +16,8 @@
  * reject. Then z += dz, a += da.
  * On EOL(j): ZB hands the back buffer (line j) to LO when LO can take it
  * (stall_out otherwise) and continues in the other buffer, which LO cleared.
+ * cfg.zb_visibility x-before-z or z-before-x: spans are buffered instead of
+ * tested, and EOL(j) first resolves the line (zb_vis.h, phase RESOLVE).
  */
 #ifndef RTL_ZB_H
 #define RTL_ZB_H
@@ -25,6 +27,7 @@
 #include "fifo.h"
 #include "lo.h"
 #include "rtl.h"
+#include "zb_vis.h"
 
 typedef struct zb_line {
     uint32_t *depth;  /* W entries, cfg.z raw; cleared to fx_max(z) */
@@ -35,9 +38,10 @@ typedef struct zb_line {
 typedef struct zb_stats {
     unit_stats_t u;
     uint64_t spans, pixels_tested, pixels_written, depth_rejects, lines;
+    zb_vis_stats_t vis; /* x-before-z, z-before-x (zb_vis.h); all 0 with the z-buffer */
 } zb_stats_t;
 
-typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF } zb_phase_t;
+typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF, ZB_P_RESOLVE } zb_phase_t;
 
 typedef struct zb {
     rtl_config_t cfg;
@@ -51,11 +55,17 @@ typedef struct zb {
     int32_t i, i1;     /* next pixel, last pixel of the span */
     fx_t z, dz, a, da; /* with sg.frac_bits extra fraction bits */
     int32_t line;      /* line of the handoff */
+    /* visibility modes (zb_vis.h): the span buffer, caller-owned, and its fill */
+    zb_vis_store_t vis;
+    int32_t vis_n;
     zb_stats_t st;
 } zb_t;
 
 int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t buf0, zb_line_t buf1);
 void zb_reset(zb_t *z);
+/* Attach the span-buffer storage (zb_vis.h) after zb_init; needed, and
+ * checked (-1 if missing), when cfg.zb_visibility is not the z-buffer. */
+int zb_attach_vis(zb_t *z, zb_vis_store_t s);
 void zb_tick(zb_t *z);
 /* Idle-stretch skipping, see rtl.h. */
 uint64_t zb_quiet(const zb_t *z);

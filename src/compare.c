@@ -197,6 +197,9 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     ro.hw = &hw;
     ro.on_piece = cmp_on_piece;
     ro.piece_ctx = &es;
+    /* --visibility, --alpha (docs/visibility.md); alpha 0 (zero-initialised options) is opaque */
+    ro.visibility = o->visibility;
+    ro.alpha = o->alpha > 0.0 ? o->alpha : 1.0;
     if ((rc = cmp_render(eng, &ss, cam, &ro, &fe, &r->st, d)))
         goto done;
 
@@ -208,6 +211,10 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
         ro.on_piece = cmp_on_piece;
         ro.piece_ctx = &fs;
         proj = &fs;
+    }
+    if (ref == &engine_raycast) { /* the ground truth is opaque and has no scan lines */
+        ro.visibility = VIS_ZBUFFER;
+        ro.alpha = 1.0;
     }
     if ((rc = cmp_render(ref, &ss, cam, &ro, &fr, &rst, d)))
         goto done;

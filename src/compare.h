@@ -17,6 +17,8 @@ typedef struct compare_opts {
     const engine_t *against;    /* engine_float or the raycast engine */
     const rtl_config_t *hw;     /* for rtl (NULL: defaults) */
     double flat_tol;            /* float's tolerance (rtl uses hw->su_flatness_px) */
+    vis_mode_t visibility;      /* --visibility for both renders (raycast: always opaque, ignores it) */
+    double alpha;               /* --alpha for both renders; below 1 the reference must be float */
 } compare_opts_t;
 
 typedef struct compare_result {

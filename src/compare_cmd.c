@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "cli_common.h"
+#include "cli_vis.h"
 #include "compare.h"
 #include "engine.h"
 #include "scene.h"
@@ -31,6 +32,8 @@ static void compare_help(FILE *f)
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --tolerance PX      flatness tolerance in pixels, (0, 64] (default 0.5; for\n"
           "                          engine rtl it also sets su.flatness_px)\n"
+          CLI_VIS_HELP
+          "                          (for both renders; --alpha below 1 needs --against float)\n"
           "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
           "      --json FILE.json    write the metrics as JSON\n"
           "  -q, --quiet             print nothing but errors and warnings\n"
@@ -50,7 +53,7 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON };
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_VISIBILITY, OPT_ALPHA };
 
 int cmd_compare(int argc, char **argv)
 {
@@ -59,6 +62,7 @@ int cmd_compare(int argc, char **argv)
         {"engine", required_argument, NULL, OPT_ENGINE},   {"against", required_argument, NULL, OPT_AGAINST},
         {"heatmap", required_argument, NULL, OPT_HEAT},    {"json", required_argument, NULL, OPT_JSON},
         {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
+        {"visibility", required_argument, NULL, OPT_VISIBILITY}, {"alpha", required_argument, NULL, OPT_ALPHA},
         {NULL, 0, NULL, 0},
     };
     cli_view_opts_t vo;
@@ -67,6 +71,8 @@ int cmd_compare(int argc, char **argv)
     const char *engine_name = ENGINE_DEFAULT, *against_name = "raycast";
     const char *heat_path = NULL, *json_path = NULL;
     int quiet = 0, c, rc;
+    render_opts_t vis;
+    render_opts_default(&vis);
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
@@ -77,6 +83,11 @@ int cmd_compare(int argc, char **argv)
         case OPT_AGAINST: against_name = optarg; break;
         case OPT_HEAT: heat_path = optarg; break;
         case OPT_JSON: json_path = optarg; break;
+        case OPT_VISIBILITY:
+        case OPT_ALPHA:
+            if ((rc = cli_vis_option("compare", c == OPT_ALPHA, optarg, &vis)))
+                return rc;
+            break;
         default:
             if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
                 return rc;
@@ -94,13 +105,17 @@ int cmd_compare(int argc, char **argv)
                                                              : NULL;
     if (!ref)
         return usage_error("unknown reference (float or raycast)", against_name);
+    if ((rc = cli_vis_check("compare", &vis, eng)))
+        return rc;
+    if (vis.alpha < 1.0 && ref != &engine_float)
+        return usage_error("--alpha below 1 needs --against float (the ray-cast truth is opaque), not", against_name);
 
     scene_t scene = {0};
     camera_t cam;
     if (cli_load_scene_camera(argv[optind], &vo, &scene, &cam))
         return 1;
     pl_diag_t d = {0};
-    compare_opts_t co = {eng, ref, &hw, ho.tol};
+    compare_opts_t co = {eng, ref, &hw, ho.tol, vis.visibility, vis.alpha};
     compare_result_t r;
     int status = 0;
     if (compare_run(&scene, &cam, &co, &r, heat_path, &d) || (json_path && compare_write_json(json_path, &r,

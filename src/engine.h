@@ -116,6 +116,13 @@ typedef struct engine_stats {
     uint64_t fallbacks;      /* solves finished by the fallback method */
     uint64_t edges;          /* edges created */
     uint64_t silhouette_defaults; /* silhouette generator 'defaults' handled (paper sec. 4) */
+    /* visibility modes (--visibility x-before-z | z-before-x; docs/visibility.md): engines float and rtl */
+    uint64_t vis_spans;          /* spans buffered per line instead of z-buffered */
+    uint64_t vis_sort_compares;  /* sort compares: by left end, and (z-before-x) per segment by depth */
+    uint64_t vis_isect_tests;    /* span intersection tests (a division each in rtl) */
+    uint64_t vis_depth_compares; /* x-before-z: depth compares where the visible span is chosen */
+    uint64_t vis_segments;       /* z-before-x: segments painted far to near */
+    uint64_t vis_overdraw;       /* painted pixels painted over later on the same line */
     /* engine rtl only (has_hw): the hardware counters and the host's quantisation */
     int has_hw;
     rtl_report_t hw;

@@ -24,6 +24,7 @@
 #include <time.h>
 
 #include "bezier.h"
+#include "vis_float.h"
 #include "ysort.h"
 
 /* g carries the piece's source patch and dyadic parameter range (spatch_t.pid
@@ -69,6 +70,12 @@ typedef struct lcf {
     int perpix;          /* shade per pixel (phong, blinn) */
     shade_params_t sp;
     long jcur;           /* the scan line being converted */
+    /* --visibility x-before-z | z-before-x, --alpha (vis_float.h) */
+    int use_vis;         /* spans are buffered and resolved per line, not z-buffered */
+    lvis_t vis;
+    double alpha;
+    double *cline;       /* alpha < 1: the blended colour, 3 per pixel */
+    int oom;
 } lcf_t;
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -354,6 +361,12 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
         dn[m] = (r->n[m] - l->n[m]) * inv;
         n[m] = l->n[m] + off * dn[m];
     }
+    if (L->use_vis) { /* hook: vis_float.h buffers the span; the line is resolved after scan_active */
+        L->st->span_pixels += (uint64_t)(i1 - i0 + 1);
+        if (lvis_push(&L->vis, i0, i1, z, dz, in, di, n, dn))
+            L->oom = 1;
+        return;
+    }
     for (long i = i0; i <= i1; i++, z += dz, in += di, n[0] += dn[0], n[1] += dn[1], n[2] += dn[2]) {
         L->st->span_pixels++;
         if (z < L->zline[i]) {
@@ -366,6 +379,27 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
             L->mline[i] = 1;
             L->st->pixels_written++;
         }
+    }
+}
+
+/* vis_float.h's pixel: shade as fill_span does, then write, or blend over
+ * what lies behind (c = alpha c_near + (1 - alpha) c_behind). */
+static void lcf_vis_paint(void *ctx, long i, double z, double in, const double n[3])
+{
+    lcf_t *L = ctx;
+    double I = L->perpix ? shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
+                                      eye_dir_at(L->cam, (double)i + 0.5, (double)L->jcur + 0.5))
+                         : in;
+    L->zline[i] = z;
+    L->mline[i] = 1;
+    if (L->alpha < 1.0) {
+        const vec3 c = L->o->colour;
+        double *px = &L->cline[3 * i];
+        px[0] = L->alpha * (I * c.x) + (1.0 - L->alpha) * px[0];
+        px[1] = L->alpha * (I * c.y) + (1.0 - L->alpha) * px[1];
+        px[2] = L->alpha * (I * c.z) + (1.0 - L->alpha) * px[2];
+    } else {
+        L->iline[i] = I;
     }
 }
 
@@ -488,6 +522,8 @@ static void lcf_free(lcf_t *L)
     free(L->zline);
     free(L->iline);
     free(L->mline);
+    free(L->cline);
+    lvis_free(&L->vis);
     ysort_free(&L->ys);
 }
 
@@ -517,6 +553,19 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->patches = ss->count;
     st->near_splits = ss->near_splits;
     st->near_culled = ss->near_culled + ss->near_capped;
+    L.alpha = o->alpha;
+    if (!(o->alpha > 0.0 && o->alpha <= 1.0) || (o->alpha < 1.0 && o->visibility != VIS_Z_BEFORE_X))
+        return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
+                           "float engine: alpha must be in (0, 1], and below 1 needs --visibility z-before-x");
+    L.use_vis = o->visibility == VIS_X_BEFORE_Z || o->visibility == VIS_Z_BEFORE_X;
+    if (L.use_vis && lvis_init(&L.vis, L.w, o->visibility, st)) {
+        lcf_free(&L);
+        return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
+    }
+    if (L.alpha < 1.0 && !(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline))) {
+        lcf_free(&L);
+        return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
+    }
     int rc = ysort_init(&L.ys, L.h);
     L.zline = malloc((size_t)L.w * sizeof *L.zline);
     L.iline = malloc((size_t)L.w * sizeof *L.iline);
@@ -569,15 +618,28 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             L.iline[i] = 0.0;
             L.mline[i] = 0;
         }
+        if (L.cline)
+            memset(L.cline, 0, (size_t)L.w * 3 * sizeof *L.cline); /* all-zero bits are 0.0 (IEEE 754) */
         scan_active(&L, j);
+        if (L.use_vis) {
+            if (L.oom)
+                goto nomem;
+            lvis_resolve(&L.vis, lcf_vis_paint, &L);
+        }
         uint8_t *row = fb->rgb + (size_t)j * (size_t)L.w * 3;
         for (int i = 0; i < L.w; i++) {
             if (!L.mline[i])
                 continue;
             double in = L.iline[i];
-            row[3 * i + 0] = to8(in * o->colour.x);
-            row[3 * i + 1] = to8(in * o->colour.y);
-            row[3 * i + 2] = to8(in * o->colour.z);
+            if (L.cline) {
+                row[3 * i + 0] = to8(L.cline[3 * i + 0]);
+                row[3 * i + 1] = to8(L.cline[3 * i + 1]);
+                row[3 * i + 2] = to8(L.cline[3 * i + 2]);
+            } else {
+                row[3 * i + 0] = to8(in * o->colour.x);
+                row[3 * i + 1] = to8(in * o->colour.y);
+                row[3 * i + 2] = to8(in * o->colour.z);
+            }
             fb->depth[(size_t)j * L.w + i] = (float)L.zline[i];
             fb->mask[(size_t)j * L.w + i] = 1;
         }

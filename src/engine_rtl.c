@@ -166,6 +166,18 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cfg.colour[1] = to8c(o->colour.y);
     h.cfg.colour[2] = to8c(o->colour.z);
     h.tol = h.cfg.su_flatness_px;
+    /* --visibility and --alpha (rtl_model/zb_vis.h): alpha in cfg.a units, rounded to nearest, at least 1 LSB */
+    h.cfg.zb_visibility = o->visibility == VIS_X_BEFORE_Z   ? ZB_VIS_X_BEFORE_Z
+                          : o->visibility == VIS_Z_BEFORE_X ? ZB_VIS_Z_BEFORE_X
+                                                            : ZB_VIS_ZBUFFER;
+    h.cfg.zb_alpha = 0;
+    if (o->alpha < 1.0) {
+        if (!(o->alpha > 0.0) || o->visibility != VIS_Z_BEFORE_X)
+            return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
+                               "rtl: --alpha below 1 needs --visibility z-before-x, and alpha in (0, 1]");
+        double q = nearbyint(ldexp(o->alpha, h.cfg.a.frac_bits));
+        h.cfg.zb_alpha = q < 1.0 ? 1u : (uint32_t)q;
+    }
 
     /* Normalised world frame: centred on the look-at point, scaled by a power
      * of two so that the scene and the eye fit half the w format's range. */
@@ -213,6 +225,14 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         s.lines[b].rgb = malloc((size_t)c->width * 3);
         s.lines[b].cov = malloc((size_t)c->width);
         bad |= !s.lines[b].depth || !s.lines[b].rgb || !s.lines[b].cov;
+    }
+    if (c->zb_visibility != ZB_VIS_ZBUFFER) {
+        s.zb_vis.spans = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.spans);
+        s.zb_vis.order = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.order);
+        s.zb_vis.tmp = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.tmp);
+        s.zb_vis.mark = malloc((size_t)c->width + 1);
+        s.zb_vis.under = malloc((size_t)c->width * 3);
+        bad |= !s.zb_vis.spans || !s.zb_vis.order || !s.zb_vis.tmp || !s.zb_vis.mark || !s.zb_vis.under;
     }
     s.fb_rgb = fb->rgb;
     s.tap_depth = malloc(npx * sizeof *s.tap_depth);
@@ -295,12 +315,28 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->peak_store = st->hw.ps.max_bucket;
     st->span_pixels = st->hw.zb.pixels_tested;
     st->pixels_written = st->hw.zb.pixels_written;
+    if (c->zb_visibility != ZB_VIS_ZBUFFER) { /* zb_vis.h: painted, not depth-tested */
+        const zb_vis_stats_t *v = &st->hw.zb.vis;
+        st->pixels_written = v->painted;
+        st->vis_spans = v->spans_buffered;
+        st->vis_sort_compares = v->sort_compares + v->seg_compares;
+        st->vis_isect_tests = v->isect_tests;
+        st->vis_depth_compares = v->depth_compares;
+        st->vis_segments = v->segments;
+        st->vis_overdraw = v->overdraw;
+    }
     st->covered_pixels = fb_covered(fb);
     if (st->hw.sg.overflow)
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                          "rtl: the span generator's table overflowed: %llu quads dropped (sg.max_active = %d); "
                          "raise sg.max_active",
                          (unsigned long long)st->hw.sg.overflow, c->sg_max_active);
+    else if (st->hw.zb.vis.span_overflow)
+        rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                         "rtl: ZB's span buffer overflowed: %llu spans dropped (zb.span_buffer = %d, most on a line "
+                         "%llu); raise zb.span_buffer",
+                         (unsigned long long)st->hw.zb.vis.span_overflow, c->zb_span_buffer,
+                         (unsigned long long)st->hw.zb.vis.max_spans);
     else if (st->hw.ps.slots_full)
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: patch memory full: %llu subpatches lost",
                          (unsigned long long)st->hw.ps.slots_full);
@@ -318,6 +354,11 @@ done:
         free(s.lines[b].cov);
     }
     free(s.tap_depth);
+    free(s.zb_vis.spans);
+    free(s.zb_vis.order);
+    free(s.zb_vis.tmp);
+    free(s.zb_vis.mark);
+    free(s.zb_vis.under);
     free(pipe);
     free(h.out);
     clock_gettime(CLOCK_MONOTONIC, &t1);

@@ -79,6 +79,14 @@ static const hw_key_t hw_keys[] = {
 
     {"zb", "pixels_per_clock", HW_INT, OFF(zb_pixels_per_clock), 1, 64, "z-buffer pixels per clock"},
     {"zb", "setup_cycles", HW_INT, OFF(zb_setup_cycles), 1, 100, "cycles per span set-up"},
+    /* visibility modes (rtl_model/zb_vis.h; --visibility x-before-z | z-before-x) */
+    {"zb", "span_buffer", HW_INT, OFF(zb_span_buffer), 1, 65536,
+     "spans one line's span buffer holds (x-before-z, z-before-x); a full buffer fails the frame"},
+    {"zb", "sort_cycles", HW_INT, OFF(zb_sort_cycles), 0, 100, "cycles per sort compare (x-before-z, z-before-x)"},
+    {"zb", "test_cycles", HW_INT, OFF(zb_test_cycles), 0, 100,
+     "cycles per span intersection test, a division (x-before-z, z-before-x)"},
+    {"zb", "merge_depth", HW_INT, OFF(zb_merge_depth), 0, 1 << 30,
+     "alpha < 1: layers closer than this many depth LSBs are one surface (blended once)"},
 
     {"mem", "bus_bytes", HW_POW2, OFF(mem_bus_bytes), 1, 128, "memory bus width in bytes"},
     {"mem", "latency", HW_INT, OFF(mem_latency), 0, 10000, "cycles before the first beat of a burst"},

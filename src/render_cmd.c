@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "cli_common.h"
+#include "cli_vis.h"
 #include "engine.h"
 #include "image.h"
 #include "parse_opt.h"
@@ -44,6 +45,7 @@ static void render_help(FILE *f)
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
           "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
           "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
+          CLI_VIS_HELP
           "      --vcd FILE.vcd      engine rtl: Value Change Dump of the pipeline (GTKWave)\n"
           "      --vcd-lines Y0:Y1   record only while SU works on scan lines Y0..Y1\n"
           "      --vcd-cycles C0:C1  record only cycles C0..C1 (Y1 or C1 may be empty: to the end)\n"
@@ -86,7 +88,8 @@ static void on_progress(void *ctx, int done, int total)
 }
 
 enum { OPT_ENGINE = CLI_OPT_OWN, OPT_DEPTH, OPT_STATS, OPT_PRINT_HW, OPT_VCD, OPT_VCD_LINES, OPT_VCD_CYCLES,
-       OPT_TRACE, OPT_PER_LINE, OPT_CULL, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT };
+       OPT_TRACE, OPT_PER_LINE, OPT_CULL, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT,
+       OPT_VISIBILITY, OPT_ALPHA };
 
 /* --reflectance, --gloss, --exponent: a finite value in [lo, hi]. */
 static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
@@ -110,6 +113,7 @@ int cmd_render(int argc, char **argv)
         {"cull-backfaces", no_argument, NULL, OPT_CULL},
         {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
         {"gloss", required_argument, NULL, OPT_GLOSS},  {"exponent", required_argument, NULL, OPT_EXPONENT},
+        {"visibility", required_argument, NULL, OPT_VISIBILITY}, {"alpha", required_argument, NULL, OPT_ALPHA},
         {NULL, 0, NULL, 0},
     };
     const char *out = NULL, *depth_out = NULL, *stats_out = NULL, *engine_name = ENGINE_DEFAULT;
@@ -146,6 +150,11 @@ int cmd_render(int argc, char **argv)
             break;
         case OPT_EXPONENT:
             if ((rc = unit_option("--exponent", optarg, 1.0, 1000.0, "in [1, 1000]", &ro.exponent)))
+                return rc;
+            break;
+        case OPT_VISIBILITY:
+        case OPT_ALPHA:
+            if ((rc = cli_vis_option("render", c == OPT_ALPHA, optarg, &ro)))
                 return rc;
             break;
         case OPT_VCD: vcd_path = optarg; break;
@@ -186,6 +195,8 @@ int cmd_render(int argc, char **argv)
         return usage_error("--vcd, --trace and --per-line need engine rtl, not", engine_name);
     if (have_vwin && !vcd_path)
         return usage_error("--vcd-lines and --vcd-cycles need --vcd", "");
+    if ((rc = cli_vis_check("render", &ro, eng)))
+        return rc;
     if (eng == &engine_rtl && ro.shading != SHADE_GOURAUD)
         return usage_error("engine rtl has Gouraud only (issue 9; use --engine float or raycast): --shading",
                            shade_model_name(ro.shading));

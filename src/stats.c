@@ -31,6 +31,12 @@ const stat_def_t stat_defs[] = {
     S(fallbacks, "solves finished by the fallback method"),
     S(edges, "edges created"),
     S(silhouette_defaults, "silhouette generator defaults handled"),
+    S(vis_spans, "spans buffered for x-before-z / z-before-x"),
+    S(vis_sort_compares, "span sort compares (left end; per-segment depth)"),
+    S(vis_isect_tests, "span intersection tests"),
+    S(vis_depth_compares, "x-before-z depth compares"),
+    S(vis_segments, "z-before-x segments painted"),
+    S(vis_overdraw, "pixels painted over later on the line"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
@@ -63,6 +69,7 @@ static void add_unit(json_object *units, const char *name, const unit_stats_t *u
 }
 
 #define OP(obj, st, field) json_object_object_add(obj, #field, u64((st).field))
+#define VOP(obj, st, field) json_object_object_add(obj, "vis_" #field, u64((st).field))
 
 /* The hardware part of the JSON; every key is documented in docs/stats.md. */
 static void add_hw(json_object *root, const engine_stats_t *st)
@@ -117,6 +124,22 @@ static void add_hw(json_object *root, const engine_stats_t *st)
     OP(o, r->zb, pixels_written);
     OP(o, r->zb, depth_rejects);
     OP(o, r->zb, lines);
+    /* visibility modes (zb_vis.h) */
+    VOP(o, r->zb.vis, spans_buffered);
+    VOP(o, r->zb.vis, span_overflow);
+    VOP(o, r->zb.vis, max_spans);
+    VOP(o, r->zb.vis, sort_compares);
+    VOP(o, r->zb.vis, seg_compares);
+    VOP(o, r->zb.vis, isect_tests);
+    VOP(o, r->zb.vis, depth_compares);
+    VOP(o, r->zb.vis, segments);
+    VOP(o, r->zb.vis, switches);
+    VOP(o, r->zb.vis, painted);
+    VOP(o, r->zb.vis, overdraw);
+    VOP(o, r->zb.vis, blends);
+    VOP(o, r->zb.vis, merges);
+    VOP(o, r->zb.vis, resolve_cycles);
+    VOP(o, r->zb.vis, span_buffer_bytes);
     add_unit(units, "zb", &r->unit[U_ZB], o);
     o = json_object_new_object();
     OP(o, r->lo, lines);

@@ -36,7 +36,7 @@ static void run(const char *scene, int size, const engine_t *eng, const engine_t
     v.light = fixture_light;
     camera_t cam;
     assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    compare_opts_t o = {eng, ref, hw, hw ? hw->su_flatness_px : 0.5};
+    compare_opts_t o = {eng, ref, hw, hw ? hw->su_flatness_px : 0.5, VIS_ZBUFFER, 1.0};
     pl_diag_t d = {0};
     int rc = compare_run(&s, &cam, &o, r, heat, &d);
     if (rc)
@@ -230,7 +230,7 @@ static void test_self(void **state)
     assert_true(isinf(r.psnr_db) && r.psnr_db > 0);
     assert_true(r.vertex_err_bound_px == 0.0);
 
-    compare_opts_t o = {&engine_float, &engine_float, NULL, 0.5};
+    compare_opts_t o = {&engine_float, &engine_float, NULL, 0.5, VIS_ZBUFFER, 1.0};
     assert_int_equal(compare_write_json(json, &r, "teapot", &o, NULL), PL_OK);
     json_object *root = json_object_from_file(json);
     assert_non_null(root);
@@ -280,7 +280,7 @@ static void test_degraded_coverage(void **state)
     v.light = fixture_light;
     camera_t cam;
     assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    compare_opts_t o = {&engine_rtl, &engine_float, &c_fl, 0.5};
+    compare_opts_t o = {&engine_rtl, &engine_float, &c_fl, 0.5, VIS_ZBUFFER, 1.0};
     assert_int_equal(compare_run(&s, &cam, &o, &fl, NULL, NULL), PL_OK);
     scene_free(&s);
     print_message("# mismatch: defaults %llu, xy_frac_bits=1 %llu, flatness 8 px %llu\n",
@@ -357,7 +357,7 @@ static void test_json_and_csv(void **state)
     tmp_path(csv, sizeof csv, "rtl.csv");
     compare_result_t r;
     run("teapot", 96, &engine_rtl, &engine_float, NULL, &r, heat);
-    compare_opts_t o = {&engine_rtl, &engine_float, NULL, 0.5};
+    compare_opts_t o = {&engine_rtl, &engine_float, NULL, 0.5, VIS_ZBUFFER, 1.0};
     assert_int_equal(compare_write_json(json, &r, "teapot", &o, NULL), PL_OK);
     check_json_keys(json, "rtl", "float", 96);
     pl_diag_t d = {0};

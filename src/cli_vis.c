@@ -1,0 +1,46 @@
+/* cli_vis.c - --visibility and --alpha (cli_vis.h). */
+#include "cli_vis.h"
+
+#include <string.h>
+
+#include "cli_common.h"
+#include "parse_opt.h"
+
+static const char *const vis_names[] = {"zbuffer", "x-before-z", "z-before-x"};
+
+int vis_mode_parse(const char *s, vis_mode_t *m)
+{
+    for (int k = 0; k < 3; k++)
+        if (!strcmp(s, vis_names[k])) {
+            *m = (vis_mode_t)k;
+            return 0;
+        }
+    return -1;
+}
+
+const char *vis_mode_name(vis_mode_t m) { return (int)m >= 0 && (int)m < 3 ? vis_names[m] : "?"; }
+
+int cli_vis_option(const char *cmd, int is_alpha, const char *arg, render_opts_t *ro)
+{
+    if (!is_alpha) {
+        if (vis_mode_parse(arg, &ro->visibility))
+            return cli_usage_error(cmd, "unknown visibility mode (zbuffer, x-before-z or z-before-x):", arg);
+        return 0;
+    }
+    double a;
+    int rc = parse_double(arg, &a);
+    if (rc || !(a > 0.0 && a <= 1.0))
+        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--alpha", arg, "opacity in (0, 1]");
+    ro->alpha = a;
+    return 0;
+}
+
+int cli_vis_check(const char *cmd, const render_opts_t *ro, const engine_t *eng)
+{
+    if (ro->alpha < 1.0 && ro->visibility != VIS_Z_BEFORE_X)
+        return cli_usage_error(cmd, "--alpha below 1 needs --visibility z-before-x (painting far to near); got",
+                               vis_mode_name(ro->visibility));
+    if (eng == &engine_raycast && (ro->alpha < 1.0 || ro->visibility != VIS_ZBUFFER))
+        return cli_usage_error(cmd, "--visibility and --alpha need engine float or rtl, not", eng->name);
+    return 0;
+}
