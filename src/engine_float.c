@@ -75,6 +75,8 @@ typedef struct lcf {
     lvis_t vis;
     double alpha;
     double *cline;       /* alpha < 1: the blended colour, 3 per pixel */
+    double *uline;       /* alpha < 1: the colour beneath the top layer, 3 per pixel */
+    double merge_depth;  /* alpha < 1: layers this close in zs are one surface */
     int oom;
 } lcf_t;
 
@@ -390,17 +392,24 @@ static void lcf_vis_paint(void *ctx, long i, double z, double in, const double n
     double I = L->perpix ? shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
                                       eye_dir_at(L->cam, (double)i + 0.5, (double)L->jcur + 0.5))
                          : in;
-    L->zline[i] = z;
-    L->mline[i] = 1;
     if (L->alpha < 1.0) {
+        /* A layer within merge_depth of the top one is the same surface (seams
+         * overlap by the edge cover): it replaces the top layer over what lay
+         * beneath (uline) instead of stacking on it; as ZB (zb_vis.h). */
         const vec3 c = L->o->colour;
-        double *px = &L->cline[3 * i];
-        px[0] = L->alpha * (I * c.x) + (1.0 - L->alpha) * px[0];
-        px[1] = L->alpha * (I * c.y) + (1.0 - L->alpha) * px[1];
-        px[2] = L->alpha * (I * c.z) + (1.0 - L->alpha) * px[2];
+        double *px = &L->cline[3 * i], *beh = &L->uline[3 * i];
+        int merge = L->mline[i] && fabs(z - L->zline[i]) <= L->merge_depth;
+        if (!merge)
+            for (int m = 0; m < 3; m++)
+                beh[m] = L->mline[i] ? px[m] : 0.0;
+        px[0] = L->alpha * (I * c.x) + (1.0 - L->alpha) * beh[0];
+        px[1] = L->alpha * (I * c.y) + (1.0 - L->alpha) * beh[1];
+        px[2] = L->alpha * (I * c.z) + (1.0 - L->alpha) * beh[2];
     } else {
         L->iline[i] = I;
     }
+    L->zline[i] = z;
+    L->mline[i] = 1;
 }
 
 /* Scan-convert every active polygon on line j, then step their edges and retire
@@ -523,6 +532,7 @@ static void lcf_free(lcf_t *L)
     free(L->iline);
     free(L->mline);
     free(L->cline);
+    free(L->uline);
     lvis_free(&L->vis);
     ysort_free(&L->ys);
 }
@@ -562,7 +572,10 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
         lcf_free(&L);
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
     }
-    if (L.alpha < 1.0 && !(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline))) {
+    /* zb.merge_depth LSBs of the z format, the same depth as engine rtl's (default 512 x 2^-24) */
+    L.merge_depth = o->hw ? ldexp((double)o->hw->zb_merge_depth, -(int)o->hw->z.frac_bits) : ldexp(512.0, -24);
+    if (L.alpha < 1.0 && (!(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline)) ||
+                          !(L.uline = malloc((size_t)L.w * 3 * sizeof *L.uline)))) {
         lcf_free(&L);
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
     }

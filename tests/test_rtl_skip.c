@@ -1,7 +1,8 @@
 /* test_rtl_skip.c - idle-stretch skipping (rtl_pipe_step with skip on, the
  * default) against one rtl_pipe_tick per cycle (rtl_tick_each_cycle): the tea set
  * rendered at several configurations must give the same rtl_report_t, byte
- * for byte, and the same framebuffer (colour, coverage, depth). */
+ * for byte, and the same framebuffer (colour, coverage, depth); also in the
+ * visibility modes x-before-z and z-before-x, with and without alpha. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,11 +14,15 @@
 
 #include "fixture.h"
 
-/* Renders with skipping on or off; returns the engine's status. */
-static int render(const fixture_t *fx, const rtl_config_t *hw, int skip, framebuffer_t *fb, engine_stats_t *st)
+/* Renders with skipping on or off, in visibility mode vis with opacity alpha
+ * (docs/visibility.md); returns the engine's status. */
+static int render(const fixture_t *fx, const rtl_config_t *hw, int skip, vis_mode_t vis, double alpha,
+                  framebuffer_t *fb, engine_stats_t *st)
 {
     render_opts_t o;
     fixture_opts(&o, hw, !skip, NULL, NULL);
+    o.visibility = vis;
+    o.alpha = alpha;
     return fixture_render_opts(fx, &engine_rtl, &o, fb, st);
 }
 
@@ -46,13 +51,28 @@ static void cfg_mix(rtl_config_t *c)
     c->su_shade_cycles = 3;
 }
 
+/* The visibility modes' costs changed too (zb_vis.h). */
+static void cfg_vis_costs(rtl_config_t *c)
+{
+    cfg_mix(c);
+    c->zb_sort_cycles = 3;
+    c->zb_test_cycles = 0;
+    c->fifo_sg_zb = 1;
+}
+
 static const struct {
     const char *name;
     void (*make)(rtl_config_t *c);
+    vis_mode_t vis;
+    double alpha;
 } configs[] = {
-    {"defaults", cfg_default},     {"su.adders=1", cfg_adders1}, {"mem.latency=200", cfg_latency200},
-    {"zb.pixels_per_clock=4", cfg_ppc4}, {"fifo depth 1", cfg_fifo1}, {"ps.buffer=0", cfg_ps0},
-    {"su.stack_depth=1", cfg_stack1}, {"mix", cfg_mix},
+    {"defaults", cfg_default, VIS_ZBUFFER, 1.0},     {"su.adders=1", cfg_adders1, VIS_ZBUFFER, 1.0},
+    {"mem.latency=200", cfg_latency200, VIS_ZBUFFER, 1.0}, {"zb.pixels_per_clock=4", cfg_ppc4, VIS_ZBUFFER, 1.0},
+    {"fifo depth 1", cfg_fifo1, VIS_ZBUFFER, 1.0},   {"ps.buffer=0", cfg_ps0, VIS_ZBUFFER, 1.0},
+    {"su.stack_depth=1", cfg_stack1, VIS_ZBUFFER, 1.0}, {"mix", cfg_mix, VIS_ZBUFFER, 1.0},
+    {"x-before-z", cfg_default, VIS_X_BEFORE_Z, 1.0}, {"z-before-x", cfg_default, VIS_Z_BEFORE_X, 1.0},
+    {"x-before-z mix", cfg_mix, VIS_X_BEFORE_Z, 1.0}, {"z-before-x alpha 0.6 mix", cfg_vis_costs, VIS_Z_BEFORE_X, 0.6},
+    {"z-before-x alpha 0.3 ppc4", cfg_ppc4, VIS_Z_BEFORE_X, 0.3},
 };
 
 static void check_scene(const char *scene, int w, int h)
@@ -65,12 +85,14 @@ static void check_scene(const char *scene, int w, int h)
         configs[k].make(&hw);
         framebuffer_t fa, fb;
         engine_stats_t sa, sb;
-        int ra = render(&fx, &hw, 1, &fa, &sa);
-        int rb = render(&fx, &hw, 0, &fb, &sb);
+        int ra = render(&fx, &hw, 1, configs[k].vis, configs[k].alpha, &fa, &sa);
+        int rb = render(&fx, &hw, 0, configs[k].vis, configs[k].alpha, &fb, &sb);
         printf("# %s %dx%d %s: %llu cycles\n", scene, w, h, configs[k].name, (unsigned long long)sa.hw.cycles_total);
         assert_int_equal(ra, PL_OK);
         assert_int_equal(rb, PL_OK);
         assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+        if (configs[k].vis != VIS_ZBUFFER) /* the mode is on: lines were resolved */
+            assert_true(sa.hw.zb.vis.resolve_cycles > 0 && sa.hw.zb.vis.spans_buffered > 0);
         assert_memory_equal(&sa.hw, &sb.hw, sizeof sa.hw);
         assert_memory_equal(fa.rgb, fb.rgb, npx * 3);
         assert_memory_equal(fa.mask, fb.mask, npx);
