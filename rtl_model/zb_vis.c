@@ -22,6 +22,8 @@ int zb_vis_check(const rtl_config_t *cfg)
 {
     if (cfg->zb_visibility < ZB_VIS_ZBUFFER || cfg->zb_visibility > ZB_VIS_Z_BEFORE_X)
         return -1;
+    if (cfg->zb_visibility == ZB_VIS_ZBUFFER) /* the keys below are not used; only opaque */
+        return cfg->zb_alpha == 0 || cfg->zb_alpha == ((uint32_t)1 << cfg->a.frac_bits) ? 0 : -1;
     if (cfg->zb_span_buffer < 1 || cfg->zb_span_buffer > 65536)
         return -1;
     if (cfg->zb_sort_cycles < 0 || cfg->zb_sort_cycles > 100 || cfg->zb_test_cycles < 0 || cfg->zb_test_cycles > 100)

@@ -55,6 +55,10 @@ static const spec_t specs[] = {
     {"sg.frac_bits", K_INT, 0, 24, {0}},
     {"zb.pixels_per_clock", K_INT, 1, 64, {0}},
     {"zb.setup_cycles", K_INT, 1, 100, {0}},
+    {"zb.span_buffer", K_INT, 1, 65536, {0}},
+    {"zb.sort_cycles", K_INT, 0, 100, {0}},
+    {"zb.test_cycles", K_INT, 0, 100, {0}},
+    {"zb.merge_depth", K_INT, 0, 1 << 30, {0}},
     {"mem.bus_bytes", K_POW2, 1, 128, {0}},
     {"mem.latency", K_INT, 0, 10000, {0}},
     {"mem.burst", K_INT, 1, 256, {0}},
@@ -111,6 +115,10 @@ static void assert_cfg_equal(const rtl_config_t *a, const rtl_config_t *b)
     assert_int_equal(a->sg_frac_bits, b->sg_frac_bits);
     assert_int_equal(a->zb_pixels_per_clock, b->zb_pixels_per_clock);
     assert_int_equal(a->zb_setup_cycles, b->zb_setup_cycles);
+    assert_int_equal(a->zb_span_buffer, b->zb_span_buffer);
+    assert_int_equal(a->zb_sort_cycles, b->zb_sort_cycles);
+    assert_int_equal(a->zb_test_cycles, b->zb_test_cycles);
+    assert_int_equal(a->zb_merge_depth, b->zb_merge_depth);
     assert_memory_equal(a->colour, b->colour, 3);
     assert_int_equal(a->mem_bus_bytes, b->mem_bus_bytes);
     assert_int_equal(a->mem_latency, b->mem_latency);
@@ -252,6 +260,12 @@ static void test_defaults(void **state)
     assert_int_equal(c.sg_frac_bits, 16);
     assert_int_equal(c.zb_pixels_per_clock, 1);
     assert_int_equal(c.zb_setup_cycles, 2);
+    assert_int_equal(c.zb_visibility, 0);
+    assert_int_equal(c.zb_alpha, 0);
+    assert_int_equal(c.zb_span_buffer, 1024);
+    assert_int_equal(c.zb_sort_cycles, 1);
+    assert_int_equal(c.zb_test_cycles, 2);
+    assert_int_equal(c.zb_merge_depth, 512);
     assert_int_equal(c.colour[0], 255);
     assert_int_equal(c.colour[1], 219);
     assert_int_equal(c.colour[2], 158);
@@ -337,6 +351,11 @@ static void test_set_each_key(void **state)
     SET("sg.frac_bits=0", e.sg_frac_bits = 0);
     SET("zb.pixels_per_clock=64", e.zb_pixels_per_clock = 64);
     SET("zb.setup_cycles=1", e.zb_setup_cycles = 1);
+    SET("zb.span_buffer=1", e.zb_span_buffer = 1);
+    SET("zb.span_buffer=65536", e.zb_span_buffer = 65536);
+    SET("zb.sort_cycles=0", e.zb_sort_cycles = 0);
+    SET("zb.test_cycles=100", e.zb_test_cycles = 100);
+    SET("zb.merge_depth=0", e.zb_merge_depth = 0);
     for (int b = 1; b <= 128; b *= 2) {
         char a[32];
         snprintf(a, sizeof a, "mem.bus_bytes=%d", b);
