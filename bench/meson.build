@@ -8,3 +8,6 @@ bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_de
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
+# The visibility modes' cost per mode (docs/visibility.md).
+bench_vis = executable('bench_vis', 'bench_vis.c', dependencies : [core_dep])
+benchmark('vis', bench_vis, args : ['3', '256', '512'], timeout : 1800)
