@@ -302,6 +302,13 @@ static rtl_config_t cmp_hw(const compare_result_t *r, const compare_opts_t *o)
 
 static const char *cmp_name(const engine_t *e, const engine_t *dflt) { return (e ? e : dflt)->name; }
 
+/* --visibility and --alpha as run (docs/visibility.md); alpha 0 means 1. */
+static const char *cmp_vis_name(vis_mode_t m)
+{
+    return m == VIS_X_BEFORE_Z ? "x-before-z" : m == VIS_Z_BEFORE_X ? "z-before-x" : "zbuffer";
+}
+static double cmp_alpha(const compare_opts_t *o) { return o->alpha > 0.0 ? o->alpha : 1.0; }
+
 static json_object *cmp_u64(uint64_t v) { return json_object_new_int64((int64_t)v); }
 
 int compare_write_json(const char *path, const compare_result_t *r, const char *scene, const compare_opts_t *o,
@@ -323,6 +330,8 @@ int compare_write_json(const char *path, const compare_result_t *r, const char *
     S("rounding", cmp_round_name(hw.su_rounding));
     F("flatness_px", hw.su_flatness_px);
     F("flat_tol_px", o->flat_tol > 0.0 ? o->flat_tol : 0.5);
+    S("visibility", cmp_vis_name(o->visibility));
+    F("alpha", cmp_alpha(o));
     U("covered_pixels", r->covered_pixels);
     U("ref_covered_pixels", r->ref_covered_pixels);
     U("mismatch_pixels", r->mismatch_pixels);
@@ -375,6 +384,8 @@ void compare_print(FILE *f, const compare_result_t *r, const char *scene, const 
                 hw.xy.frac_bits, hw.z.frac_bits, cmp_round_name(hw.su_rounding), hw.su_flatness_px);
     else
         fprintf(f, "  tolerance     %.3g px\n", o->flat_tol > 0.0 ? o->flat_tol : 0.5);
+    if (o->visibility != VIS_ZBUFFER || cmp_alpha(o) < 1.0)
+        fprintf(f, "  visibility    %s, alpha %.3g\n", cmp_vis_name(o->visibility), cmp_alpha(o));
     fprintf(f, "  coverage      engine %llu px, reference %llu px\n", (unsigned long long)r->covered_pixels,
             (unsigned long long)r->ref_covered_pixels);
     fprintf(f, "  mismatch      %llu px (%.3f%% of the reference): %llu at silhouettes, %llu interior; cracks %llu\n",
