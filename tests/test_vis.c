@@ -21,9 +21,13 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "fifo.h"
 #include "fixture.h"
+#include "lo.h"
+#include "mem.h"
 #include "runcli.h"
 #include "synth.h"
+#include "zb.h"
 #include "zb_vis.h"
 
 static const engine_t *const engines[2] = {&engine_rtl, &engine_float};
@@ -358,6 +362,149 @@ static void test_config_checks(void **state)
     fixture_teardown(&fx);
 }
 
+
+/* ---------------------------------------------------------------- ZB alone */
+
+#define BW 40
+
+/* ZB with a real LO and bus, one line of hand-made spans (x at G = 24, z at
+ * 40, a at 28 fraction bits: the default formats plus sg.frac_bits 16). */
+typedef struct zbench {
+    rtl_config_t c;
+    mem_t m;
+    lo_t lo;
+    zb_t z;
+    fifo_t in;
+    rtl_span_t ib[4];
+    uint32_t depth[2][BW];
+    uint8_t rgb[2][BW * 3], cov[2][BW];
+    uint8_t fb[BW * 3], tcov[BW];
+    uint32_t tdepth[BW];
+    zb_vis_span_t spans[16];
+    int32_t order[16], tmp[16];
+    uint8_t mark[BW + 1], under[BW * 3];
+    rtl_span_t feed[16];
+    int n_feed, i_feed;
+    uint64_t cycle;
+} zbench_t;
+
+static rtl_span_t hspan(double xl, double xr, double zl, double zr, double al, double ar)
+{
+    rtl_span_t s;
+    memset(&s, 0, sizeof s);
+    s.kind = K_ITEM;
+    s.xl = (fx_t)llround(ldexp(xl, 24));
+    s.xr = (fx_t)llround(ldexp(xr, 24));
+    s.zl = (fx_t)llround(ldexp(zl, 40));
+    s.zr = (fx_t)llround(ldexp(zr, 40));
+    s.al = (fx_t)llround(ldexp(al, 28));
+    s.ar = (fx_t)llround(ldexp(ar, 28));
+    return s;
+}
+
+/* Runs one line of n spans and EOL through ZB in mode vis (alpha al). */
+static void zbench_run(zbench_t *b, int vis, uint32_t al, const rtl_span_t *sp, int n)
+{
+    memset(b, 0, sizeof *b);
+    rtl_config_default(&b->c);
+    b->c.width = BW;
+    b->c.height = 1;
+    b->c.zb_visibility = vis;
+    b->c.zb_alpha = al;
+    b->c.zb_span_buffer = 16;
+    mem_init(&b->m, b->c.mem_bus_bytes, b->c.mem_latency, b->c.mem_burst);
+    fifo_init(&b->in, "sg_zb", b->ib, sizeof b->ib[0], 4);
+    assert_int_equal(lo_init(&b->lo, &b->c, &b->m, b->fb, b->tdepth, b->tcov), 0);
+    zb_line_t l0 = {b->depth[0], b->rgb[0], b->cov[0]}, l1 = {b->depth[1], b->rgb[1], b->cov[1]};
+    assert_int_equal(zb_init(&b->z, &b->c, &b->in, &b->lo, l0, l1), 0);
+    zb_vis_store_t st = {b->spans, b->order, b->tmp, b->mark, b->under};
+    assert_int_equal(zb_attach_vis(&b->z, st), 0);
+    for (int k = 0; k < n; k++)
+        b->feed[b->n_feed++] = sp[k];
+    rtl_span_t e;
+    memset(&e, 0, sizeof e);
+    e.kind = K_EOL;
+    b->feed[b->n_feed++] = e;
+    while (b->i_feed < b->n_feed || fifo_valid(&b->in) || b->z.phase != ZB_P_IDLE || b->lo.active) {
+        lo_tick(&b->lo);
+        zb_tick(&b->z);
+        mem_tick(&b->m);
+        if (b->i_feed < b->n_feed && fifo_ready(&b->in))
+            fifo_push(&b->in, &b->feed[b->i_feed++]);
+        fifo_sample(&b->in);
+        b->cycle++;
+        assert_true(b->cycle < 100000);
+    }
+    const unit_stats_t *u = &b->z.st.u;
+    assert_int_equal(u->busy + u->stall_in + u->stall_out + u->idle, b->cycle);
+}
+
+/* Two disjoint spans: the resolve's cycles by the cost formula of zb_vis.h,
+ * counted by hand. */
+static void test_zb_resolve_cycles(void **state)
+{
+    (void)state;
+    const rtl_span_t sp[2] = {hspan(2.0, 10.0, 0.5, 0.5, 1.0, 1.0), hspan(20.0, 30.0, 0.4, 0.4, 0.5, 0.5)};
+    static zbench_t b;
+    /* x-before-z: 1 sort compare; at pixel 2 the only active span is chosen
+     * (no compare, no test) and painted to its end (8 cycles); at 20 the same
+     * (10 cycles): R = 1 + 8 + 10 */
+    zbench_run(&b, ZB_VIS_X_BEFORE_Z, 0, sp, 2);
+    assert_int_equal(b.z.st.vis.resolve_cycles, 19);
+    assert_int_equal(b.z.st.u.busy, 2 * 2 + 19 + 1); /* set-ups, the resolve, the hand-off */
+    assert_int_equal(b.z.st.vis.sort_compares, 1);
+    assert_int_equal(b.z.st.vis.isect_tests, 0);
+    assert_int_equal(b.z.st.vis.painted, 18);
+    /* z-before-x: 1 sort compare, no overlapping pair, 2 segments of one
+     * span each: R = 1 + 2 + 8 + 10 */
+    zbench_run(&b, ZB_VIS_Z_BEFORE_X, 0, sp, 2);
+    assert_int_equal(b.z.st.vis.resolve_cycles, 21);
+    assert_int_equal(b.z.st.u.busy, 2 * 2 + 21 + 1);
+    assert_int_equal(b.z.st.vis.segments, 2);
+    for (int i = 0; i < BW; i++)
+        assert_int_equal(b.tcov[i], (i >= 2 && i < 10) || (i >= 20 && i < 30));
+}
+
+/* Two spans crossing in depth: A (left 0.2, right 0.6 over 4..28),
+ * B (0.5 down to 0.3 over 8..36), crossing at x = 17.8. The z-buffer's ownership, bit for bit, in
+ * both modes: A left of the crossing, B right of it, each alone outside the
+ * overlap. */
+static void test_zb_crossing(void **state)
+{
+    (void)state;
+    const rtl_span_t sp[2] = {hspan(4.0, 28.0, 0.2, 0.6, 1.0, 1.0), hspan(8.0, 36.0, 0.5, 0.3, 0.5, 0.5)};
+    static zbench_t ref, b;
+    zbench_run(&ref, ZB_VIS_ZBUFFER, 0, sp, 2);
+    /* the crossing: zA = 0.2 + (x - 4) / 60, zB = 0.5 - (x - 8) / 140: equal at x = 17.8 */
+    for (int i = 0; i < BW; i++) {
+        int a = i >= 4 && i < 28, bb = i >= 8 && i < 36;
+        assert_int_equal(ref.tcov[i], a || bb);
+        if (a || bb) /* A's colour is 255, B's 128 (half intensity) */
+            assert_int_equal(ref.fb[3 * i], (a && (!bb || i + 0.5 < 17.8)) ? 255 : 128);
+    }
+    for (int vis = ZB_VIS_X_BEFORE_Z; vis <= ZB_VIS_Z_BEFORE_X; vis++) {
+        zbench_run(&b, vis, 0, sp, 2);
+        assert_memory_equal(b.fb, ref.fb, sizeof b.fb);
+        assert_memory_equal(b.tdepth, ref.tdepth, sizeof b.tdepth);
+        assert_memory_equal(b.tcov, ref.tcov, sizeof b.tcov);
+        assert_true(b.z.st.vis.isect_tests >= 1);
+    }
+    /* x-before-z painted each covered pixel once and switched once at the crossing
+     * (A at 4, B at 18) */
+    zbench_run(&b, ZB_VIS_X_BEFORE_Z, 0, sp, 2);
+    assert_int_equal(b.z.st.vis.painted, 32);
+    assert_int_equal(b.z.st.vis.switches, 2);
+    /* z-before-x with alpha 0.5 (2048): in the overlap the near one over the far one */
+    zbench_run(&b, ZB_VIS_Z_BEFORE_X, 2048, sp, 2);
+    for (int i = 8; i < 28; i++) {
+        int near_a = i + 0.5 < 17.8, cn = near_a ? 255 : 128, cf = near_a ? 128 : 255;
+        int under = (2048 * cf + 2048) >> 12, want = (2048 * cn + 2048 * under + 2048) >> 12;
+        assert_int_equal(b.fb[3 * i], want);
+    }
+    assert_int_equal(b.fb[3 * 5], (2048 * 255 + 2048) >> 12); /* A alone */
+    assert_int_equal(b.fb[3 * 30], (2048 * 128 + 2048) >> 12); /* B alone */
+}
+
 /* ---------------------------------------------------------------- CLI */
 
 static void test_cli(void **state)
@@ -413,7 +560,8 @@ int main(void)
         cmocka_unit_test(test_teapot),          cmocka_unit_test(test_teacup_teaspoon),
         cmocka_unit_test(test_random_intersecting), cmocka_unit_test(test_two_layers),
         cmocka_unit_test(test_transparent_teapot), cmocka_unit_test(test_span_buffer_overflow),
-        cmocka_unit_test(test_config_checks),   cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_config_checks),   cmocka_unit_test(test_zb_resolve_cycles),
+        cmocka_unit_test(test_zb_crossing),     cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
