@@ -291,6 +291,14 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
+        if (st->hw_cfg.zb_visibility != 0) { /* docs/visibility.md */
+            const zb_vis_stats_t *z = &r->zb.vis;
+            fprintf(f, "  visibility: %s%s, ZB resolve %llu cycles (busy %llu), span buffer %llu B, most %llu spans "
+                       "a line\n",
+                    st->hw_cfg.zb_visibility == 1 ? "x-before-z" : "z-before-x", z->blends ? " with alpha" : "",
+                    (unsigned long long)z->resolve_cycles, (unsigned long long)r->unit[U_ZB].busy,
+                    (unsigned long long)z->span_buffer_bytes, (unsigned long long)z->max_spans);
+        }
         if (r->link_speed != RTL_LINK_NONE)
             fprintf(f, "  link: %s speed, %llu B a frame at %.3g MB/s (link-bound %.1f fps), busy %llu cycles, "
                        "LO waited %llu; limit: %s\n",
