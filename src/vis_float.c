@@ -97,34 +97,57 @@ static int lv_wins(lvis_span_t *s, lvis_span_t *t, long i)
     return s->cz < t->cz || (s->cz == t->cz && s->k < t->k);
 }
 
-/* The first i in [lo, hi] with A + B i < T (the line, not the stepped values), or LVIS_NONE. */
-static long lv_first_lt(double A, double B, double T, long lo, long hi)
+/* A linear function of the pixel, sa z_a(i) + sb z_b(i) + c, each z evaluated
+ * from its own span's start (z0 + (i - i0) dz: no cancellation for the pixels
+ * of the span, where the product is at most the span's depth change). */
+typedef struct lv_lin {
+    const lvis_span_t *a, *b; /* b may be NULL */
+    double sa, sb, c;
+} lv_lin_t;
+
+static double lv_zlin(const lvis_span_t *s, long i) { return s->z0 + (double)(i - s->i0) * s->dz; }
+
+static double lv_f(const lv_lin_t *f, long i)
+{
+    return f->sa * lv_zlin(f->a, i) + (f->b ? f->sb * lv_zlin(f->b, i) : 0.0) + f->c;
+}
+
+static double lv_slope(const lv_lin_t *f) { return f->sa * f->a->dz + (f->b ? f->sb * f->b->dz : 0.0); }
+
+/* The first i in [lo, hi] with f(i) < T, or LVIS_NONE: from the division,
+ * then checked against f itself on both sides (so f(c - 1) >= T as
+ * evaluated, whatever the division's rounding). */
+static long lv_first_lt(const lv_lin_t *f, double T, long lo, long hi)
 {
     if (lo > hi)
         return LVIS_NONE;
-    if (A + B * (double)lo < T)
+    double f0 = lv_f(f, lo), B = lv_slope(f);
+    if (f0 < T)
         return lo;
     if (!(B < 0.0))
         return LVIS_NONE;
-    double c = floor((A - T) / -B) + 1.0;
-    if (!(c <= (double)hi))
-        return LVIS_NONE;
-    return c < (double)lo ? lo : (long)c;
+    double k = floor((f0 - T) / -B) + 1.0;
+    long c = !(k < (double)(hi - lo) + 1.0) ? hi + 1 : lo + (k < 1.0 ? 1 : (long)k);
+    while (c > lo + 1 && lv_f(f, c - 1) < T)
+        c--;
+    while (c <= hi && !(lv_f(f, c) < T))
+        c++;
+    return c > hi ? LVIS_NONE : c;
 }
-
-static double lv_za(const lvis_span_t *s) { return s->z0 - (double)s->i0 * s->dz; }
 
 /* First pixel in [x, min(i1)] where t may win against v: z_t - z_v < eps. */
 static long lv_threat(const lvis_span_t *t, const lvis_span_t *v, long x)
 {
     long hi = t->i1 < v->i1 ? t->i1 : v->i1;
-    return lv_first_lt(lv_za(t) - lv_za(v), t->dz - v->dz, VIS_EPS, x, hi);
+    lv_lin_t f = {t, v, 1.0, -1.0, 0.0};
+    return lv_first_lt(&f, VIS_EPS, x, hi);
 }
 
 /* First pixel in [x, i1] where s may leave the depth range: z > 1 - eps. */
 static long lv_leaves(const lvis_span_t *s, long x)
 {
-    return lv_first_lt(-lv_za(s), -s->dz, -(1.0 - VIS_EPS), x, s->i1);
+    lv_lin_t f = {s, NULL, -1.0, 0.0, 0.0};
+    return lv_first_lt(&f, -(1.0 - VIS_EPS), x, s->i1);
 }
 
 static void lv_paint(lvis_t *v, lvis_span_t *s, long i, lvis_paint_fn paint, void *ctx)
@@ -226,18 +249,20 @@ static void lv_x_before_z(lvis_t *v, lvis_paint_fn paint, void *ctx)
     }
 }
 
-/* Mark [a, e] where |A + B i| < eps on [lo, hi]: a the first with it, e the
- * first beyond (or hi + 1). */
-static void lv_mark_zone(uint8_t *mark, double A, double B, double T, long lo, long hi)
+/* Mark [a, e] where |f(i)| < eps on [lo, hi]: a the first with it, e the
+ * first beyond (or hi + 1); a jump across the zone between two pixels marks
+ * the pixel after it. */
+static void lv_mark_zone(uint8_t *mark, lv_lin_t f, double T, long lo, long hi)
 {
-    if (B < 0.0) {
-        A = -A;
-        B = -B;
+    if (lv_slope(&f) > 0.0) { /* make f non-increasing */
+        f.sa = -f.sa;
+        f.sb = -f.sb;
+        f.c = -f.c;
     }
-    long a = lv_first_lt(-A, -B, T, lo, hi);
+    long a = lv_first_lt(&f, T, lo, hi);
     if (a == LVIS_NONE)
         return;
-    long e = lv_first_lt(-A, -B, -T, a, hi);
+    long e = lv_first_lt(&f, -T, a, hi);
     if (e == LVIS_NONE)
         e = hi + 1;
     for (long i = a; i <= e; i++)
@@ -253,11 +278,11 @@ static void lv_z_before_x(lvis_t *v, lvis_paint_fn paint, void *ctx)
     for (long q = 0; q < n; q++) {
         const lvis_span_t *t = &sp[order[q]];
         mark[t->i0] = mark[t->i1 + 1] = 1;
-        lv_mark_zone(mark, lv_za(t) - 1.0, t->dz, VIS_EPS, t->i0, t->i1); /* near the far depth */
+        lv_mark_zone(mark, (lv_lin_t){t, NULL, 1.0, 0.0, -1.0}, VIS_EPS, t->i0, t->i1); /* near the far depth */
         for (long r = q + 1; r < n && sp[order[r]].i0 <= t->i1; r++) {
             const lvis_span_t *u = &sp[order[r]];
             v->st->vis_isect_tests++;
-            lv_mark_zone(mark, lv_za(u) - lv_za(t), u->dz - t->dz, VIS_EPS, u->i0, t->i1 < u->i1 ? t->i1 : u->i1);
+            lv_mark_zone(mark, (lv_lin_t){u, t, 1.0, -1.0, 0.0}, VIS_EPS, u->i0, t->i1 < u->i1 ? t->i1 : u->i1);
         }
     }
     long p = 0, na = 0;

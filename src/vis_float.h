@@ -8,9 +8,12 @@
  * additions from i0 (a cursor per span steps forward), so a resolved pixel is
  * bit for bit the z-buffer's: the span with the smallest z there (ties: the
  * first to arrive), if its z < 1. The sort and sweep decide with the line
- * z0 + (i - i0) dz, which differs from the stepped value by less than
+ * z0 + (i - i0) dz, evaluated from each span's own start inside its range
+ * (no cancellation), which differs from the stepped value by less than
  * 1e-11 on a line of 16384 pixels; differences of at least VIS_EPS = 1e-9
- * are therefore certain, and closer ones are compared pixel by pixel.
+ * are therefore certain, and closer ones are compared pixel by pixel. A
+ * crossing pixel found by division is checked against the line on both
+ * sides, so its rounding cannot claim a pixel the line does not.
  */
 #ifndef PL_VIS_FLOAT_H
 #define PL_VIS_FLOAT_H
