@@ -322,6 +322,17 @@ static void test_span_buffer_overflow(void **state)
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(st.hw.zb.vis.span_overflow, 0);
     assert_true(st.hw.zb.vis.max_spans > 8 && st.hw.zb.vis.max_spans <= 1024);
+    /* the boundary: a buffer of exactly the most spans on a line suffices, one less does not */
+    int most = (int)st.hw.zb.vis.max_spans;
+    hw.zb_span_buffer = most;
+    memset(&st, 0, sizeof st);
+    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
+    assert_int_equal(st.hw.zb.vis.max_spans, most);
+    assert_int_equal(st.hw.zb.vis.span_buffer_bytes, ((uint64_t)most * (uint64_t)zb_vis_entry_bits(&hw) + 7) / 8);
+    hw.zb_span_buffer = most - 1;
+    memset(&st, 0, sizeof st);
+    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    assert_true(st.hw.zb.vis.span_overflow >= 1);
     fb_free(&fb);
     fixture_teardown(&fx);
 }
