@@ -100,7 +100,7 @@ typedef struct zb_vis_stats {
     uint64_t isect_tests;     /* intersection tests (a division each) */
     uint64_t depth_compares;  /* x-before-z: per-pixel depth compares done */
     uint64_t segments;        /* z-before-x: segments painted */
-    uint64_t switches;        /* x-before-z: changes of the visible span */
+    uint64_t switches;        /* x-before-z: times a span became the visible one (after a gap too) */
     uint64_t painted;         /* pixels written into the line buffer */
     uint64_t overdraw;        /* painted pixels later overwritten on the line */
     uint64_t blends;          /* painted pixels blended (alpha < 1) */
