@@ -26,3 +26,6 @@ if is_variable('plb_linedev') and is_variable('usb_bridge_lib')
   benchmark('fw_e2e', bench_fw_e2e, args : ['3'], env : fw_e2e_env, timeout : 1800,
     depends : [patchline_exe, plb_linedev])
 endif
+# The visibility modes' cost per mode (docs/visibility.md).
+bench_vis = executable('bench_vis', 'bench_vis.c', dependencies : [core_dep])
+benchmark('vis', bench_vis, args : ['3', '256', '512'], timeout : 1800)

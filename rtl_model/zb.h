@@ -25,6 +25,8 @@
  * nothing below changes.
  * On EOL(j): ZB hands the back buffer (line j) to LO when LO can take it
  * (stall_out otherwise) and continues in the other buffer, which LO cleared.
+ * cfg.zb_visibility x-before-z or z-before-x: spans are buffered instead of
+ * tested, and EOL(j) first resolves the line (zb_vis.h, phase RESOLVE).
  */
 #ifndef RTL_ZB_H
 #define RTL_ZB_H
@@ -36,6 +38,7 @@
 #include "lo.h"
 #include "rtl.h"
 #include "zb_shade.h"
+#include "zb_vis.h"
 
 typedef struct zb_line {
     uint32_t *depth;  /* W entries, cfg.z raw; cleared to fx_max(z) */
@@ -48,10 +51,12 @@ typedef struct zb_stats {
     uint64_t spans, pixels_tested, pixels_written, depth_rejects, lines;
     zbs_stats_t shade; /* i9shade: the shader variant's counters (all 0 with Gouraud) */
     aa_stats_t aa;     /* anti-aliasing (aa.h); all 0 when off */
+    zb_vis_stats_t vis; /* x-before-z, z-before-x (zb_vis.h); all 0 with the z-buffer */
 } zb_stats_t;
 
 typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF,
-                        ZB_P_AA_RESOLVE /* anti-aliasing: the sub-line resolve (aa.h) */ } zb_phase_t;
+                        ZB_P_AA_RESOLVE, /* anti-aliasing: the sub-line resolve (aa.h) */
+                        ZB_P_RESOLVE     /* visibility modes: the line's resolve (zb_vis.h) */ } zb_phase_t;
 
 typedef struct zb {
     rtl_config_t cfg;
@@ -74,6 +79,9 @@ typedef struct zb {
     aa_t aa;           /* anti-aliasing unit (aa.h); off when zb.aa_samples = 1 */
     zb_line_t aa_sub;  /* its sub-line sample buffer as a line (W*N) */
     int aa_last;       /* the resolve under way ends a pixel row */
+    /* visibility modes (zb_vis.h): the span buffer, caller-owned, and its fill */
+    zb_vis_store_t vis;
+    int32_t vis_n;
     zb_stats_t st;
 } zb_t;
 
@@ -82,6 +90,9 @@ void zb_reset(zb_t *z);
 /* Anti-aliasing: attach the aa.h storage after zb_init and before the first
  * tick (required when zb.aa_samples > 1, a no-op otherwise); -1 if missing. */
 int zb_set_aa(zb_t *z, aa_buf_t b);
+/* Attach the span-buffer storage (zb_vis.h) after zb_init; needed, and
+ * checked (-1 if missing), when cfg.zb_visibility is not the z-buffer. */
+int zb_attach_vis(zb_t *z, zb_vis_store_t s);
 void zb_tick(zb_t *z);
 /* Idle-stretch skipping, see rtl.h. */
 uint64_t zb_quiet(const zb_t *z);

@@ -204,6 +204,9 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     ro.aa = hw.zb_aa_samples; /* --aa: engines float and rtl anti-alias alike; raycast ignores it */
     ro.on_piece = cmp_on_piece;
     ro.piece_ctx = &es;
+    /* --visibility, --alpha (docs/visibility.md); alpha 0 (zero-initialised options) is opaque */
+    ro.visibility = o->visibility;
+    ro.alpha = o->alpha > 0.0 ? o->alpha : 1.0;
     if ((rc = cmp_render(eng, &ss, cam, &ro, &fe, &r->st, d)))
         goto done;
 
@@ -215,6 +218,10 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
         ro.on_piece = cmp_on_piece;
         ro.piece_ctx = &fs;
         proj = &fs;
+    }
+    if (ref == &engine_raycast) { /* the ground truth is opaque and has no scan lines */
+        ro.visibility = VIS_ZBUFFER;
+        ro.alpha = 1.0;
     }
     if ((rc = cmp_render(ref, &ss, cam, &ro, &fr, &rst, d)))
         goto done;
@@ -302,6 +309,13 @@ static rtl_config_t cmp_hw(const compare_result_t *r, const compare_opts_t *o)
 
 static const char *cmp_name(const engine_t *e, const engine_t *dflt) { return (e ? e : dflt)->name; }
 
+/* --visibility and --alpha as run (docs/visibility.md); alpha 0 means 1. */
+static const char *cmp_vis_name(vis_mode_t m)
+{
+    return m == VIS_X_BEFORE_Z ? "x-before-z" : m == VIS_Z_BEFORE_X ? "z-before-x" : "zbuffer";
+}
+static double cmp_alpha(const compare_opts_t *o) { return o->alpha > 0.0 ? o->alpha : 1.0; }
+
 static json_object *cmp_u64(uint64_t v) { return json_object_new_int64((int64_t)v); }
 
 int compare_write_json(const char *path, const compare_result_t *r, const char *scene, const compare_opts_t *o,
@@ -329,6 +343,8 @@ int compare_write_json(const char *path, const compare_result_t *r, const char *
         F("gloss", o->shade->g);
         F("exponent", o->shade->n);
     }
+    S("visibility", cmp_vis_name(o->visibility));
+    F("alpha", cmp_alpha(o));
     U("covered_pixels", r->covered_pixels);
     U("ref_covered_pixels", r->ref_covered_pixels);
     U("mismatch_pixels", r->mismatch_pixels);
@@ -384,6 +400,8 @@ void compare_print(FILE *f, const compare_result_t *r, const char *scene, const 
     if (o->shade)
         fprintf(f, "  model         %s, s %.3g, g %.3g, n %.4g (both renders)\n", shade_model_name(o->shade->model),
                 o->shade->s, o->shade->g, o->shade->n);
+    if (o->visibility != VIS_ZBUFFER || cmp_alpha(o) < 1.0)
+        fprintf(f, "  visibility    %s, alpha %.3g\n", cmp_vis_name(o->visibility), cmp_alpha(o));
     fprintf(f, "  coverage      engine %llu px, reference %llu px\n", (unsigned long long)r->covered_pixels,
             (unsigned long long)r->ref_covered_pixels);
     fprintf(f, "  mismatch      %llu px (%.3f%% of the reference): %llu at silhouettes, %llu interior; cracks %llu\n",

@@ -18,6 +18,8 @@ typedef struct compare_opts {
     const rtl_config_t *hw;     /* for rtl (NULL: defaults) */
     double flat_tol;            /* float's tolerance (rtl uses hw->su_flatness_px) */
     const shade_params_t *shade; /* shading model and material for both renders (NULL: Gouraud, s = 1) */
+    vis_mode_t visibility;      /* --visibility for both renders (raycast: always opaque, ignores it) */
+    double alpha;               /* --alpha for both renders; below 1 the reference must be float */
 } compare_opts_t;
 
 typedef struct compare_result {

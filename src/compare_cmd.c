@@ -7,6 +7,7 @@
 
 #include "cli.h"
 #include "cli_common.h"
+#include "cli_vis.h"
 #include "compare.h"
 #include "engine.h"
 #include "parse_opt.h"
@@ -38,6 +39,8 @@ static void compare_help(FILE *f)
           "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
           CLI_AA_HELP
           "                          (both engines; raycast stays a pixel-centre reference)\n"
+          CLI_VIS_HELP
+          "                          (for both renders; --alpha below 1 needs --against float)\n"
           "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
           "      --json FILE.json    write the metrics as JSON\n"
           "  -q, --quiet             print nothing but errors and warnings\n"
@@ -57,7 +60,7 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA };
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA, OPT_VISIBILITY, OPT_ALPHA };
 
 /* --reflectance, --gloss, --exponent: a finite value in [lo, hi] (as render's). */
 static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
@@ -78,6 +81,7 @@ int cmd_compare(int argc, char **argv)
         {"gloss", required_argument, NULL, OPT_GLOSS},     {"exponent", required_argument, NULL, OPT_EXPONENT},
         {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
         {"aa", required_argument, NULL, OPT_AA},
+        {"visibility", required_argument, NULL, OPT_VISIBILITY}, {"alpha", required_argument, NULL, OPT_ALPHA},
         {NULL, 0, NULL, 0},
     };
     cli_view_opts_t vo;
@@ -89,6 +93,8 @@ int cmd_compare(int argc, char **argv)
     render_opts_t dro;
     render_opts_default(&dro);
     shade_params_t sp = render_opts_shade_params(&dro);
+    render_opts_t vis;
+    render_opts_default(&vis);
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
@@ -123,6 +129,11 @@ int cmd_compare(int argc, char **argv)
             if ((rc = cli_aa_option("compare", optarg, &aa)))
                 return rc;
             break;
+        case OPT_VISIBILITY:
+        case OPT_ALPHA:
+            if ((rc = cli_vis_option("compare", c == OPT_ALPHA, optarg, &vis)))
+                return rc;
+            break;
         default:
             if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
                 return rc;
@@ -144,13 +155,17 @@ int cmd_compare(int argc, char **argv)
         return usage_error("unknown reference (float or raycast)", against_name);
     if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
         return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
+    if ((rc = cli_vis_check("compare", &vis, eng)))
+        return rc;
+    if (vis.alpha < 1.0 && ref != &engine_float)
+        return usage_error("--alpha below 1 needs --against float (the ray-cast truth is opaque), not", against_name);
 
     scene_t scene = {0};
     camera_t cam;
     if (cli_load_scene_camera(argv[optind], &vo, &scene, &cam))
         return 1;
     pl_diag_t d = {0};
-    compare_opts_t co = {eng, ref, &hw, ho.tol, shade_set ? &sp : NULL};
+    compare_opts_t co = {eng, ref, &hw, ho.tol, shade_set ? &sp : NULL, vis.visibility, vis.alpha};
     compare_result_t r;
     int status = 0;
     if (compare_run(&scene, &cam, &co, &r, heat_path, &d) || (json_path && compare_write_json(json_path, &r,

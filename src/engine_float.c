@@ -25,6 +25,7 @@
 
 #include "aa_float.h"
 #include "bezier.h"
+#include "vis_float.h"
 #include "ysort.h"
 
 /* g carries the piece's source patch and dyadic parameter range (spatch_t.pid
@@ -75,6 +76,14 @@ typedef struct lcf {
     int aa;
     double tol_xy;
     aaf_t aaf;
+    /* --visibility x-before-z | z-before-x, --alpha (vis_float.h) */
+    int use_vis;         /* spans are buffered and resolved per line, not z-buffered */
+    lvis_t vis;
+    double alpha;
+    double *cline;       /* alpha < 1: the blended colour, 3 per pixel */
+    double *uline;       /* alpha < 1: the colour beneath the top layer, 3 per pixel */
+    double merge_depth;  /* alpha < 1: layers this close in zs are one surface */
+    int oom;
 } lcf_t;
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -360,6 +369,12 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
         dn[m] = (r->n[m] - l->n[m]) * inv;
         n[m] = l->n[m] + off * dn[m];
     }
+    if (L->use_vis) { /* hook: vis_float.h buffers the span; the line is resolved after scan_active */
+        L->st->span_pixels += (uint64_t)(i1 - i0 + 1);
+        if (lvis_push(&L->vis, i0, i1, z, dz, in, di, n, dn))
+            L->oom = 1;
+        return;
+    }
     for (long i = i0; i <= i1; i++, z += dz, in += di, n[0] += dn[0], n[1] += dn[1], n[2] += dn[2]) {
         L->st->span_pixels++;
         if (z < L->zline[i]) {
@@ -374,6 +389,34 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
             L->st->pixels_written++;
         }
     }
+}
+
+/* vis_float.h's pixel: shade as fill_span does, then write, or blend over
+ * what lies behind (c = alpha c_near + (1 - alpha) c_behind). */
+static void lcf_vis_paint(void *ctx, long i, double z, double in, const double n[3])
+{
+    lcf_t *L = ctx;
+    double I = L->perpix ? shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
+                                      eye_dir_at(L->cam, (double)i + 0.5, (double)L->jcur + 0.5))
+                         : in;
+    if (L->alpha < 1.0) {
+        /* A layer within merge_depth of the top one is the same surface (seams
+         * overlap by the edge cover): it replaces the top layer over what lay
+         * beneath (uline) instead of stacking on it; as ZB (zb_vis.h). */
+        const vec3 c = L->o->colour;
+        double *px = &L->cline[3 * i], *beh = &L->uline[3 * i];
+        int merge = L->mline[i] && fabs(z - L->zline[i]) <= L->merge_depth;
+        if (!merge)
+            for (int m = 0; m < 3; m++)
+                beh[m] = L->mline[i] ? px[m] : 0.0;
+        px[0] = L->alpha * (I * c.x) + (1.0 - L->alpha) * beh[0];
+        px[1] = L->alpha * (I * c.y) + (1.0 - L->alpha) * beh[1];
+        px[2] = L->alpha * (I * c.z) + (1.0 - L->alpha) * beh[2];
+    } else {
+        L->iline[i] = I;
+    }
+    L->zline[i] = z;
+    L->mline[i] = 1;
 }
 
 /* Scan-convert every active polygon on line j, then step their edges and retire
@@ -495,6 +538,9 @@ static void lcf_free(lcf_t *L)
     free(L->zline);
     free(L->iline);
     free(L->mline);
+    free(L->cline);
+    free(L->uline);
+    lvis_free(&L->vis);
     ysort_free(&L->ys);
     aaf_free(&L->aaf);
 }
@@ -531,6 +577,24 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->patches = ss->count;
     st->near_splits = ss->near_splits;
     st->near_culled = ss->near_culled + ss->near_capped;
+    L.alpha = o->alpha;
+    if (!(o->alpha > 0.0 && o->alpha <= 1.0) || (o->alpha < 1.0 && o->visibility != VIS_Z_BEFORE_X))
+        return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
+                           "float engine: alpha must be in (0, 1], and below 1 needs --visibility z-before-x");
+    if (o->alpha < 1.0 && L.aa > 1) /* the sub-line accumulator takes opaque intensities only */
+        return pl_diag_set(d, PL_ERR_USAGE, NULL, 0, "float engine: --alpha below 1 with --aa is not supported");
+    L.use_vis = o->visibility == VIS_X_BEFORE_Z || o->visibility == VIS_Z_BEFORE_X;
+    if (L.use_vis && lvis_init(&L.vis, L.w, o->visibility, st)) {
+        lcf_free(&L);
+        return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
+    }
+    /* zb.merge_depth LSBs of the z format, the same depth as engine rtl's (default 512 x 2^-24) */
+    L.merge_depth = o->hw ? ldexp((double)o->hw->zb_merge_depth, -(int)o->hw->z.frac_bits) : ldexp(512.0, -24);
+    if (L.alpha < 1.0 && (!(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline)) ||
+                          !(L.uline = malloc((size_t)L.w * 3 * sizeof *L.uline)))) {
+        lcf_free(&L);
+        return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
+    }
     int rc = ysort_init(&L.ys, L.h);
     L.zline = malloc((size_t)L.w * sizeof *L.zline);
     L.iline = malloc((size_t)L.w * sizeof *L.iline);
@@ -589,7 +653,14 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             L.iline[i] = 0.0;
             L.mline[i] = 0;
         }
+        if (L.cline)
+            memset(L.cline, 0, (size_t)L.w * 3 * sizeof *L.cline); /* all-zero bits are 0.0 (IEEE 754) */
         scan_active(&L, j);
+        if (L.use_vis) {
+            if (L.oom)
+                goto nomem;
+            lvis_resolve(&L.vis, lcf_vis_paint, &L);
+        }
         if (L.aa > 1) { /* anti-aliasing: accumulate the sub-line; the row after its last */
             aaf_subline(&L.aaf, L.zline, L.iline, L.mline, o->colour);
             if (j % L.aa == L.aa - 1) {
@@ -605,9 +676,15 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             if (!L.mline[i])
                 continue;
             double in = L.iline[i];
-            row[3 * i + 0] = to8(in * o->colour.x);
-            row[3 * i + 1] = to8(in * o->colour.y);
-            row[3 * i + 2] = to8(in * o->colour.z);
+            if (L.cline) {
+                row[3 * i + 0] = to8(L.cline[3 * i + 0]);
+                row[3 * i + 1] = to8(L.cline[3 * i + 1]);
+                row[3 * i + 2] = to8(L.cline[3 * i + 2]);
+            } else {
+                row[3 * i + 0] = to8(in * o->colour.x);
+                row[3 * i + 1] = to8(in * o->colour.y);
+                row[3 * i + 2] = to8(in * o->colour.z);
+            }
             fb->depth[(size_t)j * L.w + i] = (float)L.zline[i];
             fb->mask[(size_t)j * L.w + i] = 1;
             if (fb->cov)

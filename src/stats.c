@@ -34,6 +34,12 @@ const stat_def_t stat_defs[] = {
     S(edges, "edges created"),
     S(silhouette_defaults, "silhouette generator defaults handled"),
     S(aa_samples, "anti-aliasing samples per pixel (N x N; 0: off)"),
+    S(vis_spans, "spans buffered for x-before-z / z-before-x"),
+    S(vis_sort_compares, "span sort compares (left end; per-segment depth)"),
+    S(vis_isect_tests, "span intersection tests"),
+    S(vis_depth_compares, "x-before-z depth compares"),
+    S(vis_segments, "z-before-x segments painted"),
+    S(vis_overdraw, "pixels painted over later on the line"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
@@ -66,6 +72,7 @@ static void add_unit(json_object *units, const char *name, const unit_stats_t *u
 }
 
 #define OP(obj, st, field) json_object_object_add(obj, #field, u64((st).field))
+#define VOP(obj, st, field) json_object_object_add(obj, "vis_" #field, u64((st).field))
 
 /* The hardware part of the JSON; every key is documented in docs/stats.md. */
 static void add_hw(json_object *root, const engine_stats_t *st)
@@ -128,6 +135,22 @@ static void add_hw(json_object *root, const engine_stats_t *st)
     json_object_object_add(o, "aa_resolve_cycles", u64(r->zb.aa.resolve_cycles));
     json_object_object_add(o, "aa_samples_covered", u64(r->zb.aa.samples_covered));
     json_object_object_add(o, "aa_buffer_bytes", u64((aa_buffer_bits(c) + 7u) / 8u));
+    /* visibility modes (zb_vis.h) */
+    VOP(o, r->zb.vis, spans_buffered);
+    VOP(o, r->zb.vis, span_overflow);
+    VOP(o, r->zb.vis, max_spans);
+    VOP(o, r->zb.vis, sort_compares);
+    VOP(o, r->zb.vis, seg_compares);
+    VOP(o, r->zb.vis, isect_tests);
+    VOP(o, r->zb.vis, depth_compares);
+    VOP(o, r->zb.vis, segments);
+    VOP(o, r->zb.vis, switches);
+    VOP(o, r->zb.vis, painted);
+    VOP(o, r->zb.vis, overdraw);
+    VOP(o, r->zb.vis, blends);
+    VOP(o, r->zb.vis, merges);
+    VOP(o, r->zb.vis, resolve_cycles);
+    VOP(o, r->zb.vis, span_buffer_bytes);
     add_unit(units, "zb", &r->unit[U_ZB], o);
     o = json_object_new_object();
     OP(o, r->lo, lines);
@@ -313,6 +336,14 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
                     (unsigned long long)r->zb.aa.pixel_cycles, (unsigned long long)r->zb.aa.resolve_cycles,
                     (unsigned long long)r->zb.aa.resolve_pixels,
                     (unsigned long long)((aa_buffer_bits(&st->hw_cfg) + 7u) / 8u));
+        if (st->hw_cfg.zb_visibility != 0) { /* docs/visibility.md */
+            const zb_vis_stats_t *z = &r->zb.vis;
+            fprintf(f, "  visibility: %s%s, ZB resolve %llu cycles (busy %llu), span buffer %llu B, most %llu spans "
+                       "a line\n",
+                    st->hw_cfg.zb_visibility == 1 ? "x-before-z" : "z-before-x", z->blends ? " with alpha" : "",
+                    (unsigned long long)z->resolve_cycles, (unsigned long long)r->unit[U_ZB].busy,
+                    (unsigned long long)z->span_buffer_bytes, (unsigned long long)z->max_spans);
+        }
         if (r->link_speed != RTL_LINK_NONE)
             fprintf(f, "  link: %s speed, %llu B a frame at %.3g MB/s (link-bound %.1f fps), busy %llu cycles, "
                        "LO waited %llu; limit: %s\n",

@@ -597,6 +597,13 @@ static void test_cli(void **state)
     RUN(&r, "render", "teapot", "--engine", "float", "--size", "64x48", "--aa", "2", "--shading", "blinn", "-o",
         "x.png", "-q");
     runcli_expect(&r, 0, NULL);
+    /* visibility modes: float combines the opaque ones with --aa (the same frame), refuses alpha; rtl
+     * refuses both */
+    RUN(&r, "render", "teapot", "--engine", "float", "--size", "64x48", "--aa", "2", "--visibility", "z-before-x",
+        "--alpha", "0.5", "-o", "x.png");
+    runcli_expect(&r, 1, "not supported");
+    RUN(&r, "render", "teapot", "--size", "64x48", "--aa", "2", "--visibility", "x-before-z", "-o", "x.png");
+    runcli_expect(&r, 1, "not modelled");
     RUN(&r, "render", "teapot", "--hw-set", "zb.aa_samples=3", "-o", "x.png");
     runcli_expect(&r, 1, "zb.aa_samples");
     RUN(&r, "render", "teapot", "--aa", "16", "--size", "2048x64", "-o", "x.png");

@@ -474,7 +474,7 @@ static double teapot_psnr(shade_model_t m, const rtl_config_t *hw)
     fixture_t fx;
     fixture_setup(&fx, "teapot", 256, 256);
     shade_params_t sp = {m, 0.6, 0.8, 40.0};
-    compare_opts_t o = {&engine_rtl, &engine_float, hw, 0.5, &sp};
+    compare_opts_t o = {&engine_rtl, &engine_float, hw, 0.5, &sp, VIS_ZBUFFER, 1.0};
     compare_result_t r;
     assert_int_equal(compare_run(&fx.scene, &fx.cam, &o, &r, NULL, NULL), PL_OK);
     fixture_teardown(&fx);
