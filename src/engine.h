@@ -136,6 +136,8 @@ extern const engine_t engine_float;
 extern const engine_t engine_rtl;
 /* Ground truth: per-pixel ray casting against the object-space patches (src/engine_raycast.c). */
 extern const engine_t engine_raycast;
+/* Blinn's algorithm (paper sec. 3): Newton iteration per scan line (src/engine_blinn.c). */
+extern const engine_t engine_blinn;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];
 const engine_t *engine_find(const char *name);
