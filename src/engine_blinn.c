@@ -325,6 +325,11 @@ static double root_in(root_ctx_t *R, double lo, double hi, double guess)
             hi = t;
         R->c->iters++;
         double nt = t - g / d;
+        if (fabs(nt - t) <= 1e-14) {
+            /* Converged: a last step that rounds onto or past the bracket's end is no failure. */
+            t = fmin(fmax(nt, lo), hi);
+            break;
+        }
         if (!(nt > lo && nt < hi)) {
             nt = 0.5 * (lo + hi);
             bisected = 1;
@@ -336,6 +341,7 @@ static double root_in(root_ctx_t *R, double lo, double hi, double guess)
         t = nt;
     }
     R->c->fallbacks += (uint64_t)bisected;
+    R->c->fb_root += (uint64_t)bisected;
     return t;
 }
 
@@ -466,6 +472,7 @@ int bl_solve_pixel(const bl_surf_t *s, double xs, double ys, double ua, double v
         fv = pv;
     }
     c->fallbacks++;
+    c->fb_pixel++;
     *u = fmin(fmax(fu, 0.0), 1.0);
     *v = fmin(fmax(fv, 0.0), 1.0);
     return 2;
@@ -670,6 +677,7 @@ static void silhouette(bl_ctx_t *C, const bl_elem_t *e, double ys, const bl_tp_t
             v = mv;
         }
         C->cnt.fallbacks++;
+        C->cnt.fb_sil++;
     }
     u = fmin(fmax(u, 0.0), 1.0);
     v = fmin(fmax(v, 0.0), 1.0);
@@ -832,6 +840,7 @@ static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v,
                 double cu = fmin(fmax(u + t * (qu - u), 0.0), 1.0), cv = fmin(fmax(v + t * (qv - v), 0.0), 1.0);
                 tp_at(s, cu, cv, &C->tr[C->tr_n++]);
                 C->cnt.fallbacks++;
+                C->cnt.fb_exit++;
             }
             return 1;
         }

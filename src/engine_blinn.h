@@ -41,6 +41,11 @@ typedef struct bl_count {
     uint64_t failures;  /* Newton solves that did not converge */
     uint64_t fallbacks; /* solves finished by the fallback method */
     uint64_t edges;     /* edge points (boundary or silhouette) with no predecessor on the line above */
+    /* the fallbacks by kind (they sum to fallbacks) */
+    uint64_t fb_pixel;  /* X scan: bisection along the chord */
+    uint64_t fb_root;   /* boundary root: a bisection step */
+    uint64_t fb_sil;    /* silhouette: the chord's midpoint */
+    uint64_t fb_exit;   /* tracer: no crossing where the curve left the square; step clipped */
 } bl_count_t;
 
 #define BL_NEWTON_MAX 16   /* iterations per solve, at most */
