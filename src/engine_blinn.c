@@ -50,9 +50,6 @@
 #define BL_STEP_MAX (1.0 / 32.0) /* ... and at most this in parameter units */
 #define BL_STEP_MIN 1e-9
 #define BL_TRACE_MAX 8192   /* steps per traced curve, at most */
-#define BL_MAX_ROOTS 3      /* a cubic edge meets the scan plane at most 3 times */
-#define BL_MAX_SIL 16       /* silhouette points kept per patch for the next line */
-#define BL_MAX_EXT 8        /* local Y extrema kept per patch */
 #define BL_EXT_SEEDS 6      /* a 6 x 6 grid of Newton starts for the extrema */
 #define BL_FD_H 1e-6        /* central-difference step for second derivatives */
 #define BL_DOM_EPS 1e-9     /* slack on the parameter square */
@@ -478,34 +475,7 @@ int bl_solve_pixel(const bl_surf_t *s, double xs, double ys, double ua, double v
     return 2;
 }
 
-/* ---- the engine ---- */
-
-typedef struct bl_ext {
-    double u, v, y;   /* the extremum and its Y */
-    int kind;         /* +1 minimum of Y (loops below it), -1 maximum (loops above) */
-    int have;         /* a point on its loop is known from the line above */
-    double pu, pv;
-} bl_ext_t;
-
-/* An active element: one patch being scanned, with what the next line needs. */
-typedef struct bl_elem {
-    bl_surf_t s;
-    uint32_t pid;                      /* screen-scene patch (world points, for shading) */
-    int32_t jlast;                     /* last scan line it reaches */
-    uint8_t collapsed[4];              /* edge is a single point: no crossings */
-    uint8_t nroot[4];
-    double root[4][BL_MAX_ROOTS];      /* previous line's boundary roots per edge */
-    uint32_t nsil;
-    double sil[BL_MAX_SIL][2];         /* previous line's silhouette points */
-    uint32_t next;
-    bl_ext_t ext[BL_MAX_EXT];
-} bl_elem_t;
-
-/* An inactive element: a patch waiting for its first scan line. */
-typedef struct bl_inact {
-    uint32_t pid;
-    int32_t jfirst, jlast;
-} bl_inact_t;
+/* ---- one scan line of one patch ---- */
 
 typedef struct bl_tp {
     double u, v, x, zn;
@@ -516,76 +486,53 @@ typedef struct bl_cross {
     int edge, used;
 } bl_cross_t;
 
-typedef struct bl_ctx {
-    const screen_scene_t *ss;
-    const camera_t *cam;
-    const render_opts_t *o;
-    framebuffer_t *fb;
-    engine_stats_t *st;
-    bl_count_t cnt;
-    shade_params_t sp;
-    int perpix;
-    double *scale;       /* per patch: world size, for the normal's nudge */
-    bl_tp_t *tr;         /* the curve being traced */
+/* Scratch of bl_scan_line, reused from call to call. */
+struct bl_work {
+    bl_tp_t *tr;         /* the curve being traced: BL_TRACE_MAX + 2 points */
     size_t tr_n;
     bl_tp_t *pl;         /* every curve of this patch on this line (loop de-duplication) */
     size_t pl_n, pl_cap;
-    bl_tp_t *sub;        /* one span's points, with silhouettes inserted */
+    bl_tp_t *sub;        /* one curve's points with its silhouettes inserted */
     size_t sub_cap;
     double sil_new[BL_MAX_SIL][2];
     uint32_t nsil_new;
     int oom;
-} bl_ctx_t;
+    /* the call's arguments */
+    const bl_surf_t *s;
+    bl_track_t *t;
+    bl_count_t *c;
+    bl_pixel_fn fn;
+    void *ctx;
+    int width;
+    double ys;
+};
 
-static uint8_t to8(double v)
+int bl_work_new(bl_work_t **out)
 {
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
-
-/* Pu x Pv of the world patch; where it vanishes (a collapsed edge) the
- * parameters move inward by 1e-6, 1e-5 ... 1e-3 until it does not. */
-static vec3 bl_normal(const vec3 w[4][4], double scale, double u, double v)
-{
-    double tiny = 1e-10 * scale * scale;
-    for (double h = 0.0; h <= 1.001e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
-        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
-        vec3 pu, pv;
-        bz_deriv_grid(w, uu, vv, &pu, &pv);
-        vec3 n = v3_cross(pu, pv);
-        if (v3_len(n) > tiny)
-            return n;
+    bl_work_t *w = calloc(1, sizeof *w);
+    if (w)
+        w->tr = malloc((BL_TRACE_MAX + 2) * sizeof *w->tr);
+    if (!w || !w->tr) {
+        free(w);
+        *out = NULL;
+        return PL_ERR_NOMEM;
     }
-    return v3(0, 0, 0);
+    *out = w;
+    return PL_OK;
 }
 
-static void put_pixel(bl_ctx_t *C, const bl_elem_t *e, int i, int j, double u, double v)
+void bl_work_free(bl_work_t *w)
 {
-    bl_pt_t p;
-    bl_eval(&e->s, u, v, &p);
-    framebuffer_t *fb = C->fb;
-    size_t k = (size_t)j * (size_t)fb->width + (size_t)i;
-    C->st->span_pixels++;
-    if (!((float)p.z < fb->depth[k]))
+    if (!w)
         return;
-    C->st->pixels_written++;
-    const vec3(*w)[4] = (const vec3(*)[4])C->ss->patches[e->pid].w;
-    vec3 P = bz_eval_grid(w, u, v);
-    vec3 n = bl_normal(w, C->scale[e->pid], u, v);
-    double in = C->perpix ? shade_eval(&C->sp, n, C->cam->light_dir, v3_sub(C->cam->v.eye, P))
-                          : shade_lambert(C->cam, C->o, n, P);
-    fb->rgb[3 * k + 0] = to8(in * C->o->colour.x);
-    fb->rgb[3 * k + 1] = to8(in * C->o->colour.y);
-    fb->rgb[3 * k + 2] = to8(in * C->o->colour.z);
-    fb->depth[k] = (float)p.z;
-    fb->mask[k] = 1;
+    free(w->tr);
+    free(w->pl);
+    free(w->sub);
+    free(w);
 }
 
 /* One span: q[0..n) monotonic in X between two edge points. */
-static void scan_span(bl_ctx_t *C, const bl_elem_t *e, int j, const bl_tp_t *q, size_t n)
+static void scan_span(bl_work_t *W, const bl_tp_t *q, size_t n)
 {
     if (n < 2)
         return;
@@ -594,12 +541,12 @@ static void scan_span(bl_ctx_t *C, const bl_elem_t *e, int j, const bl_tp_t *q, 
     long i0 = (long)ceil(lo - 0.5), i1 = (long)ceil(hi - 0.5) - 1;
     if (i0 < 0)
         i0 = 0;
-    if (i1 > C->fb->width - 1)
-        i1 = C->fb->width - 1;
+    if (i1 > W->width - 1)
+        i1 = W->width - 1;
     size_t k = 0;
     double gu = 0.0, gv = 0.0;
     int have = 0;
-    double ys = j + 0.5;
+    double ys = W->ys;
     for (long i = i0; i <= i1; i++) {
         double xs = (double)i + 0.5;
         /* The chord q[a] - q[b] whose X brackets xs, walking in increasing X. */
@@ -607,8 +554,8 @@ static void scan_span(bl_ctx_t *C, const bl_elem_t *e, int j, const bl_tp_t *q, 
             k++;
         const bl_tp_t *a = rev ? &q[n - 1 - k] : &q[k], *b = rev ? &q[n - 2 - k] : &q[k + 1];
         double u, v;
-        bl_solve_pixel(&e->s, xs, ys, a->u, a->v, b->u, b->v, gu, gv, have, &u, &v, &C->cnt);
-        put_pixel(C, e, (int)i, j, u, v);
+        bl_solve_pixel(W->s, xs, ys, a->u, a->v, b->u, b->v, gu, gv, have, &u, &v, W->c);
+        W->fn(W->ctx, (int)i, u, v);
         gu = u;
         gv = v;
         have = 1;
@@ -641,16 +588,17 @@ static void tp_at(const bl_surf_t *s, double u, double v, bl_tp_t *t)
 }
 
 /* The silhouette point between traced points a and b (Zn changes sign). */
-static void silhouette(bl_ctx_t *C, const bl_elem_t *e, double ys, const bl_tp_t *a, const bl_tp_t *b, bl_tp_t *out)
+static void silhouette(bl_work_t *W, const bl_tp_t *a, const bl_tp_t *b, bl_tp_t *out)
 {
+    double ys = W->ys;
     double mu = 0.5 * (a->u + b->u), mv = 0.5 * (a->v + b->v), len = hypot(b->u - a->u, b->v - a->v);
     double best = INFINITY, gu = mu, gv = mv;
-    for (uint32_t k = 0; k < e->nsil; k++) {
-        double dd = hypot(e->sil[k][0] - mu, e->sil[k][1] - mv);
+    for (uint32_t k = 0; k < W->t->nsil; k++) {
+        double dd = hypot(W->t->sil[k][0] - mu, W->t->sil[k][1] - mv);
         if (dd < best) {
             best = dd;
-            gu = e->sil[k][0];
-            gv = e->sil[k][1];
+            gu = W->t->sil[k][0];
+            gv = W->t->sil[k][1];
         }
     }
     /* The line above's point is a guess only when it is close (coherence). */
@@ -658,58 +606,57 @@ static void silhouette(bl_ctx_t *C, const bl_elem_t *e, double ys, const bl_tp_t
     if (!coherent) {
         gu = mu;
         gv = mv;
-        C->cnt.edges++;
+        W->c->edges++;
     }
     double u = gu, v = gv;
-    int ok = bl_newton_silhouette(&e->s, ys, &u, &v, &C->cnt) && seg_dist(u, v, a->u, a->v, b->u, b->v) <= len + 1e-9;
+    int ok = bl_newton_silhouette(W->s, ys, &u, &v, W->c) && seg_dist(u, v, a->u, a->v, b->u, b->v) <= len + 1e-9;
     if (!ok && coherent) {
         u = mu;
         v = mv;
-        ok = bl_newton_silhouette(&e->s, ys, &u, &v, &C->cnt) &&
+        ok = bl_newton_silhouette(W->s, ys, &u, &v, W->c) &&
              seg_dist(u, v, a->u, a->v, b->u, b->v) <= len + 1e-9;
     }
     if (!ok || u < -BL_DOM_EPS || u > 1.0 + BL_DOM_EPS || v < -BL_DOM_EPS || v > 1.0 + BL_DOM_EPS) {
         /* Fallback: the chord's midpoint on the curve. */
         u = mu;
         v = mv;
-        if (!project_y(&e->s, ys, &u, &v, &C->cnt) || seg_dist(u, v, a->u, a->v, b->u, b->v) > len + 1e-9) {
+        if (!project_y(W->s, ys, &u, &v, W->c) || seg_dist(u, v, a->u, a->v, b->u, b->v) > len + 1e-9) {
             u = mu;
             v = mv;
         }
-        C->cnt.fallbacks++;
-        C->cnt.fb_sil++;
+        W->c->fallbacks++;
+        W->c->fb_sil++;
     }
     u = fmin(fmax(u, 0.0), 1.0);
     v = fmin(fmax(v, 0.0), 1.0);
-    tp_at(&e->s, u, v, out);
-    if (C->nsil_new < BL_MAX_SIL) {
-        C->sil_new[C->nsil_new][0] = u;
-        C->sil_new[C->nsil_new][1] = v;
-        C->nsil_new++;
+    tp_at(W->s, u, v, out);
+    if (W->nsil_new < BL_MAX_SIL) {
+        W->sil_new[W->nsil_new][0] = u;
+        W->sil_new[W->nsil_new][1] = v;
+        W->nsil_new++;
     }
 }
 
-/* The traced curve C->tr[0..n): split it at its silhouettes into spans and scan
+/* The traced curve W->tr[0..n): split it at its silhouettes into spans and scan
  * them. A closed curve (tr[n-1] == tr[0]) is scanned from its first silhouette
  * round to it. */
-static void emit_curve(bl_ctx_t *C, const bl_elem_t *e, int j, int closed)
+static void emit_curve(bl_work_t *W, int closed)
 {
-    size_t n = C->tr_n;
+    size_t n = W->tr_n;
     if (n < 2)
         return;
-    double ys = j + 0.5;
     /* Points with silhouettes inserted, twice over for a closed curve's wrap. */
-    if (!grow((void **)&C->sub, &C->sub_cap, 4 * n + 8, sizeof *C->sub)) {
-        C->oom = 1;
+    if (!grow((void **)&W->sub, &W->sub_cap, 4 * n + 8, sizeof *W->sub)) {
+        W->oom = 1;
         return;
     }
-    bl_tp_t *q = C->sub;
+    bl_tp_t *q = W->sub;
     size_t m = 0, first = SIZE_MAX;
-    q[m++] = C->tr[0];
+    q[m++] = W->tr[0];
     for (size_t k = 0; k + 1 < n; k++) {
-        const bl_tp_t *a = &C->tr[k], *b = &C->tr[k + 1];
+        const bl_tp_t *a = &W->tr[k], *b = &W->tr[k + 1];
         if (sgn(a->zn) != sgn(b->zn)) {
-            silhouette(C, e, ys, a, b, &q[m]);
+            silhouette(W, a, b, &q[m]);
             if (first == SIZE_MAX)
                 first = m;
             q[m].zn = 0.0; /* marks a cut */
@@ -724,7 +671,7 @@ static void emit_curve(bl_ctx_t *C, const bl_elem_t *e, int j, int closed)
         size_t s0 = 0;
         for (size_t k = 1; k < m; k++)
             if (q[k].zn == 0.0 || k == m - 1) {
-                scan_span(C, e, j, &q[s0], k - s0 + 1);
+                scan_span(W, &q[s0], k - s0 + 1);
                 s0 = k;
             }
         return;
@@ -737,28 +684,28 @@ static void emit_curve(bl_ctx_t *C, const bl_elem_t *e, int j, int closed)
     size_t s0 = first;
     for (size_t k = first + 1; k < m; k++)
         if (q[k].zn == 0.0) {
-            scan_span(C, e, j, &q[s0], k - s0 + 1);
+            scan_span(W, &q[s0], k - s0 + 1);
             s0 = k;
         }
 }
 
 /* Remember the traced curve for the loops' de-duplication. */
-static void keep_curve(bl_ctx_t *C)
+static void keep_curve(bl_work_t *W)
 {
-    if (!grow((void **)&C->pl, &C->pl_cap, C->pl_n + C->tr_n + 1, sizeof *C->pl)) {
-        C->oom = 1;
+    if (!grow((void **)&W->pl, &W->pl_cap, W->pl_n + W->tr_n + 1, sizeof *W->pl)) {
+        W->oom = 1;
         return;
     }
-    memcpy(C->pl + C->pl_n, C->tr, C->tr_n * sizeof *C->tr);
-    C->pl_n += C->tr_n;
+    memcpy(W->pl + W->pl_n, W->tr, W->tr_n * sizeof *W->tr);
+    W->pl_n += W->tr_n;
     /* A separator (u = NaN) between curves. */
-    C->pl[C->pl_n++].u = NAN;
+    W->pl[W->pl_n++].u = NAN;
 }
 
-static int on_kept_curve(const bl_ctx_t *C, double u, double v)
+static int on_kept_curve(const bl_work_t *W, double u, double v)
 {
-    for (size_t k = 0; k + 1 < C->pl_n; k++) {
-        const bl_tp_t *a = &C->pl[k], *b = &C->pl[k + 1];
+    for (size_t k = 0; k + 1 < W->pl_n; k++) {
+        const bl_tp_t *a = &W->pl[k], *b = &W->pl[k + 1];
         if (isnan(a->u) || isnan(b->u))
             continue;
         if (seg_dist(u, v, a->u, a->v, b->u, b->v) <= 0.5 * hypot(b->u - a->u, b->v - a->v) + 1e-9)
@@ -769,27 +716,39 @@ static int on_kept_curve(const bl_ctx_t *C, double u, double v)
 
 static int inside(double u, double v) { return u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0; }
 
-/* Trace Y = ys from (u, v) (on it) in direction (du, dv) into C->tr. Ends at a
+/* Trace Y = ys from (u, v) (on it) in direction (du, dv) into W->tr. Ends at a
  * crossing of cr[] (marked used; returns 1), back at the start when loop
  * (returns 2), or not (0: the tracer failed, or a loop left the square). */
-static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v, double du, double dv, int loop,
-                 bl_cross_t *cr, int ncr)
+static int trace(bl_work_t *W, double u, double v, double du, double dv, int loop, bl_cross_t *cr, int ncr)
 {
-    C->tr_n = 0;
-    tp_at(s, u, v, &C->tr[C->tr_n++]);
+    const bl_surf_t *s = W->s;
+    double ys = W->ys;
+    W->tr_n = 0;
+    tp_at(s, u, v, &W->tr[W->tr_n++]);
     double u0 = u, v0 = v;
     for (int stepn = 0; stepn < BL_TRACE_MAX; stepn++) {
         bl_pt_t p;
         bl_eval(s, u, v, &p);
-        double g = hypot(p.yu, p.yv);
-        if (!(g > 0.0)) {
-            C->cnt.failures++;
-            return 0;
-        }
-        double tu = -p.yv / g, tv = p.yu / g;
-        if (tu * du + tv * dv < 0.0) {
-            tu = -tu;
-            tv = -tv;
+        double g = hypot(p.yu, p.yv), tu, tv;
+        if (g > 0.0) {
+            tu = -p.yv / g;
+            tv = p.yu / g;
+            if (tu * du + tv * dv < 0.0) {
+                tu = -tu;
+                tv = -tv;
+            }
+        } else {
+            /* grad Y = 0: a singular point (a collapsed edge, a cusp), where the
+             * curve has no tangent. Fallback: keep the last direction. */
+            double dl = hypot(du, dv);
+            if (!(dl > 0.0)) {
+                W->c->failures++;
+                return 0;
+            }
+            tu = du / dl;
+            tv = dv / dl;
+            W->c->fallbacks++;
+            W->c->fb_trace++;
         }
         double speed = fabs(p.xu * tu + p.xv * tv);
         double h = speed > 0.0 ? fmin(BL_STEP_PX / speed, BL_STEP_MAX) : BL_STEP_MAX;
@@ -798,14 +757,14 @@ static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v,
         while (h >= BL_STEP_MIN) {
             qu = u + h * tu;
             qv = v + h * tv;
-            if (project_y(s, ys, &qu, &qv, &C->cnt) && hypot(qu - u, qv - v) <= 2.0 * h) {
+            if (project_y(s, ys, &qu, &qv, W->c) && hypot(qu - u, qv - v) <= 2.0 * h) {
                 ok = 1;
                 break;
             }
             h *= 0.5;
         }
         if (!ok) {
-            C->cnt.failures++;
+            W->c->failures++;
             return 0;
         }
         if (!inside(qu, qv)) {
@@ -825,7 +784,7 @@ static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v,
             }
             if (best >= 0 && bd <= 2.0 * h + 1e-9) {
                 cr[best].used = 1;
-                tp_at(s, cr[best].u, cr[best].v, &C->tr[C->tr_n++]);
+                tp_at(s, cr[best].u, cr[best].v, &W->tr[W->tr_n++]);
             } else {
                 /* Fallback: clip the step at the square's edge. */
                 double t = 1.0;
@@ -838,9 +797,9 @@ static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v,
                 if (qv > 1.0)
                     t = fmin(t, (1.0 - v) / (qv - v));
                 double cu = fmin(fmax(u + t * (qu - u), 0.0), 1.0), cv = fmin(fmax(v + t * (qv - v), 0.0), 1.0);
-                tp_at(s, cu, cv, &C->tr[C->tr_n++]);
-                C->cnt.fallbacks++;
-                C->cnt.fb_exit++;
+                tp_at(s, cu, cv, &W->tr[W->tr_n++]);
+                W->c->fallbacks++;
+                W->c->fb_exit++;
             }
             return 1;
         }
@@ -848,13 +807,13 @@ static int trace(bl_ctx_t *C, const bl_surf_t *s, double ys, double u, double v,
         dv = tv;
         u = qu;
         v = qv;
-        tp_at(s, u, v, &C->tr[C->tr_n++]);
+        tp_at(s, u, v, &W->tr[W->tr_n++]);
         if (loop && stepn >= 3 && hypot(u - u0, v - v0) <= 1.5 * h) {
-            tp_at(s, u0, v0, &C->tr[C->tr_n++]);
+            tp_at(s, u0, v0, &W->tr[W->tr_n++]);
             return 2;
         }
     }
-    C->cnt.failures++;
+    W->c->failures++;
     return 0;
 }
 
@@ -873,7 +832,7 @@ static int collapsed_edge(const bl_surf_t *s, int edge)
 }
 
 /* The patch's local Y extrema (Yu = Yv = 0) from a grid of Newton starts. */
-static void find_extrema(bl_ctx_t *C, bl_elem_t *e)
+static void find_extrema(bl_track_t *e, const bl_surf_t *s, bl_count_t *cnt)
 {
     e->next = 0;
     for (int a = 0; a < BL_EXT_SEEDS; a++)
@@ -881,8 +840,8 @@ static void find_extrema(bl_ctx_t *C, bl_elem_t *e)
             double u = (a + 0.5) / BL_EXT_SEEDS, v = (b + 0.5) / BL_EXT_SEEDS;
             int kind;
             bl_count_t c = {0};
-            int ok = bl_newton_extremum(&e->s, &u, &v, &kind, &c);
-            C->cnt.iters += c.iters; /* a start that wanders off is no failure: most do */
+            int ok = bl_newton_extremum(s, &u, &v, &kind, &c);
+            cnt->iters += c.iters; /* a start that wanders off is no failure: most do */
             if (!ok || kind == 0 || !(u > 1e-6 && u < 1.0 - 1e-6 && v > 1e-6 && v < 1.0 - 1e-6))
                 continue;
             int dup = 0;
@@ -891,7 +850,7 @@ static void find_extrema(bl_ctx_t *C, bl_elem_t *e)
             if (dup || e->next == BL_MAX_EXT)
                 continue;
             bl_pt_t p;
-            bl_eval(&e->s, u, v, &p);
+            bl_eval(s, u, v, &p);
             bl_ext_t *x = &e->ext[e->next++];
             memset(x, 0, sizeof *x);
             x->u = u;
@@ -903,16 +862,17 @@ static void find_extrema(bl_ctx_t *C, bl_elem_t *e)
 
 /* A point on the loop round extremum x at level ys: the line above's point moved
  * onto the new level, or, on the first line, the Hessian's estimate. */
-static int loop_seed(bl_ctx_t *C, const bl_elem_t *e, bl_ext_t *x, double ys, double *u, double *v)
+static int loop_seed(bl_work_t *W, bl_ext_t *x, double *u, double *v)
 {
+    double ys = W->ys;
     if (x->have) {
         *u = x->pu;
         *v = x->pv;
-        if (project_y(&e->s, ys, u, v, &C->cnt) && inside(*u, *v))
+        if (project_y(W->s, ys, u, v, W->c) && inside(*u, *v))
             return 1;
     }
     double H[2][2];
-    hess_y(&e->s, x->u, x->v, H);
+    hess_y(W->s, x->u, x->v, H);
     /* Eigenvector of the larger curvature: the nearest point of the level ellipse. */
     double tr = H[0][0] + H[1][1], det = H[0][0] * H[1][1] - H[0][1] * H[1][0];
     double disc = sqrt(fmax(0.25 * tr * tr - det, 0.0));
@@ -933,27 +893,26 @@ static int loop_seed(bl_ctx_t *C, const bl_elem_t *e, bl_ext_t *x, double ys, do
         return 0;
     *u = x->u + r * wu / wl;
     *v = x->v + r * wv / wl;
-    return project_y(&e->s, ys, u, v, &C->cnt) && inside(*u, *v);
+    return project_y(W->s, ys, u, v, W->c) && inside(*u, *v);
 }
 
-/* Scan line j of active element e. */
-static void patch_line(bl_ctx_t *C, bl_elem_t *e, int j)
+static void patch_line(bl_work_t *W)
 {
-    double ys = j + 0.5;
+    double ys = W->ys;
     bl_cross_t cr[4 * BL_MAX_ROOTS];
     int ncr = 0;
     for (int ed = 0; ed < 4; ed++) {
-        if (e->collapsed[ed]) {
-            e->nroot[ed] = 0;
+        if (W->t->collapsed[ed]) {
+            W->t->nroot[ed] = 0;
             continue;
         }
         double t[BL_MAX_ROOTS];
         int fresh = 0;
-        int n = bl_boundary_roots(&e->s, ed, ys, e->root[ed], e->nroot[ed], t, BL_MAX_ROOTS, &fresh, &C->cnt);
-        C->cnt.edges += (uint64_t)fresh;
-        e->nroot[ed] = (uint8_t)n;
+        int n = bl_boundary_roots(W->s, ed, ys, W->t->root[ed], W->t->nroot[ed], t, BL_MAX_ROOTS, &fresh, W->c);
+        W->c->edges += (uint64_t)fresh;
+        W->t->nroot[ed] = (uint8_t)n;
         for (int k = 0; k < n; k++) {
-            e->root[ed][k] = t[k];
+            W->t->root[ed][k] = t[k];
             double u, v;
             edge_uv(ed, t[k], &u, &v);
             /* A crossing at a corner is on two edges: keep one. */
@@ -969,14 +928,14 @@ static void patch_line(bl_ctx_t *C, bl_elem_t *e, int j)
             }
         }
     }
-    C->pl_n = 0;
-    C->nsil_new = 0;
+    W->pl_n = 0;
+    W->nsil_new = 0;
     for (int k = 0; k < ncr; k++) {
         if (cr[k].used)
             continue;
         cr[k].used = 1;
         bl_pt_t p;
-        bl_eval(&e->s, cr[k].u, cr[k].v, &p);
+        bl_eval(W->s, cr[k].u, cr[k].v, &p);
         /* Into the square: the tangent (-Yv, Yu) with a positive inward part. */
         double tu = -p.yv, tv = p.yu;
         double in = cr[k].edge == 0 ? tu : cr[k].edge == 1 ? -tu : cr[k].edge == 2 ? tv : -tv;
@@ -986,38 +945,144 @@ static void patch_line(bl_ctx_t *C, bl_elem_t *e, int j)
         }
         if (in == 0.0)
             continue;
-        int r = trace(C, &e->s, ys, cr[k].u, cr[k].v, tu, tv, 0, cr, ncr);
+        int r = trace(W, cr[k].u, cr[k].v, tu, tv, 0, cr, ncr);
         (void)r;
-        emit_curve(C, e, j, 0);
-        keep_curve(C);
+        emit_curve(W, 0);
+        keep_curve(W);
     }
-    for (uint32_t k = 0; k < e->next; k++) {
-        bl_ext_t *x = &e->ext[k];
+    for (uint32_t k = 0; k < W->t->next; k++) {
+        bl_ext_t *x = &W->t->ext[k];
         if (!(x->kind > 0 ? ys > x->y : ys < x->y)) {
             x->have = 0;
             continue;
         }
         double u, v;
-        if (!loop_seed(C, e, x, ys, &u, &v)) {
+        if (!loop_seed(W, x, &u, &v)) {
             x->have = 0;
             continue;
         }
         x->have = 1;
         x->pu = u;
         x->pv = v;
-        if (on_kept_curve(C, u, v))
+        if (on_kept_curve(W, u, v))
             continue;
         bl_pt_t p;
-        bl_eval(&e->s, u, v, &p);
-        if (trace(C, &e->s, ys, u, v, -p.yv, p.yu, 1, NULL, 0) != 2)
+        bl_eval(W->s, u, v, &p);
+        if (trace(W, u, v, -p.yv, p.yu, 1, NULL, 0) != 2)
             continue;
-        C->cnt.edges++;
-        emit_curve(C, e, j, 1);
-        keep_curve(C);
+        W->c->edges++;
+        emit_curve(W, 1);
+        keep_curve(W);
     }
-    memcpy(e->sil, C->sil_new, sizeof e->sil);
-    e->nsil = C->nsil_new;
+    memcpy(W->t->sil, W->sil_new, sizeof W->t->sil);
+    W->t->nsil = W->nsil_new;
 }
+
+
+void bl_track_init(bl_track_t *t, const bl_surf_t *s, bl_count_t *c)
+{
+    memset(t, 0, sizeof *t);
+    for (int ed = 0; ed < 4; ed++)
+        t->collapsed[ed] = (uint8_t)collapsed_edge(s, ed);
+    find_extrema(t, s, c);
+}
+
+int bl_scan_line(bl_work_t *w, const bl_surf_t *s, bl_track_t *t, double ys, int width, bl_pixel_fn fn, void *ctx,
+                 bl_count_t *c)
+{
+    w->s = s;
+    w->t = t;
+    w->c = c;
+    w->fn = fn;
+    w->ctx = ctx;
+    w->width = width;
+    w->ys = ys;
+    patch_line(w);
+    return w->oom ? PL_ERR_NOMEM : PL_OK;
+}
+
+/* ---- the engine ---- */
+
+/* An active element: one patch being scanned, with what the next line needs. */
+typedef struct bl_elem {
+    bl_surf_t s;
+    bl_track_t t;
+    uint32_t pid;                      /* screen-scene patch (world points, for shading) */
+    int32_t jlast;                     /* last scan line it reaches */
+} bl_elem_t;
+
+/* An inactive element: a patch waiting for its first scan line. */
+typedef struct bl_inact {
+    uint32_t pid;
+    int32_t jfirst, jlast;
+} bl_inact_t;
+
+typedef struct bl_ctx {
+    const screen_scene_t *ss;
+    const camera_t *cam;
+    const render_opts_t *o;
+    framebuffer_t *fb;
+    engine_stats_t *st;
+    bl_count_t cnt;
+    shade_params_t sp;
+    int perpix;
+    double *scale;       /* per patch: world size, for the normal's nudge */
+    bl_work_t *work;
+    const bl_elem_t *e;  /* the element being scanned, and its line */
+    int j;
+} bl_ctx_t;
+
+static uint8_t to8(double v)
+{
+    if (!(v > 0.0))
+        return 0;
+    if (v >= 1.0)
+        return 255;
+    return (uint8_t)lrint(v * 255.0);
+}
+
+/* Pu x Pv of the world patch; where it vanishes (a collapsed edge) the
+ * parameters move inward by 1e-6, 1e-5 ... 1e-3 until it does not. */
+static vec3 bl_normal(const vec3 w[4][4], double scale, double u, double v)
+{
+    double tiny = 1e-10 * scale * scale;
+    for (double h = 0.0; h <= 1.001e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
+        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
+        vec3 pu, pv;
+        bz_deriv_grid(w, uu, vv, &pu, &pv);
+        vec3 n = v3_cross(pu, pv);
+        if (v3_len(n) > tiny)
+            return n;
+    }
+    return v3(0, 0, 0);
+}
+
+/* bl_pixel_fn of the engine: depth test and shade pixel (i, C->j). */
+static void put_pixel(void *ctx, int i, double u, double v)
+{
+    bl_ctx_t *C = ctx;
+    const bl_elem_t *e = C->e;
+    int j = C->j;
+    bl_pt_t p;
+    bl_eval(&e->s, u, v, &p);
+    framebuffer_t *fb = C->fb;
+    size_t k = (size_t)j * (size_t)fb->width + (size_t)i;
+    C->st->span_pixels++;
+    if (!((float)p.z < fb->depth[k]))
+        return;
+    C->st->pixels_written++;
+    const vec3(*w)[4] = (const vec3(*)[4])C->ss->patches[e->pid].w;
+    vec3 P = bz_eval_grid(w, u, v);
+    vec3 n = bl_normal(w, C->scale[e->pid], u, v);
+    double in = C->perpix ? shade_eval(&C->sp, n, C->cam->light_dir, v3_sub(C->cam->v.eye, P))
+                          : shade_lambert(C->cam, C->o, n, P);
+    fb->rgb[3 * k + 0] = to8(in * C->o->colour.x);
+    fb->rgb[3 * k + 1] = to8(in * C->o->colour.y);
+    fb->rgb[3 * k + 2] = to8(in * C->o->colour.z);
+    fb->depth[k] = (float)p.z;
+    fb->mask[k] = 1;
+}
+
 
 static int cmp_inact(const void *a, const void *b)
 {
@@ -1056,8 +1121,7 @@ static int bl_render(const screen_scene_t *ss, const camera_t *cam, const render
     }
     C.scale = malloc((ss->count ? ss->count : 1) * sizeof *C.scale);
     in = malloc((ss->count ? ss->count : 1) * sizeof *in);
-    C.tr = malloc((BL_TRACE_MAX + 2) * sizeof *C.tr);
-    if (!C.scale || !in || !C.tr) {
+    if (!C.scale || !in || bl_work_new(&C.work)) {
         rc = PL_ERR_NOMEM;
         goto done;
     }
@@ -1102,9 +1166,7 @@ static int bl_render(const screen_scene_t *ss, const camera_t *cam, const render
             e->pid = in[next_in].pid;
             e->jlast = in[next_in].jlast;
             bl_surf_persp(&e->s, cam, (const vec3(*)[4])ss->patches[e->pid].w);
-            for (int ed = 0; ed < 4; ed++)
-                e->collapsed[ed] = (uint8_t)collapsed_edge(&e->s, ed);
-            find_extrema(&C, e);
+            bl_track_init(&e->t, &e->s, &C.cnt);
             st->polygons++;
             next_in++;
         }
@@ -1113,11 +1175,11 @@ static int bl_render(const screen_scene_t *ss, const camera_t *cam, const render
             st->peak_bytes = bytes;
         if (nact > st->peak_active)
             st->peak_active = nact;
-        for (size_t k = 0; k < nact; k++)
-            patch_line(&C, &act[k], j);
-        if (C.oom) {
-            rc = PL_ERR_NOMEM;
-            goto done;
+        C.j = j;
+        for (size_t k = 0; k < nact; k++) {
+            C.e = &act[k];
+            if ((rc = bl_scan_line(C.work, &act[k].s, &act[k].t, j + 0.5, fb->width, put_pixel, &C, &C.cnt)))
+                goto done;
         }
         /* Delete the elements whose last line this was (order kept: determinism). */
         size_t m = 0;
@@ -1135,9 +1197,7 @@ done:
     st->edges = C.cnt.edges;
     st->covered_pixels = fb_covered(fb);
     free(C.scale);
-    free(C.tr);
-    free(C.pl);
-    free(C.sub);
+    bl_work_free(C.work);
     free(in);
     free(act);
     clock_gettime(CLOCK_MONOTONIC, &t1);

@@ -46,6 +46,7 @@ typedef struct bl_count {
     uint64_t fb_root;   /* boundary root: a bisection step */
     uint64_t fb_sil;    /* silhouette: the chord's midpoint */
     uint64_t fb_exit;   /* tracer: no crossing where the curve left the square; step clipped */
+    uint64_t fb_trace;  /* tracer: grad Y = 0 (collapsed edge, cusp); last direction kept */
 } bl_count_t;
 
 #define BL_NEWTON_MAX 16   /* iterations per solve, at most */
@@ -91,5 +92,48 @@ int bl_boundary_roots(const bl_surf_t *s, int edge, double ys, const double *pre
  * (counted in c->fallbacks). Returns 1 for Newton, 2 for the fallback. */
 int bl_solve_pixel(const bl_surf_t *s, double xs, double ys, double ua, double va, double ub, double vb, double gu,
                    double gv, int have_guess, double *u, double *v, bl_count_t *c);
+
+/* ---- one scan line of one patch (the engine's inner loop, exposed for tests) ---- */
+
+#define BL_MAX_ROOTS 3      /* a cubic edge meets the scan plane at most 3 times */
+#define BL_MAX_SIL 16       /* silhouette points kept per patch for the next line */
+#define BL_MAX_EXT 8        /* local Y extrema kept per patch */
+
+typedef struct bl_ext {
+    double u, v, y;   /* the extremum and its Y */
+    int kind;         /* +1 minimum of Y (its loops lie below, ys > y), -1 maximum */
+    int have;         /* a point on its loop is known from the line above */
+    double pu, pv;
+} bl_ext_t;
+
+/* What a patch carries from one scan line to the next: the coherence. */
+typedef struct bl_track {
+    uint8_t collapsed[4];             /* edge (as in bl_boundary_roots) is a single point */
+    uint8_t nroot[4];
+    double root[4][BL_MAX_ROOTS];     /* the line above's boundary roots per edge */
+    uint32_t nsil;
+    double sil[BL_MAX_SIL][2];        /* the line above's silhouette points (u, v) */
+    uint32_t next;
+    bl_ext_t ext[BL_MAX_EXT];         /* the patch's interior Y maxima and minima */
+} bl_track_t;
+
+/* Called once per pixel centre (i + 0.5, ys) the patch covers, with its (u, v). */
+typedef void (*bl_pixel_fn)(void *ctx, int i, double u, double v);
+
+typedef struct bl_work bl_work_t; /* scratch: the traced curves */
+int bl_work_new(bl_work_t **w);   /* PL_OK or PL_ERR_NOMEM */
+void bl_work_free(bl_work_t *w);
+
+/* A patch becomes active: its collapsed edges, and its local Y extrema by
+ * Newton from a 6 x 6 grid of starts (a start that wanders off is not counted
+ * as a failure: most do). */
+void bl_track_init(bl_track_t *t, const bl_surf_t *s, bl_count_t *c);
+
+/* Scan line ys of surface s: the pixels i in [0, width) whose centres the
+ * patch covers, each once per sheet of the surface over it, through fn. Lines
+ * must come in increasing ys for the coherence to help (any order is correct).
+ * Returns PL_OK or PL_ERR_NOMEM. */
+int bl_scan_line(bl_work_t *w, const bl_surf_t *s, bl_track_t *t, double ys, int width, bl_pixel_fn fn, void *ctx,
+                 bl_count_t *c);
 
 #endif
