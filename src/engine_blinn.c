@@ -186,19 +186,19 @@ int bl_newton_silhouette(const bl_surf_t *s, double ys, double *u, double *v, bl
     for (int it = 0; it <= BL_NEWTON_MAX; it++) {
         bl_pt_t p;
         bl_eval(s, *u, *v, &p);
-        double fy = p.y - ys, sc = (fabs(p.xu) + fabs(p.xv)) * (fabs(p.yu) + fabs(p.yv));
-        if (!finite2(fy, p.zn))
+        double fy = p.y - ys, h = BL_FD_H;
+        double znu = (zn_at(s, *u + h, *v) - zn_at(s, *u - h, *v)) / (2.0 * h);
+        double znv = (zn_at(s, *u, *v + h) - zn_at(s, *u, *v - h)) / (2.0 * h);
+        if (!finite2(fy, p.zn) || !finite2(znu, znv))
             break;
-        /* Zn is a product of partials: converged when it is tiny against them
-         * and the last step no longer moves the point. */
-        if (fabs(fy) <= BL_TOL_PX && fabs(p.zn) <= 1e-8 * sc && last < 1e-9)
+        /* Zn vanishes with the partials it is made of at a fold, so it is
+         * measured against its own gradient: converged when the zero set is
+         * within 1e-10 in the parameters and the last step no longer moves. */
+        if (fabs(fy) <= BL_TOL_PX && fabs(p.zn) <= 1e-10 * (fabs(znu) + fabs(znv)) && last < 1e-9)
             return 1;
         if (it == BL_NEWTON_MAX)
             break;
         c->iters++;
-        double h = BL_FD_H;
-        double znu = (zn_at(s, *u + h, *v) - zn_at(s, *u - h, *v)) / (2.0 * h);
-        double znv = (zn_at(s, *u, *v + h) - zn_at(s, *u, *v - h)) / (2.0 * h);
         double du, dv, sc2 = (fabs(p.yu) + fabs(p.yv)) * (fabs(znu) + fabs(znv));
         if (!step2(p.yu, p.yv, znu, znv, fy, p.zn, sc2, &du, &dv))
             break;
@@ -787,16 +787,22 @@ static int trace(bl_work_t *W, double u, double v, double du, double dv, int loo
                 tp_at(s, cr[best].u, cr[best].v, &W->tr[W->tr_n++]);
             } else {
                 /* Fallback: clip the step at the square's edge. */
-                double t = 1.0;
-                if (qu < 0.0)
-                    t = fmin(t, u / (u - qu));
-                if (qu > 1.0)
-                    t = fmin(t, (1.0 - u) / (qu - u));
-                if (qv < 0.0)
-                    t = fmin(t, v / (v - qv));
-                if (qv > 1.0)
-                    t = fmin(t, (1.0 - v) / (qv - v));
+                double t = 1.0, tk;
+                int side = -1; /* the edge the step crosses first: 0 u = 0, 1 u = 1, 2 v = 0, 3 v = 1 */
+                if (qu < 0.0 && (tk = u / (u - qu)) < t)
+                    t = tk, side = 0;
+                if (qu > 1.0 && (tk = (1.0 - u) / (qu - u)) < t)
+                    t = tk, side = 1;
+                if (qv < 0.0 && (tk = v / (v - qv)) < t)
+                    t = tk, side = 2;
+                if (qv > 1.0 && (tk = (1.0 - v) / (qv - v)) < t)
+                    t = tk, side = 3;
                 double cu = fmin(fmax(u + t * (qu - u), 0.0), 1.0), cv = fmin(fmax(v + t * (qv - v), 0.0), 1.0);
+                /* On that edge exactly, whatever the rounding of t. */
+                if (side == 0 || side == 1)
+                    cu = side;
+                else if (side >= 2)
+                    cv = side - 2;
                 tp_at(s, cu, cv, &W->tr[W->tr_n++]);
                 W->c->fallbacks++;
                 W->c->fb_exit++;

@@ -1,0 +1,572 @@
+/* test_engine_blinn.c - engine blinn (paper sec. 3): the Newton systems on
+ * surfaces with closed-form answers, the boundary roots and their coherence,
+ * the scan of one line on hand-made surfaces (a fan with a collapsed edge, a
+ * dome whose scan lines start as closed loops), and the tea set against the
+ * ray-cast ground truth. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "bezier.h"
+#include "camera.h"
+#include "compare.h"
+#include "engine.h"
+#include "engine_blinn.h"
+#include "fixture.h"
+#include "scene.h"
+
+/* Bernstein coefficients of a + b t + c t^2 + d t^3 (exact for the cubic). */
+static void bern_of(double a, double b, double c, double d, double out[4])
+{
+    out[0] = a;
+    out[1] = a + b / 3.0;
+    out[2] = a + 2.0 * b / 3.0 + c / 3.0;
+    out[3] = a + b + c + d;
+}
+
+/* A polynomial surface X = fx(u) + gx(v), Y = fy(u) + gy(v), zs = 0.5: the
+ * control points of a sum of a u-cubic and a v-cubic (each given by its
+ * Bernstein coefficients) are the sums of theirs. */
+static void sum_surface(bl_surf_t *s, const double xu[4], const double xv[4], const double yu[4], const double yv[4])
+{
+    vec3 p[4][4];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            p[i][j] = v3(xu[i] + xv[j], yu[i] + yv[j], 0.5);
+    bl_surf_poly(s, (const vec3(*)[4])p);
+}
+
+/* (1) Newton on the X scan of a plane (X, Y affine in u, v): one step is exact. */
+static void test_newton_plane(void **state)
+{
+    (void)state;
+    double xu[4], xv[4], yu[4], yv[4];
+    bern_of(10.0, 100.0, 0, 0, xu); /* X = 10 + 100 u + 20 v */
+    bern_of(0.0, 20.0, 0, 0, xv);
+    bern_of(20.0, -30.0, 0, 0, yu); /* Y = 20 - 30 u + 50 v */
+    bern_of(0.0, 50.0, 0, 0, yv);
+    bl_surf_t s;
+    sum_surface(&s, xu, xv, yu, yv);
+    const double xs = 77.5, ys = 31.5;
+    /* Closed form: solve the 2x2 system. */
+    double det = 100.0 * 50.0 - 20.0 * -30.0;
+    double wu = ((xs - 10.0) * 50.0 - 20.0 * (ys - 20.0)) / det;
+    double wv = (100.0 * (ys - 20.0) + 30.0 * (xs - 10.0)) / det;
+    const double starts[3][2] = {{0.5, 0.5}, {0.0, 1.0}, {0.9, 0.1}};
+    for (int k = 0; k < 3; k++) {
+        double u = starts[k][0], v = starts[k][1];
+        bl_count_t c = {0};
+        assert_int_equal(bl_newton_xscan(&s, xs, ys, &u, &v, &c), 1);
+        assert_true(fabs(u - wu) < 1e-12 && fabs(v - wv) < 1e-12);
+        assert_true(c.iters <= 2); /* affine: the first step lands, a second at most mops up rounding */
+        assert_int_equal(c.failures, 0);
+    }
+}
+
+/* (2) A bilinear map X = 20 + 100 u, Y = 10 + 80 v + 40 u v: the solution is
+ * u = (xs - 20) / 100, v = (ys - 10) / (80 + 40 u); Newton converges
+ * quadratically from anywhere in the square in a few steps. */
+static void test_newton_bilinear(void **state)
+{
+    (void)state;
+    vec3 p[4][4];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double u = i / 3.0, v = j / 3.0; /* bilinear: control points are the map at thirds */
+            p[i][j] = v3(20.0 + 100.0 * u, 10.0 + 80.0 * v + 40.0 * u * v, 0.25);
+        }
+    bl_surf_t s;
+    bl_surf_poly(&s, (const vec3(*)[4])p);
+    uint64_t worst = 0;
+    for (int a = 0; a <= 4; a++)
+        for (int b = 0; b <= 4; b++) {
+            double xs = 20.5 + 23.0 * a, ys = 10.5 + 24.0 * b;
+            double wu = (xs - 20.0) / 100.0, wv = (ys - 10.0) / (80.0 + 40.0 * wu);
+            double u = 0.5, v = 0.5;
+            bl_count_t c = {0};
+            assert_int_equal(bl_newton_xscan(&s, xs, ys, &u, &v, &c), 1);
+            assert_true(fabs(u - wu) < 1e-10 && fabs(v - wv) < 1e-10);
+            worst = c.iters > worst ? c.iters : worst;
+        }
+    print_message("# bilinear: at most %llu iterations from the centre\n", (unsigned long long)worst);
+    assert_true(worst <= 6);
+}
+
+/* (3) A parabolic cylinder seen so that it folds in X: X = 40 + 200 (u - 0.5)^2,
+ * Y = 10 + 100 v (the surface x = 200 (u - 0.5)^2, z = u, looked at along z).
+ * Zn = Xu Yv = 40000 (u - 0.5): its silhouette is u = 0.5 exactly, at
+ * v = (ys - 10) / 100. The X scan at xs = 40 + 200 d^2 has the two solutions
+ * u = 0.5 -+ d, and Newton keeps to the sheet it starts on. */
+static void test_newton_parabolic_cylinder(void **state)
+{
+    (void)state;
+    double xu[4], xv[4], yu[4], yv[4];
+    bern_of(40.0 + 50.0, -200.0, 200.0, 0, xu);
+    bern_of(0, 0, 0, 0, xv);
+    bern_of(10.0, 0, 0, 0, yu);
+    bern_of(0, 100.0, 0, 0, yv);
+    bl_surf_t s;
+    sum_surface(&s, xu, xv, yu, yv);
+    const double starts[4][2] = {{0.2, 0.2}, {0.9, 0.7}, {0.45, 0.5}, {0.05, 0.95}};
+    for (int k = 0; k < 4; k++) {
+        double u = starts[k][0], v = starts[k][1], ys = 47.5;
+        bl_count_t c = {0};
+        int ok = bl_newton_silhouette(&s, ys, &u, &v, &c);
+        assert_int_equal(ok, 1);
+        assert_true(fabs(u - 0.5) < 1e-9 && fabs(v - 0.375) < 1e-12);
+        assert_true(c.iters <= 8);
+    }
+    const double d = 0.3, xs = 40.0 + 200.0 * d * d, ys = 60.5;
+    double u = 0.1, v = 0.5;
+    bl_count_t c = {0};
+    assert_int_equal(bl_newton_xscan(&s, xs, ys, &u, &v, &c), 1);
+    assert_true(fabs(u - (0.5 - d)) < 1e-10 && fabs(v - 0.505) < 1e-12);
+    u = 0.95;
+    v = 0.5;
+    assert_int_equal(bl_newton_xscan(&s, xs, ys, &u, &v, &c), 1);
+    assert_true(fabs(u - (0.5 + d)) < 1e-10);
+    assert_true(c.iters <= 16);
+    /* On the silhouette itself the X-scan Jacobian is singular: Newton refuses. */
+    u = 0.5;
+    v = 0.5;
+    bl_count_t c2 = {0};
+    assert_int_equal(bl_newton_xscan(&s, 40.0 + 8.0, 60.5, &u, &v, &c2), 0);
+    assert_int_equal(c2.failures, 1);
+}
+
+/* (4) Local Y extrema, Yu = Yv = 0: a paraboloid's minimum and maximum and a
+ * saddle, each at (0.3, 0.6). */
+static void test_newton_extremum(void **state)
+{
+    (void)state;
+    for (int sign = -1; sign <= 1; sign++) {
+        double xu[4], xv[4], yu[4], yv[4];
+        bern_of(0, 100.0, 0, 0, xu);
+        bern_of(0, 0, 0, 0, xv);
+        /* Y = 50 + 300 (u - 0.3)^2 + sign * 300 (v - 0.6)^2 (sign 0: a maximum, -300 (u-0.3)^2 - ...). */
+        double a = sign == 0 ? -300.0 : 300.0, b = sign == 0 ? -300.0 : 300.0 * sign;
+        bern_of(50.0 + a * 0.09, -0.6 * a, a, 0, yu);
+        bern_of(b * 0.36, -1.2 * b, b, 0, yv);
+        bl_surf_t s;
+        sum_surface(&s, xu, xv, yu, yv);
+        double u = 0.8, v = 0.1;
+        int kind = 7;
+        bl_count_t c = {0};
+        assert_int_equal(bl_newton_extremum(&s, &u, &v, &kind, &c), 1);
+        assert_true(fabs(u - 0.3) < 1e-9 && fabs(v - 0.6) < 1e-9);
+        assert_int_equal(kind, sign == 1 ? 1 : sign == 0 ? -1 : 0);
+        /* Y is quadratic: the central-difference Hessian is exact up to
+         * rounding, so Newton lands at once. */
+        assert_true(c.iters <= 3);
+    }
+}
+
+/* (5) Boundary roots: edge u = 0 with Y(0, v) - ys = 900 (v - 0.2)(v - 0.45)(v - 0.9)
+ * (three crossings); and the coherence: guesses from the line above save
+ * iterations and mark no edge as new. */
+static void test_boundary_roots(void **state)
+{
+    (void)state;
+    /* (v - 0.2)(v - 0.45)(v - 0.9) = v^3 - 1.55 v^2 + 0.675 v - 0.081 */
+    const double k = 900.0, ys = 100.5;
+    double yv[4], yu[4], xu[4], xv[4];
+    bern_of(ys - k * 0.081, k * 0.675, -k * 1.55, k, yv);
+    bern_of(0, 40.0, 0, 0, yu);
+    bern_of(0, 100.0, 0, 0, xu);
+    bern_of(0, 10.0, 0, 0, xv);
+    bl_surf_t s;
+    sum_surface(&s, xu, xv, yu, yv);
+    double t[BL_MAX_ROOTS];
+    int fresh = -1;
+    bl_count_t cold = {0};
+    int n = bl_boundary_roots(&s, 0, ys, NULL, 0, t, BL_MAX_ROOTS, &fresh, &cold);
+    assert_int_equal(n, 3);
+    assert_int_equal(fresh, 3);
+    assert_true(fabs(t[0] - 0.2) < 1e-12 && fabs(t[1] - 0.45) < 1e-12 && fabs(t[2] - 0.9) < 1e-12);
+    /* The next line: the roots move a little; the old ones are the guesses. */
+    const double ys2 = ys + 1.0;
+    double t2[BL_MAX_ROOTS], t3[BL_MAX_ROOTS];
+    bl_count_t warm = {0}, cold2 = {0};
+    assert_int_equal(bl_boundary_roots(&s, 0, ys2, t, 3, t2, BL_MAX_ROOTS, &fresh, &warm), 3);
+    assert_int_equal(fresh, 0);
+    assert_int_equal(bl_boundary_roots(&s, 0, ys2, NULL, 0, t3, BL_MAX_ROOTS, &fresh, &cold2), 3);
+    for (int m = 0; m < 3; m++) {
+        assert_true(fabs(t2[m] - t3[m]) < 1e-12);
+        /* Each is a root of the cubic at the new level. */
+        double v = t2[m];
+        assert_true(fabs(k * (v - 0.2) * (v - 0.45) * (v - 0.9) - 1.0) < 1e-9);
+    }
+    print_message("# boundary roots: %llu iterations with the line above's guesses, %llu without\n",
+                  (unsigned long long)warm.iters, (unsigned long long)cold2.iters);
+    assert_true(warm.iters < cold2.iters);
+    /* Edge v = 1 lies wholly below the line: no crossing. */
+    assert_int_equal(bl_boundary_roots(&s, 3, -1000.0, NULL, 0, t, BL_MAX_ROOTS, NULL, &warm), 0);
+}
+
+/* The true perspective image: bl_eval's X, Y, zs are camera_eye_to_screen of
+ * the world point, its partials match central differences, and the X scan's
+ * solution projects onto the pixel centre. */
+static void test_perspective(void **state)
+{
+    (void)state;
+    view_t vw = {.eye = {1, -6, 3}, .look_at = {0, 0, 0.5}, .up = {0, 0, 1}, .fov_deg = 40, .width = 128,
+                 .height = 96, .light = {0, -1, 1}};
+    camera_t cam;
+    pl_diag_t d;
+    assert_int_equal(camera_init(&cam, &vw, &d), PL_OK);
+    vec3 w[4][4];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            w[i][j] = v3(i - 1.5, 0.4 * j * j - 1.0, 0.3 * i * j - 0.2 * (i == 1) + 0.5 * (j == 2));
+    bl_surf_t s;
+    bl_surf_persp(&s, &cam, (const vec3(*)[4])w);
+    const double h = 1e-6;
+    for (int a = 0; a <= 4; a++)
+        for (int b = 0; b <= 4; b++) {
+            double u = a / 4.0, v = b / 4.0;
+            bl_pt_t p, pu0, pu1, pv0, pv1;
+            bl_eval(&s, u, v, &p);
+            vec3 sc = camera_eye_to_screen(&cam, camera_to_eye(&cam, bz_eval_grid((const vec3(*)[4])w, u, v)));
+            assert_true(fabs(sc.x - p.x) < 1e-9 && fabs(sc.y - p.y) < 1e-9 && fabs(sc.z - p.z) < 1e-12);
+            bl_eval(&s, u - h, v, &pu0);
+            bl_eval(&s, u + h, v, &pu1);
+            bl_eval(&s, u, v - h, &pv0);
+            bl_eval(&s, u, v + h, &pv1);
+            double tol = 1e-5 * (1.0 + fabs(p.xu) + fabs(p.xv) + fabs(p.yu) + fabs(p.yv));
+            assert_true(fabs((pu1.x - pu0.x) / (2 * h) - p.xu) < tol);
+            assert_true(fabs((pv1.x - pv0.x) / (2 * h) - p.xv) < tol);
+            assert_true(fabs((pu1.y - pu0.y) / (2 * h) - p.yu) < tol);
+            assert_true(fabs((pv1.y - pv0.y) / (2 * h) - p.yv) < tol);
+        }
+    bl_pt_t m;
+    bl_eval(&s, 0.4, 0.6, &m);
+    double xs = floor(m.x) + 0.5, ys = floor(m.y) + 0.5, u = 0.5, v = 0.5;
+    bl_count_t c = {0};
+    assert_int_equal(bl_newton_xscan(&s, xs, ys, &u, &v, &c), 1);
+    vec3 sc = camera_eye_to_screen(&cam, camera_to_eye(&cam, bz_eval_grid((const vec3(*)[4])w, u, v)));
+    assert_true(fabs(sc.x - xs) < 1e-6 && fabs(sc.y - ys) < 1e-6);
+}
+
+/* Pixel hits of bl_scan_line over lines 0..H-1 into cnt[j * W + i]. */
+#define SW 64
+#define SH 64
+typedef struct hits {
+    int j;
+    int cnt[SH][SW];
+    double u[SH][SW], v[SH][SW];
+} hits_t;
+
+static void on_hit(void *ctx, int i, double u, double v)
+{
+    hits_t *h = ctx;
+    assert_true(i >= 0 && i < SW);
+    h->cnt[h->j][i]++;
+    h->u[h->j][i] = u;
+    h->v[h->j][i] = v;
+}
+
+static void scan_all(const bl_surf_t *s, hits_t *h, bl_count_t *c)
+{
+    memset(h, 0, sizeof *h);
+    bl_track_t t;
+    bl_track_init(&t, s, c);
+    bl_work_t *w;
+    assert_int_equal(bl_work_new(&w), PL_OK);
+    for (int j = 0; j < SH; j++) {
+        h->j = j;
+        assert_int_equal(bl_scan_line(w, s, &t, j + 0.5, SW, on_hit, h, c), PL_OK);
+    }
+    bl_work_free(w);
+}
+
+/* (6) A fan, the lid's kind of patch: edge u = 0 collapsed to the apex
+ * A = (16.5, 16.5), P = A + u (24, 36 v - 18). It covers the triangle
+ * |y - 16.5| <= 0.75 (x - 16.5), x <= 40.5. Scan line 16 passes through the
+ * apex exactly: there the curve Y = ys contains the whole collapsed edge and
+ * the spoke v = 1/2, and grad Y vanishes at their meeting (0, 1/2), so the
+ * tracer cannot take a Newton step: the fallback is taken and counted, and the
+ * line is still drawn exactly. Every other line is checked against the
+ * triangle, pixel by pixel, skipping centres within 1e-6 of its edges. */
+static void test_collapsed_edge_fallback(void **state)
+{
+    (void)state;
+    vec3 p[4][4];
+    const double e[4] = {-6, -3, 3, 6}; /* 3 e(v) = 36 v - 18 */
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            p[i][j] = v3(16.5 + 8.0 * i, 16.5 + i * e[j], 0.5);
+    bl_surf_t s;
+    bl_surf_poly(&s, (const vec3(*)[4])p);
+    hits_t *h = calloc(1, sizeof *h);
+    assert_non_null(h);
+    bl_count_t c = {0};
+    /* The apex line alone first, for its own counters. */
+    bl_track_t t;
+    bl_track_init(&t, &s, &c);
+    assert_int_equal(t.collapsed[0], 1);
+    assert_int_equal(t.collapsed[1] + t.collapsed[2] + t.collapsed[3], 0);
+    bl_work_t *w;
+    assert_int_equal(bl_work_new(&w), PL_OK);
+    h->j = 16;
+    bl_count_t ca = {0};
+    assert_int_equal(bl_scan_line(w, &s, &t, 16.5, SW, on_hit, h, &ca), PL_OK);
+    bl_work_free(w);
+    print_message("# apex line: fallbacks %llu (trace %llu, exit %llu, pixel %llu), Newton failures %llu\n",
+                  (unsigned long long)ca.fallbacks, (unsigned long long)ca.fb_trace, (unsigned long long)ca.fb_exit,
+                  (unsigned long long)ca.fb_pixel, (unsigned long long)ca.failures);
+    assert_true(ca.fb_trace >= 1);
+    assert_int_equal(ca.fallbacks, ca.fb_pixel + ca.fb_root + ca.fb_sil + ca.fb_exit + ca.fb_trace);
+    for (int i = 0; i < SW; i++)
+        assert_int_equal(h->cnt[16][i], i >= 16 && i <= 39 ? 1 : 0);
+    /* The apex pixel's solution is the apex. */
+    bl_pt_t q;
+    bl_eval(&s, h->u[16][16], h->v[16][16], &q);
+    assert_true(fabs(q.x - 16.5) < 1e-6 && fabs(q.y - 16.5) < 1e-6);
+
+    scan_all(&s, h, &c);
+    long covered = 0;
+    for (int j = 0; j < SH; j++)
+        for (int i = 0; i < SW; i++) {
+            double x = i + 0.5, y = j + 0.5, edge = 0.75 * (x - 16.5) - fabs(y - 16.5);
+            if (fabs(edge) < 1e-6 || fabs(x - 40.5) < 1e-6)
+                continue;
+            int in = edge > 0.0 && x < 40.5;
+            assert_int_equal(h->cnt[j][i], in);
+            covered += in;
+        }
+    assert_true(covered > 380); /* the triangle's area is 432 */
+    assert_true(c.fb_trace >= 1);
+    free(h);
+}
+
+/* (7) A dome: X = 8 + 48 u, Y = 12 + 160 ((u - 1/2)^2 + (v - 1/2)^2), a bowl
+ * folded over in Y whose top (Y's minimum, 12) is inside the patch. Below the
+ * top each scan line meets the patch first in a closed curve (the circle
+ * r^2 = (ys - 12) / 160 round (1/2, 1/2)) with two silhouettes at v = 1/2;
+ * both sheets (v < 1/2 and v > 1/2) cover |x - 32| < 48 r, so every pixel
+ * there is reported twice. Past ys = 52 the circle reaches the edges u = 0, 1
+ * and the curves are boundary arcs. */
+static void test_loop_round_extremum(void **state)
+{
+    (void)state;
+    double xu[4], xv[4], yu[4], yv[4];
+    bern_of(8.0, 48.0, 0, 0, xu);
+    bern_of(0, 0, 0, 0, xv);
+    bern_of(12.0 + 40.0, -160.0, 160.0, 0, yu);
+    bern_of(40.0, -160.0, 160.0, 0, yv);
+    bl_surf_t s;
+    sum_surface(&s, xu, xv, yu, yv);
+    hits_t *h = calloc(1, sizeof *h);
+    assert_non_null(h);
+    bl_count_t c = {0};
+    bl_track_t t;
+    bl_track_init(&t, &s, &c);
+    assert_int_equal(t.next, 1);
+    assert_int_equal(t.ext[0].kind, 1);
+    assert_true(fabs(t.ext[0].u - 0.5) < 1e-9 && fabs(t.ext[0].v - 0.5) < 1e-9 && fabs(t.ext[0].y - 12.0) < 1e-9);
+    scan_all(&s, h, &c);
+    for (int j = 0; j < SH; j++) {
+        double ys = j + 0.5;
+        for (int i = 0; i < SW; i++) {
+            double x = i + 0.5;
+            int want = 0;
+            if (ys > 12.0 && ys < 92.0) {
+                /* v's solutions at this (x, ys): (v - 1/2)^2 = (ys - 12)/160 - (u - 1/2)^2 */
+                double uu = (x - 8.0) / 48.0, r2 = (ys - 12.0) / 160.0 - (uu - 0.5) * (uu - 0.5);
+                if (fabs(r2) < 1e-6 || fabs(r2 - 0.25) < 1e-6 || fabs(uu) < 1e-6 || fabs(uu - 1.0) < 1e-6)
+                    continue; /* on an edge of the region: either answer is right */
+                if (uu > 0.0 && uu < 1.0 && r2 > 0.0 && r2 < 0.25) {
+                    double dv = sqrt(r2);
+                    want = (0.5 - dv >= 0.0) + (0.5 + dv <= 1.0);
+                }
+            }
+            if (h->cnt[j][i] != want)
+                print_message("# line %d pixel %d: %d hits, want %d\n", j, i, h->cnt[j][i], want);
+            assert_int_equal(h->cnt[j][i], want);
+            if (want) {
+                bl_pt_t q;
+                bl_eval(&s, h->u[j][i], h->v[j][i], &q);
+                assert_true(fabs(q.x - x) < 1e-6 && fabs(q.y - ys) < 1e-6);
+            }
+        }
+    }
+    assert_true(c.edges >= 1); /* the loop's creation at least */
+    free(h);
+}
+
+/* Run compare_run for a built-in scene seen from its default view at N x N. */
+static void compare_scene(const char *name, int N, compare_result_t *r)
+{
+    scene_t s;
+    assert_int_equal(scene_builtin(name, &s), PL_OK);
+    view_t v = {0};
+    v.width = N;
+    v.height = N;
+    camera_default_view(&s, &v);
+    v.light = fixture_light;
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    compare_opts_t o = {&engine_blinn, &engine_raycast, NULL, 0.5};
+    pl_diag_t d = {0};
+    int rc = compare_run(&s, &cam, &o, r, NULL, &d);
+    if (rc)
+        print_message("# compare_run: %s\n", d.msg);
+    assert_int_equal(rc, PL_OK);
+    scene_free(&s);
+}
+
+/* (8) The tea set at 256 x 256 against the ray-cast ground truth. Both solve
+ * the same equations on the same true perspective surface in double, so they
+ * can differ only where a pixel centre is within rounding (~1e-9 px) of a
+ * silhouette or an edge, or where two sheets are within rounding in depth. Measured
+ * (docs/engine-blinn.md): 0 mismatched pixels, 0 cracks, depth error max
+ * 1.9e-4 (teapot: a pixel where the lid and the body's rim touch and the two
+ * engines take different sheets) and mean <= 4e-8, on all three. The bounds
+ * leave a margin of a few pixels for rounding on another compiler and fail on
+ * a real regression: one missed span costs tens of pixels, a missed patch
+ * hundreds. */
+static void test_teaset_against_raycast(void **state)
+{
+    (void)state;
+    const char *const names[] = {"teapot", "teacup", "teaspoon"};
+    for (int k = 0; k < 3; k++) {
+        compare_result_t r;
+        compare_scene(names[k], 256, &r);
+        print_message("# %s: covered %llu (raycast %llu), mismatch %llu, cracks %llu, depth max %.3g mean %.3g, "
+                      "newton %llu, failures %llu, fallbacks %llu\n",
+                      names[k], (unsigned long long)r.covered_pixels, (unsigned long long)r.ref_covered_pixels,
+                      (unsigned long long)r.mismatch_pixels, (unsigned long long)r.crack_pixels, r.depth_err_max,
+                      r.depth_err_mean, (unsigned long long)r.st.newton_iters,
+                      (unsigned long long)r.st.newton_failures, (unsigned long long)r.st.fallbacks);
+        assert_true(r.ref_covered_pixels > 1000);
+        assert_true(r.mismatch_pixels * 2000 <= r.ref_covered_pixels); /* <= 0.05 % */
+        assert_true(r.crack_pixels <= 1);
+        assert_true(r.depth_err_max <= 2e-3);
+        assert_true(r.depth_err_mean <= 1e-6);
+        /* The one pixel of the teapot's depth error has another sheet's
+         * colour (PSNR 43 dB over its 14305 pixels); 35 dB allows ~7 such. */
+        assert_true(r.psnr_db >= 35.0);
+        /* Counters. */
+        assert_true(r.st.newton_iters > r.st.span_pixels); /* at least one per X-scan solve */
+        assert_true(r.st.fallbacks * 100 <= r.st.span_pixels); /* Newton does nearly all the work */
+        assert_true(r.st.words_per_element > 0 && r.st.peak_bytes >= 4 * r.st.words_per_element * r.st.peak_active);
+        assert_true(r.st.peak_active >= 1 && r.st.peak_active <= r.st.patches);
+        assert_true(r.st.edges > 0);
+    }
+}
+
+/* (9) The lid's pole from straight above (an odd image: the ray of the centre
+ * pixel passes through the collapsed edge, and so does scan line 32): drawn,
+ * matching the ground truth, with the fallbacks counted. */
+static void test_teapot_pole(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    memset(&fx, 0, sizeof fx);
+    assert_int_equal(scene_builtin("teapot", &fx.scene), PL_OK);
+    fx.view.width = fx.view.height = 65;
+    camera_default_view(&fx.scene, &fx.view);
+    fx.view.eye = v3(0, 0, 12);
+    fx.view.look_at = v3(0, 0, 0);
+    fx.view.up = v3(0, 1, 0);
+    fx.view.light = fixture_light;
+    assert_int_equal(camera_init(&fx.cam, &fx.view, NULL), PL_OK);
+    assert_int_equal(camera_project_scene(&fx.cam, &fx.scene, &fx.ss, NULL), PL_OK);
+    render_opts_t o;
+    render_opts_default(&o);
+    framebuffer_t fb, fr;
+    engine_stats_t st, sr;
+    assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &fb, &st), PL_OK);
+    assert_int_equal(fixture_render_opts(&fx, &engine_raycast, &o, &fr, &sr), PL_OK);
+    size_t k = 32 * 65 + 32;
+    assert_int_equal(fb.mask[k], 1);
+    assert_memory_equal(fb.mask, fr.mask, 65 * 65);
+    for (size_t m = 0; m < 65 * 65; m++)
+        if (fb.mask[m])
+            assert_true(fabsf(fb.depth[m] - fr.depth[m]) < 1e-4f);
+    print_message("# pole: fallbacks %llu, Newton failures %llu\n", (unsigned long long)st.fallbacks,
+                  (unsigned long long)st.newton_failures);
+    assert_true(st.fallbacks > 0);
+    fb_free(&fb);
+    fb_free(&fr);
+    fixture_teardown(&fx);
+}
+
+static int progress_calls, progress_last;
+static void on_progress(void *ctx, int done, int total)
+{
+    (void)ctx;
+    assert_true(done > progress_last && done <= total);
+    progress_calls++;
+    progress_last = done;
+}
+
+/* (10) Determinism, progress, shading models, and nothing to draw. */
+static void test_determinism_and_empty(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    fixture_setup(&fx, "teacup", 150, 120);
+    render_opts_t o;
+    render_opts_default(&o);
+    o.progress = on_progress;
+    o.shading = SHADE_PHONG;
+    framebuffer_t a, b, r;
+    engine_stats_t sa, sb, sr;
+    progress_calls = progress_last = 0;
+    assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &a, &sa), PL_OK);
+    assert_int_equal(progress_last, 120);
+    assert_true(progress_calls >= 1 && progress_calls <= 121);
+    progress_calls = progress_last = 0;
+    assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &b, &sb), PL_OK);
+    o.progress = NULL;
+    assert_int_equal(fixture_render_opts(&fx, &engine_raycast, &o, &r, &sr), PL_OK);
+    size_t n = 150 * 120, diff = 0;
+    assert_memory_equal(a.rgb, b.rgb, n * 3);
+    assert_memory_equal(a.depth, b.depth, n * sizeof *a.depth);
+    sa.time_ns = sb.time_ns = 0;
+    assert_memory_equal(&sa, &sb, sizeof sa);
+    /* Phong per pixel from the true normal, as the ground truth does. */
+    for (size_t m = 0; m < n * 3; m++)
+        diff += abs((int)a.rgb[m] - (int)r.rgb[m]) > 2;
+    assert_true(diff <= 10);
+    assert_int_equal(sa.covered_pixels, fb_covered(&a));
+    assert_true(sa.pixels_written >= sa.covered_pixels && sa.span_pixels >= sa.pixels_written);
+    fb_free(&a);
+    fb_free(&b);
+    fb_free(&r);
+    fixture_teardown(&fx);
+
+    view_t away = {.eye = {0, 10, 1}, .look_at = {0, 20, 1}, .up = {0, 0, 1}};
+    fixture_setup_ex(&fx, "teapot", 32, 32, &fixture_light, &away);
+    render_opts_default(&o);
+    assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &a, &sa), PL_OK);
+    assert_int_equal(fb_covered(&a), 0);
+    assert_int_equal(sa.covered_pixels, 0);
+    fb_free(&a);
+    fixture_teardown(&fx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_newton_plane),
+        cmocka_unit_test(test_newton_bilinear),
+        cmocka_unit_test(test_newton_parabolic_cylinder),
+        cmocka_unit_test(test_newton_extremum),
+        cmocka_unit_test(test_boundary_roots),
+        cmocka_unit_test(test_perspective),
+        cmocka_unit_test(test_collapsed_edge_fallback),
+        cmocka_unit_test(test_loop_round_extremum),
+        cmocka_unit_test(test_teaset_against_raycast),
+        cmocka_unit_test(test_teapot_pole),
+        cmocka_unit_test(test_determinism_and_empty),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
