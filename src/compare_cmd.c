@@ -25,7 +25,7 @@ static void compare_help(FILE *f)
           "      --up X,Y,Z          up direction (must not be parallel to the view)\n"
           "      --fov DEG           vertical field of view, in (0, 180)\n"
           "      --light X,Y,Z       direction towards the light, world space\n"
-          "      --engine NAME       engine compared (default " ENGINE_DEFAULT "; rtl or float)\n"
+          "      --engine NAME       engine compared (default " ENGINE_DEFAULT "; rtl, float, blinn ...)\n"
           "      --against REF       reference: float or raycast (default raycast, the ground truth)\n"
           "      --hw FILE.ini       hardware description for engine rtl\n"
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"

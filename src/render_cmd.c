@@ -39,7 +39,7 @@ static void render_help(FILE *f)
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --print-hw          print the effective hardware description as INI and exit\n"
           "      --cull-backfaces    drop back-facing pieces (float; rtl: su.cull_backfaces=1)\n"
-          "      --shading MODEL     gouraud (default), phong or blinn (engines float and raycast;\n"
+          "      --shading MODEL     gouraud (default), phong or blinn (engines float, raycast, blinn;\n"
           "                          engine rtl has Gouraud only); see docs/shading.md\n"
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
           "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
