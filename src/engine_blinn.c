@@ -49,6 +49,7 @@
 #define BL_STEP_PX 2.0      /* tracer's step along the curve, in pixels of X */
 #define BL_STEP_MAX (1.0 / 32.0) /* ... and at most this in parameter units */
 #define BL_STEP_MIN 1e-9
+#define BL_TURN 0.95        /* cosine of the largest turn of the traced curve's tangent per step */
 #define BL_TRACE_MAX 8192   /* steps per traced curve, at most */
 #define BL_EXT_SEEDS 6      /* a 6 x 6 grid of Newton starts for the extrema */
 #define BL_FD_H 1e-6        /* central-difference step for second derivatives */
@@ -758,8 +759,15 @@ static int trace(bl_work_t *W, double u, double v, double du, double dv, int loo
             qu = u + h * tu;
             qv = v + h * tv;
             if (project_y(s, ys, &qu, &qv, W->c) && hypot(qu - u, qv - v) <= 2.0 * h) {
-                ok = 1;
-                break;
+                /* Keep the turn per step under BL_TURN (curvature control), so a
+                 * small closed curve gets enough points to show its silhouettes. */
+                bl_pt_t pq;
+                bl_eval(s, qu, qv, &pq);
+                double gq = hypot(pq.yu, pq.yv);
+                if (!(gq > 0.0) || fabs(-pq.yv * tu + pq.yu * tv) >= BL_TURN * gq || h <= 64.0 * BL_STEP_MIN) {
+                    ok = 1;
+                    break;
+                }
             }
             h *= 0.5;
         }
@@ -809,15 +817,17 @@ static int trace(bl_work_t *W, double u, double v, double du, double dv, int loo
             }
             return 1;
         }
+        /* A loop closes on the step that passes its start (close to the step's
+         * chord, within its length): the start ends the curve. */
+        if (loop && stepn >= 2 && seg_dist(u0, v0, u, v, qu, qv) <= 0.25 * hypot(qu - u, qv - v)) {
+            tp_at(s, u0, v0, &W->tr[W->tr_n++]);
+            return 2;
+        }
         du = tu;
         dv = tv;
         u = qu;
         v = qv;
         tp_at(s, u, v, &W->tr[W->tr_n++]);
-        if (loop && stepn >= 3 && hypot(u - u0, v - v0) <= 1.5 * h) {
-            tp_at(s, u0, v0, &W->tr[W->tr_n++]);
-            return 2;
-        }
     }
     W->c->failures++;
     return 0;
@@ -866,20 +876,20 @@ static void find_extrema(bl_track_t *e, const bl_surf_t *s, bl_count_t *cnt)
         }
 }
 
-/* A point on the loop round extremum x at level ys: the line above's point moved
- * onto the new level, or, on the first line, the Hessian's estimate. */
-static int loop_seed(bl_work_t *W, bl_ext_t *x, double *u, double *v)
+/* A point on the loop round extremum x at level ys: from the line above's
+ * point moved onto the new level (hessian 0), or from the extremum's Hessian
+ * (hessian 1): the level ellipse's nearest point. */
+static int loop_seed(bl_work_t *W, const bl_ext_t *x, int hessian, double *u, double *v)
 {
     double ys = W->ys;
-    if (x->have) {
+    if (!hessian) {
         *u = x->pu;
         *v = x->pv;
-        if (project_y(W->s, ys, u, v, W->c) && inside(*u, *v))
-            return 1;
+        return x->have && project_y(W->s, ys, u, v, W->c) && inside(*u, *v);
     }
     double H[2][2];
     hess_y(W->s, x->u, x->v, H);
-    /* Eigenvector of the larger curvature: the nearest point of the level ellipse. */
+    /* The eigenvector of the larger curvature. */
     double tr = H[0][0] + H[1][1], det = H[0][0] * H[1][1] - H[0][1] * H[1][0];
     double disc = sqrt(fmax(0.25 * tr * tr - det, 0.0));
     double lam = x->kind > 0 ? 0.5 * tr + disc : 0.5 * tr - disc;
@@ -895,7 +905,7 @@ static int loop_seed(bl_work_t *W, bl_ext_t *x, double *u, double *v)
         wl = 1.0;
     }
     double r = sqrt(2.0 * fabs(ys - x->y) / fabs(lam));
-    if (!isfinite(r))
+    if (!isfinite(r) || r > 1.5)
         return 0;
     *u = x->u + r * wu / wl;
     *v = x->v + r * wv / wl;
@@ -962,23 +972,30 @@ static void patch_line(bl_work_t *W)
             x->have = 0;
             continue;
         }
-        double u, v;
-        if (!loop_seed(W, x, &u, &v)) {
-            x->have = 0;
-            continue;
+        /* Both seeds: the line above's point may have drifted onto another
+         * component of the curve (one that reached an edge), while the
+         * extremum's own loop is still there. */
+        int had = 0;
+        for (int hs = 0; hs < 2; hs++) {
+            double u, v;
+            if (!loop_seed(W, x, hs, &u, &v))
+                continue;
+            if (!had) {
+                had = 1;
+                x->pu = u;
+                x->pv = v;
+            }
+            if (on_kept_curve(W, u, v))
+                continue;
+            bl_pt_t p;
+            bl_eval(W->s, u, v, &p);
+            if (trace(W, u, v, -p.yv, p.yu, 1, NULL, 0) != 2)
+                continue;
+            W->c->edges++;
+            emit_curve(W, 1);
+            keep_curve(W);
         }
-        x->have = 1;
-        x->pu = u;
-        x->pv = v;
-        if (on_kept_curve(W, u, v))
-            continue;
-        bl_pt_t p;
-        bl_eval(W->s, u, v, &p);
-        if (trace(W, u, v, -p.yv, p.yu, 1, NULL, 0) != 2)
-            continue;
-        W->c->edges++;
-        emit_curve(W, 1);
-        keep_curve(W);
+        x->have = had;
     }
     memcpy(W->t->sil, W->sil_new, sizeof W->t->sil);
     W->t->nsil = W->nsil_new;
