@@ -461,6 +461,84 @@ static void test_teaset_against_raycast(void **state)
     }
 }
 
+/* A deterministic generator for the wild scene (an LCG; the test needs no
+ * particular quality, only the same patches on every machine). */
+static double lcg(uint64_t *x)
+{
+    *x = *x * 6364136223846793005u + 1442695040888963407u;
+    return (double)(*x >> 11) * (1.0 / 9007199254740992.0) * 2.0 - 1.0;
+}
+
+/* (8b) Wild patches: 30 with control points scattered +-1 round a centre in
+ * [-2, 2]^3: folded, self-intersecting, full of silhouettes, cusps and
+ * interior Y extrema (their scan lines begin as closed curves, some only a
+ * few pixels across). Against raycast at 240 x 240 for four seeds of an LCG;
+ * measured: 0 mismatched pixels on each. The bound, 0.05 % of the covered
+ * pixels, is a few pixels: a missed loop or span costs more.
+ * Then two such scenes in tests/data (blinn_wild3.bpt, blinn_wild4.bpt, made
+ * by the same recipe with Python's random, seeds 3 and 4) at 300 x 300, on
+ * which earlier versions of this engine failed: a loop seeded only from the
+ * line above drifted onto another component and lost 72 pixels (wild4), and
+ * a small loop closed before its far side lost 2 (wild3). Measured now: 0 on
+ * both; bound 1 pixel (a rounding tie at a silhouette on another compiler). */
+static void test_wild_patches(void **state)
+{
+    (void)state;
+    for (uint64_t seed = 1; seed <= 4; seed++) {
+        scene_t s = {0};
+        snprintf(s.name, sizeof s.name, "wild%u", (unsigned)seed);
+        s.count = 30;
+        s.patches = calloc(s.count, sizeof *s.patches);
+        assert_non_null(s.patches);
+        uint64_t x = seed * 0x9e3779b97f4a7c15u;
+        for (size_t k = 0; k < s.count; k++) {
+            vec3 c = v3(2.0 * lcg(&x), 2.0 * lcg(&x), 2.0 * lcg(&x));
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < 4; j++)
+                    s.patches[k].p[i][j] = v3(c.x + lcg(&x), c.y + lcg(&x), c.z + lcg(&x));
+        }
+        view_t v = {0};
+        v.width = v.height = 240;
+        camera_default_view(&s, &v);
+        camera_t cam;
+        assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+        compare_opts_t o = {&engine_blinn, &engine_raycast, NULL, 0.5};
+        compare_result_t r;
+        assert_int_equal(compare_run(&s, &cam, &o, &r, NULL, NULL), PL_OK);
+        print_message("# wild seed %u: covered %llu (raycast %llu), mismatch %llu, cracks %llu, fallbacks %llu, "
+                      "failures %llu\n",
+                      (unsigned)seed, (unsigned long long)r.covered_pixels, (unsigned long long)r.ref_covered_pixels,
+                      (unsigned long long)r.mismatch_pixels, (unsigned long long)r.crack_pixels,
+                      (unsigned long long)r.st.fallbacks, (unsigned long long)r.st.newton_failures);
+        assert_true(r.ref_covered_pixels > 5000);
+        assert_true(r.mismatch_pixels * 2000 <= r.ref_covered_pixels);
+        assert_true(r.crack_pixels <= 1);
+        scene_free(&s);
+    }
+    const char *dir = getenv("PL_TEST_DATA");
+    assert_non_null(dir);
+    for (int k = 3; k <= 4; k++) {
+        char path[512];
+        snprintf(path, sizeof path, "%s/blinn_wild%d.bpt", dir, k);
+        scene_t s;
+        pl_diag_t d = {0};
+        assert_int_equal(scene_load_file(path, &s, &d), PL_OK);
+        view_t v = {0};
+        v.width = v.height = 300;
+        camera_default_view(&s, &v);
+        camera_t cam;
+        assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+        compare_opts_t o = {&engine_blinn, &engine_raycast, NULL, 0.5};
+        compare_result_t r;
+        assert_int_equal(compare_run(&s, &cam, &o, &r, NULL, NULL), PL_OK);
+        print_message("# %s: covered %llu (raycast %llu), mismatch %llu\n", path, (unsigned long long)r.covered_pixels,
+                      (unsigned long long)r.ref_covered_pixels, (unsigned long long)r.mismatch_pixels);
+        assert_true(r.ref_covered_pixels > 15000);
+        assert_true(r.mismatch_pixels <= 1);
+        scene_free(&s);
+    }
+}
+
 /* (9) The lid's pole from straight above (an odd image: the ray of the centre
  * pixel passes through the collapsed edge, and so does scan line 32): drawn,
  * matching the ground truth, with the fallbacks counted. */
@@ -565,6 +643,7 @@ int main(void)
         cmocka_unit_test(test_collapsed_edge_fallback),
         cmocka_unit_test(test_loop_round_extremum),
         cmocka_unit_test(test_teaset_against_raycast),
+        cmocka_unit_test(test_wild_patches),
         cmocka_unit_test(test_teapot_pole),
         cmocka_unit_test(test_determinism_and_empty),
     };
