@@ -8,3 +8,7 @@ bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_de
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
+# Engine blinn against raycast and float on the tea set; fails when the 512x512
+# teapot takes more than 10 s (the issue's "seconds, not minutes").
+bench_blinn = executable('bench_blinn', 'bench_blinn.c', dependencies : [core_dep])
+benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)

@@ -1,0 +1,135 @@
+/* bench_blinn.c - host time of engine blinn (Blinn's algorithm, paper sec. 3)
+ * on the tea set, against engine raycast (the same surface, per pixel) and
+ * engine float (Lane-Carpenter), with its Newton counters.
+ *
+ *   bench_blinn [REPEATS] [SIZE...]     defaults: 3 repeats, 256 512 1024
+ *
+ * Times are engine_stats_t.time_ns, medians of REPEATS runs with the engines
+ * interleaved (the machine is shared). raycast runs at 512 only (it is the
+ * slow one). The goal from the issue, "512x512 teapot in seconds, not
+ * minutes", is checked: the benchmark fails when the teapot's median at 512
+ * exceeds BLINN_GOAL_S.
+ */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "camera.h"
+#include "engine.h"
+#include "scene.h"
+
+#define BLINN_GOAL_S 10.0
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median_ms(uint64_t *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_u64);
+    return (double)v[n / 2] * 1e-6;
+}
+
+/* One scene at one size; returns blinn's median in ms, or -1 on an error. */
+static double run(const char *name, int size, int reps)
+{
+    scene_t s;
+    if (scene_builtin(name, &s))
+        return -1.0;
+    view_t v = {0};
+    v.width = v.height = size;
+    camera_default_view(&s, &v);
+    camera_t cam;
+    screen_scene_t ss;
+    framebuffer_t fb;
+    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL)) {
+        scene_free(&s);
+        return -1.0;
+    }
+    if (fb_alloc(&fb, size, size)) {
+        screen_scene_free(&ss);
+        scene_free(&s);
+        return -1.0;
+    }
+    render_opts_t o;
+    render_opts_default(&o);
+    uint64_t tb[64], tr[64], tf[64];
+    engine_stats_t sb;
+    int with_rc = size == 512, bad = 0;
+    for (int r = 0; r < reps && !bad; r++) {
+        engine_stats_t st;
+        memset(&sb, 0, sizeof sb);
+        bad |= engine_blinn.render(&ss, &cam, &o, &fb, &sb, NULL) != PL_OK;
+        tb[r] = sb.time_ns;
+        memset(&st, 0, sizeof st);
+        bad |= engine_float.render(&ss, &cam, &o, &fb, &st, NULL) != PL_OK;
+        tf[r] = st.time_ns;
+        if (with_rc) {
+            memset(&st, 0, sizeof st);
+            bad |= engine_raycast.render(&ss, &cam, &o, &fb, &st, NULL) != PL_OK;
+            tr[r] = st.time_ns;
+        }
+    }
+    double mb = -1.0;
+    if (!bad) {
+        mb = median_ms(tb, reps);
+        double mf = median_ms(tf, reps);
+        char rc[32] = "-";
+        if (with_rc)
+            snprintf(rc, sizeof rc, "%.1f", median_ms(tr, reps));
+        printf("%-9s %5d %10.1f %10s %10.1f %9llu %9.2f %7llu %7llu %9llu\n", name, size, mb, rc, mf,
+               (unsigned long long)sb.covered_pixels,
+               sb.span_pixels ? (double)sb.newton_iters / (double)sb.span_pixels : 0.0,
+               (unsigned long long)sb.newton_failures, (unsigned long long)sb.fallbacks,
+               (unsigned long long)sb.peak_bytes);
+    }
+    fb_free(&fb);
+    screen_scene_free(&ss);
+    scene_free(&s);
+    return mb;
+}
+
+int main(int argc, char **argv)
+{
+    int reps = argc > 1 ? atoi(argv[1]) : 3;
+    if (reps < 1 || reps > 64) {
+        fprintf(stderr, "bench_blinn: REPEATS must be 1..64, not %s\n", argv[1]);
+        return 2;
+    }
+    int sizes[16] = {256, 512, 1024}, ns = 3;
+    if (argc > 2) {
+        ns = 0;
+        for (int k = 2; k < argc && ns < 16; k++) {
+            sizes[ns] = atoi(argv[k]);
+            if (sizes[ns] < 16 || sizes[ns] > 4096) {
+                fprintf(stderr, "bench_blinn: SIZE must be 16..4096, not %s\n", argv[k]);
+                return 2;
+            }
+            ns++;
+        }
+    }
+    printf("engine blinn, median of %d (ms); raycast at 512 only\n", reps);
+    printf("%-9s %5s %10s %10s %10s %9s %9s %7s %7s %9s\n", "scene", "size", "blinn", "raycast", "float", "covered",
+           "iter/px", "fail", "fallbk", "peak_B");
+    const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
+    double goal_ms = -1.0;
+    for (int z = 0; z < ns; z++)
+        for (int k = 0; k < 3; k++) {
+            double ms = run(scenes[k], sizes[z], reps);
+            if (ms < 0.0) {
+                fprintf(stderr, "bench_blinn: %s at %d failed\n", scenes[k], sizes[z]);
+                return 1;
+            }
+            if (k == 0 && sizes[z] == 512)
+                goal_ms = ms;
+        }
+    if (goal_ms >= 0.0) {
+        int ok = goal_ms <= BLINN_GOAL_S * 1000.0;
+        printf("goal: teapot 512x512 in at most %.0f s: %.2f s, %s\n", BLINN_GOAL_S, goal_ms * 1e-3,
+               ok ? "met" : "MISSED");
+        return ok ? 0 : 1;
+    }
+    return 0;
+}
