@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <cmocka.h>
 
 #include "bezier.h"
@@ -19,6 +20,7 @@
 #include "engine.h"
 #include "engine_blinn.h"
 #include "fixture.h"
+#include "runcli.h"
 #include "scene.h"
 
 /* Bernstein coefficients of a + b t + c t^2 + d t^3 (exact for the cubic). */
@@ -631,6 +633,52 @@ static void test_determinism_and_empty(void **state)
     fixture_teardown(&fx);
 }
 
+/* (11) The CLI: render and compare with engine blinn, its counters in the
+ * stats JSON, the rtl-only options refused. */
+static char g_cli[4096], g_tmp[4096];
+#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 120000)
+
+static void test_cli(void **state)
+{
+    (void)state;
+    if (runcli_find_cli("test_engine_blinn", g_cli, sizeof g_cli) ||
+        fixture_tmpdir("test_engine_blinn", g_tmp, sizeof g_tmp))
+        fail();
+    static runcli_result_t r;
+    char png[4200], js[4200];
+    runcli_path(png, sizeof png, g_tmp, "x.png");
+    runcli_path(js, sizeof js, g_tmp, "s.json");
+    RUN(&r, "render", "teapot", "--engine", "blinn", "--size", "96x64", "--shading", "phong", "-o", "x.png",
+        "--stats", "s.json");
+    runcli_expect(&r, 0, NULL);
+    runcli_check_png(png, 96, 64);
+    assert_non_null(strstr(r.out, "newton_iters"));
+    FILE *f = fopen(js, "r");
+    assert_non_null(f);
+    static char buf[65536];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    assert_non_null(strstr(buf, "\"engine\":\"blinn\""));
+    const char *ni = strstr(buf, "\"newton_iters\"");
+    assert_non_null(ni);
+    ni = strchr(ni, ':');
+    assert_non_null(ni);
+    assert_true(strtoull(ni + 1, NULL, 10) > 0);
+    RUN(&r, "compare", "teapot", "--engine", "blinn", "--against", "raycast", "--size", "64x64");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "engine blinn against raycast"));
+    assert_non_null(strstr(r.out, "cracks 0"));
+    RUN(&r, "render", "teapot", "--engine", "blinn", "--vcd", "x.vcd", "-o", "x.png");
+    runcli_expect(&r, 2, "need engine rtl");
+    RUN(&r, "render", "--help");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "blinn      Blinn (paper sec. 3)"));
+    remove(png);
+    remove(js);
+    rmdir(g_tmp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -646,6 +694,7 @@ int main(void)
         cmocka_unit_test(test_wild_patches),
         cmocka_unit_test(test_teapot_pole),
         cmocka_unit_test(test_determinism_and_empty),
+        cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
