@@ -541,6 +541,53 @@ static void test_wild_patches(void **state)
     }
 }
 
+/* (8c) Degenerate patches: a point, a segment, a plane seen edge-on, and a
+ * patch folded onto itself, each alone: no crash, nothing non-finite, and the
+ * same pixels as the ground truth (the first three: none). */
+static void test_degenerate_patches(void **state)
+{
+    (void)state;
+    for (int kind = 0; kind < 4; kind++) {
+        scene_t s = {0};
+        snprintf(s.name, sizeof s.name, "degenerate%d", kind);
+        s.count = 1;
+        s.patches = calloc(1, sizeof *s.patches);
+        assert_non_null(s.patches);
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                vec3 p = kind == 0   ? v3(0.5, 0.5, 0.5)
+                         : kind == 1 ? v3(i / 3.0, 0.0, 0.0)
+                         : kind == 2 ? v3(i / 3.0, j / 3.0, 0.0)
+                                     : v3((i % 2 ? -1.0 : 1.0) * i / 3.0, j / 3.0, ((i * j) % 3) / 3.0);
+                s.patches[0].p[i][j] = p;
+            }
+        view_t v = {0};
+        v.width = v.height = 120;
+        camera_default_view(&s, &v);
+        if (kind == 2) {
+            /* In the plane z = 0: every ray grazes it. */
+            v.eye = v3(0.5, -3.0, 0.0);
+            v.look_at = v3(0.5, 0.5, 0.0);
+            v.up = v3(0, 0, 1);
+        }
+        camera_t cam;
+        assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+        compare_opts_t o = {&engine_blinn, &engine_raycast, NULL, 0.5};
+        compare_result_t r;
+        assert_int_equal(compare_run(&s, &cam, &o, &r, NULL, NULL), PL_OK);
+        print_message("# degenerate %d: covered %llu (raycast %llu), mismatch %llu\n", kind,
+                      (unsigned long long)r.covered_pixels, (unsigned long long)r.ref_covered_pixels,
+                      (unsigned long long)r.mismatch_pixels);
+        if (kind < 3)
+            assert_int_equal(r.covered_pixels, 0);
+        else
+            assert_true(r.ref_covered_pixels > 500);
+        assert_true(r.mismatch_pixels <= 1);
+        assert_true(isfinite(r.depth_err_max));
+        scene_free(&s);
+    }
+}
+
 /* (9) The lid's pole from straight above (an odd image: the ray of the centre
  * pixel passes through the collapsed edge, and so does scan line 32): drawn,
  * matching the ground truth, with the fallbacks counted. */
@@ -692,6 +739,7 @@ int main(void)
         cmocka_unit_test(test_loop_round_extremum),
         cmocka_unit_test(test_teaset_against_raycast),
         cmocka_unit_test(test_wild_patches),
+        cmocka_unit_test(test_degenerate_patches),
         cmocka_unit_test(test_teapot_pole),
         cmocka_unit_test(test_determinism_and_empty),
         cmocka_unit_test(test_cli),
