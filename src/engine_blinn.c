@@ -961,8 +961,8 @@ static void patch_line(bl_work_t *W)
         }
         if (in == 0.0)
             continue;
-        int r = trace(W, cr[k].u, cr[k].v, tu, tv, 0, cr, ncr);
-        (void)r;
+        /* A failed trace (counted) still scans the part it traced. */
+        trace(W, cr[k].u, cr[k].v, tu, tv, 0, cr, ncr);
         emit_curve(W, 0);
         keep_curve(W);
     }
