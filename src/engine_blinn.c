@@ -498,6 +498,8 @@ struct bl_work {
     double sil_new[BL_MAX_SIL][2];
     uint32_t nsil_new;
     int oom;
+    bl_edge_fn efn;      /* optional edge sink */
+    void *ectx;
     /* the call's arguments */
     const bl_surf_t *s;
     bl_track_t *t;
@@ -520,6 +522,12 @@ int bl_work_new(bl_work_t **out)
     }
     *out = w;
     return PL_OK;
+}
+
+void bl_work_set_edge_fn(bl_work_t *w, bl_edge_fn fn, void *ctx)
+{
+    w->efn = fn;
+    w->ectx = ctx;
 }
 
 void bl_work_free(bl_work_t *w)
@@ -638,6 +646,15 @@ static void silhouette(bl_work_t *W, const bl_tp_t *a, const bl_tp_t *b, bl_tp_t
     }
 }
 
+static void edge_out(const bl_work_t *W, int sil, const bl_tp_t *q)
+{
+    if (!W->efn)
+        return;
+    bl_pt_t p;
+    bl_eval(W->s, q->u, q->v, &p);
+    W->efn(W->ectx, sil, q->x, p.z);
+}
+
 /* The traced curve W->tr[0..n): split it at its silhouettes into spans and scan
  * them. A closed curve (tr[n-1] == tr[0]) is scanned from its first silhouette
  * round to it. */
@@ -670,8 +687,10 @@ static void emit_curve(bl_work_t *W, int closed)
     /* Mark cuts: zn == 0 exactly marks an inserted silhouette point. */
     if (!closed) {
         size_t s0 = 0;
+        edge_out(W, 0, &q[0]);
         for (size_t k = 1; k < m; k++)
             if (q[k].zn == 0.0 || k == m - 1) {
+                edge_out(W, k < m - 1, &q[k]);
                 scan_span(W, &q[s0], k - s0 + 1);
                 s0 = k;
             }
@@ -679,6 +698,9 @@ static void emit_curve(bl_work_t *W, int closed)
     }
     if (first == SIZE_MAX)
         return; /* a closed curve with no silhouette: smaller than the trace resolves */
+    for (size_t k = 0; k < m; k++)
+        if (q[k].zn == 0.0)
+            edge_out(W, 1, &q[k]);
     /* Rotate: append q[1..first] after q[m-1] (q[m-1] == q[0]). */
     for (size_t k = 1; k <= first; k++)
         q[m++] = q[k];

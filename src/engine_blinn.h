@@ -124,6 +124,13 @@ typedef struct bl_work bl_work_t; /* scratch: the traced curves */
 int bl_work_new(bl_work_t **w);   /* PL_OK or PL_ERR_NOMEM */
 void bl_work_free(bl_work_t *w);
 
+/* Optional: told each edge point (a span's end) as the scan finds them, at
+ * screen x and depth zs on the line: silhouette 1 for a silhouette point
+ * (Y = ys, Zn = 0), 0 for a boundary point (equations (a)-(d)). Each point
+ * once, hidden or not. fn NULL: none (the default). */
+typedef void (*bl_edge_fn)(void *ctx, int silhouette, double x, double zs);
+void bl_work_set_edge_fn(bl_work_t *w, bl_edge_fn fn, void *ctx);
+
 /* A patch becomes active: its collapsed edges, and its local Y extrema by
  * Newton from a 6 x 6 grid of starts (a start that wanders off is not counted
  * as a failure: most do). */

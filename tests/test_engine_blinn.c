@@ -352,7 +352,7 @@ static void test_collapsed_edge_fallback(void **state)
  * top each scan line meets the patch first in a closed curve (the circle
  * r^2 = (ys - 12) / 160 round (1/2, 1/2)) with two silhouettes at v = 1/2;
  * both sheets (v < 1/2 and v > 1/2) cover |x - 32| < 48 r, so every pixel
- * there is reported twice. Past ys = 52 the circle reaches the edges u = 0, 1
+ * there is reported twice. Past ys = 52 the circle reaches the four edges
  * and the curves are boundary arcs. */
 static void test_loop_round_extremum(void **state)
 {
@@ -400,6 +400,81 @@ static void test_loop_round_extremum(void **state)
     }
     assert_true(c.edges >= 1); /* the loop's creation at least */
     free(h);
+}
+
+/* (7b) The dome's edge points (bl_work_set_edge_fn): on a line that meets
+ * it in a closed curve, two silhouette points at u = 1/2 -+ r, v = 1/2, so
+ * x = 32 -+ 48 r, and no boundary point; past ys = 52 the circle meets all
+ * four edges: four corner arcs with no silhouette, eight boundary points. */
+typedef struct edges {
+    int nsil, nbnd;
+    double xs[8], xb[8];
+} edges_t;
+
+static void on_edge(void *ctx, int sil, double x, double zs)
+{
+    edges_t *e = ctx;
+    assert_true(fabs(zs - 0.5) < 1e-12); /* the dome's zs is 1/2 everywhere */
+    if (sil && e->nsil < 8)
+        e->xs[e->nsil] = x;
+    if (!sil && e->nbnd < 8)
+        e->xb[e->nbnd] = x;
+    e->nsil += sil;
+    e->nbnd += !sil;
+}
+
+static void no_pixel(void *ctx, int i, double u, double v)
+{
+    (void)ctx;
+    (void)i;
+    (void)u;
+    (void)v;
+}
+
+static void test_edges_dome(void **state)
+{
+    (void)state;
+    double xu[4], xv[4], yu[4], yv[4];
+    bern_of(8.0, 48.0, 0, 0, xu);
+    bern_of(0, 0, 0, 0, xv);
+    bern_of(12.0 + 40.0, -160.0, 160.0, 0, yu);
+    bern_of(40.0, -160.0, 160.0, 0, yv);
+    bl_surf_t s;
+    sum_surface(&s, xu, xv, yu, yv);
+    bl_count_t c = {0};
+    bl_track_t t;
+    bl_track_init(&t, &s, &c);
+    bl_work_t *w;
+    assert_int_equal(bl_work_new(&w), PL_OK);
+    edges_t e;
+    bl_work_set_edge_fn(w, on_edge, &e);
+    for (int j = 0; j < 64; j++) {
+        double ys = j + 0.5;
+        memset(&e, 0, sizeof e);
+        assert_int_equal(bl_scan_line(w, &s, &t, ys, 64, no_pixel, NULL, &c), PL_OK);
+        if (ys < 12.0) {
+            assert_int_equal(e.nsil + e.nbnd, 0);
+        } else if (ys < 52.0) {
+            assert_int_equal(e.nbnd, 0);
+            assert_int_equal(e.nsil, 2);
+            double r = sqrt((ys - 12.0) / 160.0), lo = fmin(e.xs[0], e.xs[1]), hi = fmax(e.xs[0], e.xs[1]);
+            assert_true(fabs(lo - (32.0 - 48.0 * r)) < 1e-6 && fabs(hi - (32.0 + 48.0 * r)) < 1e-6);
+        } else {
+            /* Four corner arcs, each from an edge u = 0 or 1 (x = 8 or 56) to
+             * an edge v = 0 or 1, where u = 1/2 -+ d, d^2 = r^2 - 1/4. */
+            assert_int_equal(e.nsil, 0);
+            assert_int_equal(e.nbnd, 8);
+            double d = sqrt((ys - 12.0) / 160.0 - 0.25);
+            int at_u = 0, at_v = 0;
+            for (int k = 0; k < 8; k++) {
+                at_u += fabs(e.xb[k] - 8.0) < 1e-9 || fabs(e.xb[k] - 56.0) < 1e-9;
+                at_v += fabs(fabs(e.xb[k] - 32.0) - 48.0 * d) < 1e-6;
+            }
+            assert_int_equal(at_u, 4);
+            assert_int_equal(at_v, 4);
+        }
+    }
+    bl_work_free(w);
 }
 
 /* Run compare_run for a built-in scene seen from its default view at N x N. */
@@ -737,6 +812,7 @@ int main(void)
         cmocka_unit_test(test_perspective),
         cmocka_unit_test(test_collapsed_edge_fallback),
         cmocka_unit_test(test_loop_round_extremum),
+        cmocka_unit_test(test_edges_dome),
         cmocka_unit_test(test_teaset_against_raycast),
         cmocka_unit_test(test_wild_patches),
         cmocka_unit_test(test_degenerate_patches),
