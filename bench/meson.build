@@ -12,3 +12,5 @@ benchmark('stream', bench_stream, timeout : 600)
 # teapot takes more than 10 s (the issue's "seconds, not minutes").
 bench_blinn = executable('bench_blinn', 'bench_blinn.c', dependencies : [core_dep])
 benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)
+# Not a benchmark: the figure of docs/engine-blinn.md (engine blinn's edge points).
+executable('blinn_edges', 'blinn_edges.c', dependencies : [core_dep])
