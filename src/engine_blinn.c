@@ -997,7 +997,7 @@ static void patch_line(bl_work_t *W)
         /* Both seeds: the line above's point may have drifted onto another
          * component of the curve (one that reached an edge), while the
          * extremum's own loop is still there. */
-        int had = 0;
+        int had = 0, was = x->have;
         for (int hs = 0; hs < 2; hs++) {
             double u, v;
             if (!loop_seed(W, x, hs, &u, &v))
@@ -1013,7 +1013,7 @@ static void patch_line(bl_work_t *W)
             bl_eval(W->s, u, v, &p);
             if (trace(W, u, v, -p.yv, p.yu, 1, NULL, 0) != 2)
                 continue;
-            W->c->edges++;
+            W->c->edges += (uint64_t)!was; /* a loop created on this line */
             emit_curve(W, 1);
             keep_curve(W);
         }
