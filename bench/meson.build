@@ -29,3 +29,9 @@ endif
 # The visibility modes' cost per mode (docs/visibility.md).
 bench_vis = executable('bench_vis', 'bench_vis.c', dependencies : [core_dep])
 benchmark('vis', bench_vis, args : ['3', '256', '512'], timeout : 1800)
+# Engine blinn against raycast and float on the tea set; fails when the 512x512
+# teapot takes more than 10 s (the issue's "seconds, not minutes").
+bench_blinn = executable('bench_blinn', 'bench_blinn.c', dependencies : [core_dep])
+benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)
+# Not a benchmark: the figure of docs/engine-blinn.md (engine blinn's edge points).
+executable('blinn_edges', 'blinn_edges.c', dependencies : [core_dep])
