@@ -136,6 +136,9 @@ extern const engine_t engine_float;
 extern const engine_t engine_rtl;
 /* Ground truth: per-pixel ray casting against the object-space patches (src/engine_raycast.c). */
 extern const engine_t engine_raycast;
+/* The paper's proposed algorithm (sec. 6): curved-edge active pieces, procedural inactive records
+ * (src/engine_combined.c, docs/engine-combined.md). */
+extern const engine_t engine_combined;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];
 const engine_t *engine_find(const char *name);
