@@ -164,6 +164,14 @@ static void cmp_pixels(const framebuffer_t *fe, const framebuffer_t *fr, compare
     r->psnr_db = sse > 0.0 ? 10.0 * log10(255.0 * 255.0 / (sse / (3.0 * (double)both))) : INFINITY;
 }
 
+void compare_frames(const framebuffer_t *fe, const framebuffer_t *fr, compare_result_t *r)
+{
+    memset(r, 0, sizeof *r);
+    r->width = fe->width;
+    r->height = fe->height;
+    cmp_pixels(fe, fr, r, NULL);
+}
+
 int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t *o, compare_result_t *r,
                 const char *heatmap_path, pl_diag_t *d)
 {

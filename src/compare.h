@@ -48,6 +48,11 @@ typedef struct compare_result {
  * error). Returns 0 or a negative pl_err with d. */
 int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t *o, compare_result_t *r,
                 const char *heatmap_path, pl_diag_t *d);
+/* The pixel metrics alone (coverage, mismatch, cracks, depth error, PSNR, as
+ * compare_run computes them) of frame fe against reference fr of the same
+ * size, for callers that render the reference once and compare several
+ * engines with it (bench/bench_engines.c). r is zeroed first. */
+void compare_frames(const framebuffer_t *fe, const framebuffer_t *fr, compare_result_t *r);
 int compare_write_json(const char *path, const compare_result_t *r, const char *scene, const compare_opts_t *o,
                        pl_diag_t *d);
 void compare_print(FILE *f, const compare_result_t *r, const char *scene, const compare_opts_t *o);

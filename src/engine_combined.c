@@ -95,7 +95,7 @@ typedef struct comb {
     shade_params_t sp;
     comb_solve_stats_t cs;
     /* the working store now: records alive (store + work stack), active pieces */
-    uint64_t live_items, act_words, cur_bytes, peak_bytes;
+    uint64_t live_items, act_words;
     uint64_t peak_elems, peak_words;
 } comb_t;
 
@@ -294,12 +294,12 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
     return PL_OK;
 }
 
-/* The working store's size: records (with their store link) and active pieces. */
+/* The working store's size in packed 32-bit words (COMB_WORDS_*): the
+ * records alive (in the store or on the work stack) and the active pieces.
+ * stats.peak_bytes is 4 x its peak; this C model's own structs are larger
+ * (doubles, fixed segment arrays: docs/engine-combined.md). */
 static void account(comb_t *C)
 {
-    C->cur_bytes = C->live_items * (sizeof(comb_item_t) + sizeof(int32_t)) + C->act_n * sizeof(comb_act_t);
-    if (C->cur_bytes > C->peak_bytes)
-        C->peak_bytes = C->cur_bytes;
     uint64_t words = C->live_items * COMB_WORDS_INACTIVE + C->act_words;
     if (words > C->peak_words) {
         C->peak_words = words;
@@ -816,7 +816,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
             o->progress(o->progress_ctx, (int)j + 1, C.h);
     }
     st->covered_pixels = fb_covered(fb);
-    st->peak_bytes = C.peak_bytes;
+    st->peak_bytes = 4u * C.peak_words;
     st->words_per_element = C.peak_elems ? (C.peak_words + C.peak_elems / 2) / C.peak_elems : 0;
     st->newton_iters = C.cs.newton_iters;
     st->newton_failures = C.cs.newton_failures;
