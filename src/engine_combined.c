@@ -37,6 +37,7 @@
 #include "ysort.h"
 
 #define COMB_MAX_SEG 12 /* 4 curves, each at most 3 monotone segments */
+#define COMB_SIL_TOL 0.5 /* pixels: the largest tolerance of a folded (silhouette) piece */
 
 /* Words of the records as a hardware store would pack them (32-bit fields):
  * inactive: src, u0, v0, ul|vl|depth, and the store's link = 5. Active curved:
@@ -409,8 +410,35 @@ static vec3 eye_unit(const camera_t *cam, vec3 n, vec3 p)
 
 /* ---- activation ---- */
 
+/* Reports an accepted piece to o->on_piece (its corners are points of the
+ * surface, exact), in the object-space patch's parameters: the screen patch's
+ * box refined by the record's. Skipped when that box needs more than 32 bits. */
+static void report_piece(const comb_t *C, const comb_rec_t *r, const vec3 s[4][4])
+{
+    if (!C->o->on_piece)
+        return;
+    const spatch_t *src = &C->ss->patches[r->src];
+    if ((int)src->ul + r->ul > 32 || (int)src->vl + r->vl > 32)
+        return;
+    piece_rec_t pr;
+    memset(&pr, 0, sizeof pr);
+    pr.pid = src->pid;
+    pr.u0 = (uint32_t)(((uint64_t)src->u0 << r->ul) | r->u0);
+    pr.v0 = (uint32_t)(((uint64_t)src->v0 << r->vl) | r->v0);
+    pr.ul = (uint8_t)(src->ul + r->ul);
+    pr.vl = (uint8_t)(src->vl + r->vl);
+    static const int ci[4] = {0, 3, 3, 0}, cj[4] = {0, 0, 3, 3};
+    for (int k = 0; k < 4; k++) {
+        pr.x[k] = s[ci[k]][cj[k]].x;
+        pr.y[k] = s[ci[k]][cj[k]].y;
+        pr.z[k] = s[ci[k]][cj[k]].z;
+    }
+    C->o->on_piece(C->o->piece_ctx, &pr);
+}
+
 static int activate(comb_t *C, const comb_item_t *it, const vec3 s[4][4], int hull, long j)
 {
+    report_piece(C, &it->r, s);
     if (grow((void **)&C->act, &C->act_cap, C->act_n + 1, sizeof *C->act))
         return PL_ERR_NOMEM;
     comb_act_t *A = &C->act[C->act_n];
@@ -534,7 +562,10 @@ static int process_item(comb_t *C, int32_t id, long j)
     int planar = comb_plane_dev((const vec3(*)[4])pc.s, &dev) == 0 && dev <= ztol;
     int dir = 0;
     pc.zscale = src->zscale;
-    int lcflat = !(sign && planar) && lcf_flat(&pc, tol, ztol, &dir);
+    /* A folded piece is drawn by its hull, so its own tolerance is never above
+     * COMB_SIL_TOL: the silhouette stays within half a pixel whatever the
+     * tolerance of the interior (docs/engine-combined.md). */
+    int lcflat = !(sign && planar) && lcf_flat(&pc, sign ? tol : fmin(tol, COMB_SIL_TOL), ztol, &dir);
     if ((sign && (planar || lcflat)) || (!sign && (lcflat || capped)) || capped) {
         int hull = sign == 0;
         C->st->flat_pieces++;

@@ -409,6 +409,41 @@ static void check_raycast(const char *name, double max_share)
     assert_true(r.crack_pixels <= 2);
     assert_true(r.depth_err_max < 0.006);
     assert_true(r.depth_err_mean < 2e-5);
+    /* The pieces' corners, re-expanded procedurally from the screen patches,
+     * are the object-space patches' projected approximation at the corners'
+     * parameters (src/vertexerr.c evaluates it independently). */
+    assert_true(r.pieces > 0);
+    assert_true(r.quant_err_max_px < 1e-9);
+    scene_free(&s);
+}
+
+/* Silhouette pieces (folded) keep a tolerance of at most half a pixel, so a
+ * coarse tolerance coarsens the interior only: at 8 px the teapot's coverage
+ * mismatch stays that of 0.5 px (measured 0.308 % both; float: 2.36 % at 8 px,
+ * with interior mismatch from its straight edges), while the pieces halve. */
+static void test_coarse_tolerance_keeps_silhouettes(void **state)
+{
+    (void)state;
+    scene_t s;
+    assert_int_equal(scene_builtin("teapot", &s), PL_OK);
+    view_t v = {0};
+    v.width = v.height = 512;
+    camera_default_view(&s, &v);
+    v.light = fixture_light;
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    compare_opts_t fine = {&engine_combined, &engine_raycast, NULL, 0.5}, coarse = fine;
+    coarse.flat_tol = 8.0;
+    compare_result_t a, b;
+    assert_int_equal(compare_run(&s, &cam, &fine, &a, NULL, NULL), PL_OK);
+    assert_int_equal(compare_run(&s, &cam, &coarse, &b, NULL, NULL), PL_OK);
+    double sa = (double)a.mismatch_pixels / (double)a.ref_covered_pixels;
+    double sb = (double)b.mismatch_pixels / (double)b.ref_covered_pixels;
+    print_message("# tolerance 0.5: %.3f%%, %llu pieces; 8: %.3f%%, %llu pieces\n", 100 * sa,
+                  (unsigned long long)a.st.polygons, 100 * sb, (unsigned long long)b.st.polygons);
+    assert_true(sb < 0.005);
+    assert_int_equal(b.mismatch_interior, 0);
+    assert_true(b.st.polygons * 3 < a.st.polygons * 2);
     scene_free(&s);
 }
 
@@ -495,6 +530,7 @@ int main(void)
         cmocka_unit_test(test_shared_curved_edge_no_holes),
         cmocka_unit_test(test_teaset_no_holes),
         cmocka_unit_test(test_teaset_vs_raycast),
+        cmocka_unit_test(test_coarse_tolerance_keeps_silhouettes),
         cmocka_unit_test(test_shading_and_determinism),
         cmocka_unit_test(test_cull_backfaces),
     };
