@@ -102,18 +102,49 @@ typedef struct comb {
 
 /* ---- the parts the tests see ---- */
 
+/* One half of a de Casteljau split at 1/2 of the 4 values p[0], p[st], p[2 st],
+ * p[3 st], in place: the same operations as bz_split_curve, so bit for bit its
+ * result, without computing the other half. */
+static void half_curve(double *p, int st, int hi)
+{
+    double p0 = p[0], p1 = p[st], p2 = p[2 * st], p3 = p[3 * st];
+    double q1 = (p0 + p1) * 0.5, r2 = (p2 + p3) * 0.5, m = (p1 + p2) * 0.25;
+    double q2 = q1 * 0.5 + m, r1 = m + r2 * 0.5, q3 = (q2 + r1) * 0.5;
+    if (hi) {
+        p[0] = q3;
+        p[st] = r1;
+        p[2 * st] = r2;
+    } else {
+        p[st] = q1;
+        p[2 * st] = q2;
+        p[3 * st] = q3;
+    }
+}
+
 void comb_expand(const vec3 g[4][4], const comb_rec_t *r, vec3 out[4][4])
 {
-    vec3 a[4][4], b[4][4];
-    memcpy(out, g, sizeof a);
+    double a[3][4][4]; /* coordinate, i, j */
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            a[0][i][j] = g[i][j].x;
+            a[1][i][j] = g[i][j].y;
+            a[2][i][j] = g[i][j].z;
+        }
     for (int k = r->ul - 1; k >= 0; k--) {
-        bz_split_grid((const vec3(*)[4])out, 0, a, b);
-        memcpy(out, (r->u0 >> k) & 1u ? b : a, sizeof a);
+        int hi = (int)((r->u0 >> k) & 1u);
+        for (int c = 0; c < 3; c++)
+            for (int j = 0; j < 4; j++)
+                half_curve(&a[c][0][j], 4, hi); /* along i */
     }
     for (int k = r->vl - 1; k >= 0; k--) {
-        bz_split_grid((const vec3(*)[4])out, 1, a, b);
-        memcpy(out, (r->v0 >> k) & 1u ? b : a, sizeof a);
+        int hi = (int)((r->v0 >> k) & 1u);
+        for (int c = 0; c < 3; c++)
+            for (int i = 0; i < 4; i++)
+                half_curve(&a[c][i][0], 1, hi); /* along j */
     }
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            out[i][j] = v3(a[0][i][j], a[1][i][j], a[2][i][j]);
 }
 
 static const double binom[6][6] = {
@@ -575,31 +606,46 @@ static int process_item(comb_t *C, int32_t id, long j)
         return rc ? rc : item_free(C, id);
     }
     dir = split_dir((const vec3(*)[4])pc.s, sign == 0);
-    int32_t a = item_new(C), b = item_new(C);
-    if (a < 0 || b < 0)
-        return PL_ERR_NOMEM;
-    comb_item_t *ia = &C->pool[a], *ib = &C->pool[b];
-    ia->r = ib->r = it.r;
-    ia->depth = ib->depth = (uint8_t)(it.depth + 1);
-    if (dir == 0) {
-        ia->r.u0 = 2u * it.r.u0;
-        ib->r.u0 = 2u * it.r.u0 + 1u;
-        ia->r.ul = ib->r.ul = (uint8_t)(it.r.ul + 1);
-    } else {
-        ia->r.v0 = 2u * it.r.v0;
-        ib->r.v0 = 2u * it.r.v0 + 1u;
-        ia->r.vl = ib->r.vl = (uint8_t)(it.r.vl + 1);
-    }
-    if ((uint64_t)ia->depth > C->st->max_depth)
-        C->st->max_depth = ia->depth;
-    C->st->splits++;
+    /* The halves' control points come from this piece's (one split): a half
+     * that does not reach this line goes to the store at once, and only the
+     * others are expanded again, from the source patch, off the work stack. */
+    vec3 half[2][4][4];
+    bz_split_grid((const vec3(*)[4])pc.s, dir, half[0], half[1]);
     int rc = item_free(C, id);
     if (rc)
         return rc;
-    if (grow((void **)&C->stack, &C->stack_cap, C->stack_n + 2, sizeof *C->stack))
-        return PL_ERR_NOMEM;
-    C->stack[C->stack_n++] = b;
-    C->stack[C->stack_n++] = a;
+    C->st->splits++;
+    if ((uint64_t)it.depth + 1 > C->st->max_depth)
+        C->st->max_depth = (uint64_t)it.depth + 1;
+    for (int h = 1; h >= 0; h--) { /* lo ends on top of the stack */
+        comb_item_t child = it;
+        child.depth = (uint8_t)(it.depth + 1);
+        if (dir == 0) {
+            child.r.u0 = 2u * it.r.u0 + (uint32_t)h;
+            child.r.ul = (uint8_t)(it.r.ul + 1);
+        } else {
+            child.r.v0 = 2u * it.r.v0 + (uint32_t)h;
+            child.r.vl = (uint8_t)(it.r.vl + 1);
+        }
+        grid_bounds((const vec3(*)[4])half[h], &x0, &x1, &y0, &y1);
+        if (x1 < 0.5 || x0 > C->w - 0.5 || y1 < yc || y0 > C->h - 0.5) {
+            C->st->culled_pieces++;
+            continue;
+        }
+        int32_t c = item_new(C);
+        if (c < 0)
+            return PL_ERR_NOMEM;
+        C->pool[c] = child;
+        if (y0 > yc) {
+            C->st->rebucketed++;
+            if ((rc = ysort_push(&C->ys, (int)ysort_line_of(y0), c)))
+                return rc;
+            continue;
+        }
+        if (grow((void **)&C->stack, &C->stack_cap, C->stack_n + 1, sizeof *C->stack))
+            return PL_ERR_NOMEM;
+        C->stack[C->stack_n++] = c;
+    }
     return PL_OK;
 }
 
