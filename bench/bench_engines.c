@@ -3,8 +3,8 @@
  * truth (issue 8's results table), and the engines' side-by-side figure.
  *
  *   bench_engines [--runs K] [--sizes 512,2048] [--scenes teapot,teacup,teaspoon]
- *                 [--engines NAME,...] [--csv FILE] [--json FILE]
- *   bench_engines --figure FILE.png [--cell N] [--engines NAME,...]
+ *                 [--engines NAME,...] [--tolerance PX] [--csv FILE] [--json FILE]
+ *   bench_engines --figure FILE.png [--cell N] [--engines NAME,...] [--tolerance PX]
  *
  * Table: for each scene and size the reference is rendered once by engine
  * raycast (in this process); then each engine runs in a forked child that
@@ -70,13 +70,14 @@ typedef struct be_row {
 static void usage(FILE *f)
 {
     fputs("usage: bench_engines [--runs K] [--sizes N,...] [--scenes NAME,...] [--engines NAME,...]\n"
-          "                     [--csv FILE] [--json FILE]\n"
-          "       bench_engines --figure FILE.png [--cell N] [--engines NAME,...]\n"
+          "                     [--tolerance PX] [--csv FILE] [--json FILE]\n"
+          "       bench_engines --figure FILE.png [--cell N] [--engines NAME,...] [--tolerance PX]\n"
           "  --runs K       renders per engine and frame, the median is reported (1..101, default 3)\n"
           "  --sizes        square frame sizes (16..8192, default 512,2048)\n"
           "  --scenes       built-in scenes (default teapot,teacup,teaspoon)\n"
           "  --engines      engines (default: every engine in engine_list)\n"
           "  --csv, --json  also write the table there\n"
+          "  --tolerance PX every engine's flatness tolerance (0 < PX <= 64, default 0.5)\n"
           "  --figure FILE  the side-by-side figure (teapot28 and teapot by each engine) instead\n"
           "  --cell N       the figure's cell size (32..1024, default 256)\n",
           f);
@@ -157,11 +158,18 @@ static int setup(const char *name, int size, scene_t *s, camera_t *cam, screen_s
     return 0;
 }
 
+static double g_tol = 0.5; /* --tolerance: every engine's flatness tolerance (rtl: su.flatness_px) */
+
 static int render_once(const engine_t *e, const screen_scene_t *ss, const camera_t *cam, framebuffer_t *fb,
                        engine_stats_t *st, char *err, size_t errn)
 {
     render_opts_t o;
     render_opts_default(&o);
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.su_flatness_px = g_tol;
+    o.flat_tol = g_tol;
+    o.hw = &hw;
     pl_diag_t d = {0};
     memset(st, 0, sizeof *st);
     int rc = e->render(ss, cam, &o, fb, st, &d);
@@ -465,7 +473,12 @@ static void draw_text(uint8_t *img, int w, int h, int x, int y, int scale, const
 static int figure(const char *path, int cell, const be_list_t *engines)
 {
     static const char *const scenes[2] = {"teapot28", "teapot"};
-    const int gap = 2, scale = cell >= 128 ? 2 : 1, label = 9 * scale + 6;
+    /* The labels' size: double when the longest fits the cell. */
+    size_t longest = 0;
+    for (int c = 0; c < engines->n; c++)
+        longest = strlen(engines->item[c]) > longest ? strlen(engines->item[c]) : longest;
+    longest += strlen("teapot28: ") + (g_tol != 0.5 ? strlen(", 00.00 px") : 0);
+    const int gap = 2, scale = (int)longest * 12 <= cell - 8 ? 2 : 1, label = 9 * scale + 6;
     const int ncol = engines->n, W = ncol * cell + (ncol + 1) * gap, H = 2 * (cell + label) + 3 * gap;
     uint8_t *img = calloc((size_t)W * (size_t)H, 3);
     if (!img) {
@@ -498,7 +511,10 @@ static int figure(const char *path, int cell, const be_list_t *engines)
             for (int y = 0; y < label; y++)
                 memset(img + 3 * ((size_t)(y0 + y) * (size_t)W + (size_t)x0), 24, (size_t)cell * 3);
             char text[64];
-            snprintf(text, sizeof text, "%s: %s", scenes[r], e->name);
+            if (g_tol != 0.5)
+                snprintf(text, sizeof text, "%s: %s, %g px", scenes[r], e->name, g_tol);
+            else
+                snprintf(text, sizeof text, "%s: %s", scenes[r], e->name);
             draw_text(img, W, H, x0 + 4, y0 + 3, scale, text, 235);
             for (int y = 0; y < cell; y++)
                 memcpy(img + 3 * ((size_t)(y0 + label + y) * (size_t)W + (size_t)x0),
@@ -567,6 +583,14 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--engines")) {
             dst = engines_buf;
             cap = sizeof engines_buf;
+        } else if (!strcmp(a, "--tolerance")) {
+            char *end;
+            errno = 0;
+            g_tol = strtod(v, &end);
+            if (errno || end == v || *end || !(g_tol > 0.0 && g_tol <= 64.0)) {
+                fprintf(stderr, "bench_engines: --tolerance: '%s' is not a number in (0, 64]\n", v);
+                return 2;
+            }
         } else if (!strcmp(a, "--csv")) {
             csv = v;
         } else if (!strcmp(a, "--json")) {
