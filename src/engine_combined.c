@@ -38,6 +38,10 @@
 
 #define COMB_MAX_SEG 12 /* 4 curves, each at most 3 monotone segments */
 #define COMB_SIL_TOL 0.5 /* pixels: the largest tolerance of a folded (silhouette) piece */
+#define COMB_CONE_RAD_PER_PX 0.2 /* the normal cone's half-angle limit per pixel of tolerance */
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 
 /* Words of the records as a hardware store would pack them (32-bit fields):
  * inactive: src, u0, v0, ul|vl|depth, and the store's link = 5. Active curved:
@@ -231,6 +235,50 @@ int comb_plane_dev(const vec3 s[4][4], double *dev)
             d = fmax(d, fabs(s[i][j].z - (mz + a * (s[i][j].x - mx) + b * (s[i][j].y - my))));
     *dev = d;
     return isfinite(d) ? 0 : -1;
+}
+
+double comb_normal_cone(const vec3 w[4][4])
+{
+    /* N = w_u x w_v has degree (5, 5); its Bernstein coefficients by the same
+     * product rule as comb_jacobian, per component. */
+    vec3 nc[6][6];
+    memset(nc, 0, sizeof nc);
+    for (int i1 = 0; i1 < 3; i1++)
+        for (int j1 = 0; j1 < 4; j1++) {
+            vec3 a = v3_scale(v3_sub(w[i1 + 1][j1], w[i1][j1]), 3.0);
+            for (int i2 = 0; i2 < 4; i2++)
+                for (int j2 = 0; j2 < 3; j2++) {
+                    int k = i1 + i2, l = j1 + j2;
+                    double wt = binom[2][i1] * binom[3][i2] / binom[5][k] * binom[3][j1] * binom[2][j2] / binom[5][l];
+                    vec3 b = v3_scale(v3_sub(w[i2][j2 + 1], w[i2][j2]), 3.0);
+                    nc[k][l] = v3_add(nc[k][l], v3_scale(v3_cross(a, b), wt));
+                }
+        }
+    /* The axis: the sum of the unit coefficients; coefficients that vanish
+     * (a pole) carry no direction and are skipped. */
+    double mx = 0.0;
+    for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++)
+            mx = fmax(mx, v3_len(nc[a][b]));
+    if (!(mx > 0.0) || !isfinite(mx))
+        return -1.0;
+    vec3 m = v3(0, 0, 0);
+    for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) {
+            double l = v3_len(nc[a][b]);
+            if (l > 1e-9 * mx)
+                m = v3_add(m, v3_scale(nc[a][b], 1.0 / l));
+        }
+    double ml = v3_len(m), c = 1.0;
+    if (!(ml > 0.0))
+        return -1.0;
+    for (int a = 0; a < 6; a++)
+        for (int b = 0; b < 6; b++) {
+            double l = v3_len(nc[a][b]);
+            if (l > 1e-9 * mx)
+                c = fmin(c, v3_dot(nc[a][b], m) / (l * ml));
+        }
+    return c;
 }
 
 int comb_monotone_cuts(const double y[4], double t[4])
@@ -591,6 +639,14 @@ static int process_item(comb_t *C, int32_t id, long j)
     int capped = it.depth >= C->o->max_depth;
     int sign = comb_jacobian_sign((const vec3(*)[4])pc.s);
     int planar = comb_plane_dev((const vec3(*)[4])pc.s, &dev) == 0 && dev <= ztol;
+    if (sign && planar) {
+        /* Gouraud across the piece: its normals within COMB_CONE_RAD_PER_PX x
+         * tol of one axis (docs/engine-combined.md). */
+        vec3 w[4][4];
+        comb_expand((const vec3(*)[4])src->w, &it.r, w);
+        double lim = COMB_CONE_RAD_PER_PX * tol;
+        planar = lim >= M_PI || comb_normal_cone((const vec3(*)[4])w) >= cos(lim);
+    }
     int dir = 0;
     pc.zscale = src->zscale;
     /* A folded piece is drawn by its hull, so its own tolerance is never above

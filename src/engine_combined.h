@@ -43,6 +43,14 @@ int comb_jacobian_sign(const vec3 s[4][4]);
  * points' x, y are (nearly) collinear and the plane is not defined. */
 int comb_plane_dev(const vec3 s[4][4], double *dev);
 
+/* The normal cone of the world grid w: the smallest cosine between a
+ * Bernstein coefficient of N = w_u x w_v (degree 5 x 5) and their axis (the
+ * sum of the unit coefficients). Every normal of the piece is a positive
+ * combination of the coefficients, so its angle to the axis is at most
+ * acos(result). Coefficients that vanish (a pole) are skipped; -1 when all
+ * vanish or they cancel. */
+double comb_normal_cone(const vec3 w[4][4]);
+
 /* The parameters 0 = t[0] < ... < t[n-1] = 1 that cut the cubic Bernstein
  * y[0..3] into pieces monotone in y (the zeros of y' in (0, 1), by the
  * quadratic formula). Returns n, 2..4. */

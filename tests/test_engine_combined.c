@@ -4,6 +4,9 @@
  * holes where pieces of different depths share a curved edge, and the tea set
  * against the ray-cast ground truth and against the approximation it draws. */
 #include <math.h>
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -190,6 +193,48 @@ static void test_plane_dev(void **state)
         for (int j = 0; j < 4; j++)
             g[i][j] = v3(i + j, i + j, (double)i);
     assert_int_equal(comb_plane_dev((const vec3(*)[4])g, &dev), -1);
+}
+
+/* ---- the shading bound ---- */
+
+/* A plane has one normal; a quarter cylinder's normals span 90 degrees, so
+ * the cone's half-angle is at least 45 and (coefficients lie near the arc)
+ * not much more; the cone bounds every normal of the patch. */
+static void test_normal_cone(void **state)
+{
+    (void)state;
+    vec3 g[4][4];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            g[i][j] = v3(i + 0.3 * j, 2.0 * j, 0.5 * i - 0.25 * j);
+    assert_true(fabs(comb_normal_cone((const vec3(*)[4])g) - 1.0) < 1e-12);
+    /* Quarter circle in x, z (the usual cubic arc, k = 0.5523), extruded in y. */
+    const double k = 0.5523, cx[4] = {1, 1, k, 0}, cz[4] = {0, k, 1, 1};
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            g[i][j] = v3(cx[i], (double)j, cz[i]);
+    double c = comb_normal_cone((const vec3(*)[4])g);
+    assert_true(c <= cos(M_PI / 4) + 1e-9 && c > cos(M_PI / 4 + 0.2));
+    /* Every normal of the patch is inside the cone around the axis the
+     * coefficients give: check the angle between sampled normals. */
+    for (int n = 0; n < 100; n++) {
+        vec3 du, dv, eu, ev;
+        bz_deriv_grid((const vec3(*)[4])g, urand(), urand(), &du, &dv);
+        bz_deriv_grid((const vec3(*)[4])g, urand(), urand(), &eu, &ev);
+        vec3 a = v3_cross(du, dv), b = v3_cross(eu, ev);
+        /* two normals in a cone of half-angle t are at most 2t apart */
+        assert_true(v3_dot(a, b) / (v3_len(a) * v3_len(b)) >= cos(2.0 * acos(c)) - 1e-9);
+    }
+    /* A pole (row i = 0 collapsed to a point) is skipped, not a zero normal. */
+    for (int j = 0; j < 4; j++)
+        g[0][j] = v3(1, 0, 0);
+    c = comb_normal_cone((const vec3(*)[4])g);
+    assert_true(c > -1.0 && c <= 1.0);
+    /* All collapsed: no normal at all. */
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            g[i][j] = v3(1, 2, 3);
+    assert_true(comb_normal_cone((const vec3(*)[4])g) == -1.0);
 }
 
 /* ---- monotone cuts and the crossing solver ---- */
@@ -525,6 +570,7 @@ int main(void)
         cmocka_unit_test(test_jacobian_bernstein_form),
         cmocka_unit_test(test_jacobian_sign),
         cmocka_unit_test(test_plane_dev),
+        cmocka_unit_test(test_normal_cone),
         cmocka_unit_test(test_monotone_cuts),
         cmocka_unit_test(test_solve_closed_form),
         cmocka_unit_test(test_shared_curved_edge_no_holes),
