@@ -965,6 +965,6 @@ nomem:
 
 const engine_t engine_combined = {
     .name = "combined",
-    .summary = "the paper's proposed algorithm (sec. 6): curved-edge active pieces, procedural inactive records",
+    .summary = "paper sec. 6: curved-edge active pieces, procedural inactive list",
     .render = comb_render,
 };
