@@ -21,6 +21,7 @@
 #include "engine_combined.h"
 #include "fixture.h"
 #include "refimage.h"
+#include "runcli.h"
 
 /* A small deterministic generator (tests only). */
 static uint64_t g_rng = 0x9e3779b97f4a7c15ull;
@@ -562,6 +563,36 @@ static void test_cull_backfaces(void **state)
     fixture_teardown(&fx);
 }
 
+/* The CLI: render and compare with --engine combined; the stats it prints. */
+static void test_cli(void **state)
+{
+    (void)state;
+    char cli[4096], dir[256], png[512];
+    assert_int_equal(runcli_find_cli("test_engine_combined", cli, sizeof cli), 0);
+    assert_int_equal(fixture_tmpdir("pl-combined", dir, sizeof dir), 0);
+    runcli_path(png, sizeof png, dir, "t.png");
+    runcli_result_t *r = malloc(sizeof *r);
+    assert_non_null(r);
+    const char *render[] = {"render", "teapot", "--engine", "combined", "--size", "96x64", "-o", png, NULL};
+    runcli_capture(r, cli, render, dir, NULL, 60000);
+    runcli_expect(r, 0, NULL);
+    runcli_check_png(png, 96, 64);
+    assert_non_null(strstr(r->out, "newton_iters"));
+    assert_non_null(strstr(r->out, "words_per_element"));
+    const char *cmp[] = {"compare", "teapot", "--engine", "combined", "--against", "raycast", "--size", "64x64", NULL};
+    runcli_capture(r, cli, cmp, dir, NULL, 60000);
+    runcli_expect(r, 0, NULL);
+    assert_non_null(strstr(r->out, "engine combined against raycast"));
+    /* A bad tolerance is the CLI's to refuse, for this engine as for the others. */
+    const char *bad[] = {"render", "teapot", "--engine", "combined", "--tolerance", "0", "-o", png, NULL};
+    runcli_capture(r, cli, bad, dir, NULL, 60000);
+    assert_true(r->status != 0);
+    assert_non_null(strstr(r->err, "--tolerance"));
+    remove(png);
+    remove(dir);
+    free(r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -579,6 +610,7 @@ int main(void)
         cmocka_unit_test(test_coarse_tolerance_keeps_silhouettes),
         cmocka_unit_test(test_shading_and_determinism),
         cmocka_unit_test(test_cull_backfaces),
+        cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
