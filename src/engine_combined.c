@@ -636,7 +636,8 @@ static int process_item(comb_t *C, int32_t id, long j)
         return item_free(C, id);
     }
     double tol = C->o->flat_tol, ztol = tol * src->zscale, dev;
-    int capped = it.depth >= C->o->max_depth;
+    /* The boxes are 32-bit: depth (= ul + vl) stays below 31 whatever max_depth says. */
+    int capped = it.depth >= (C->o->max_depth < 30 ? C->o->max_depth : 30);
     int sign = comb_jacobian_sign((const vec3(*)[4])pc.s);
     int planar = comb_plane_dev((const vec3(*)[4])pc.s, &dev) == 0 && dev <= ztol;
     if (sign && planar) {
