@@ -659,8 +659,10 @@ static int process_item(comb_t *C, int32_t id, long j)
         C->st->flat_pieces++;
         C->st->depth_capped += (uint64_t)capped;
         C->st->silhouette_defaults += (uint64_t)hull;
-        int rc = activate(C, &it, (const vec3(*)[4])pc.s, hull, j);
-        return rc ? rc : item_free(C, id);
+        /* The record becomes the active piece: freed first, so the store is
+         * never counted with both. */
+        int rc = item_free(C, id);
+        return rc ? rc : activate(C, &it, (const vec3(*)[4])pc.s, hull, j);
     }
     dir = split_dir((const vec3(*)[4])pc.s, sign == 0);
     /* The halves' control points come from this piece's (one split): a half

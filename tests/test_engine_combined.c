@@ -370,6 +370,57 @@ static void test_shared_curved_edge_no_holes(void **state)
     free(ss.patches);
 }
 
+/* The store's accounting on one affine patch whose image is a diamond: it is
+ * accepted at once as a curved piece with four monotone straight edges. By
+ * the documented layout (docs/engine-combined.md) the store holds first one
+ * record (5 words), then one active piece: 36 + 4 + 1 + 4 x 4 = 57 words. */
+static void test_store_accounting(void **state)
+{
+    (void)state;
+    screen_scene_t ss = {0};
+    ss.count = 1;
+    ss.patches = calloc(1, sizeof *ss.patches);
+    assert_non_null(ss.patches);
+    spatch_t *p = &ss.patches[0];
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            /* corners (32, 4), (60, 32), (32, 60), (4, 32) */
+            double u = i / 3.0, v = j / 3.0;
+            p->s[i][j] = v3(32.0 + 28.0 * (u - v), 4.0 + 28.0 * (u + v), 0.5);
+            p->w[i][j] = v3(u, v, 0.0);
+        }
+    p->zscale = 1e-3;
+    view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 64,
+                .height = 64, .light = {0, 0, 1}};
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    render_opts_t o;
+    render_opts_default(&o);
+    framebuffer_t fb;
+    engine_stats_t st;
+    memset(&st, 0, sizeof st);
+    assert_int_equal(fb_alloc(&fb, 64, 64), PL_OK);
+    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
+    assert_int_equal(st.splits, 0);
+    assert_int_equal(st.polygons, 1);
+    assert_int_equal(st.edges, 4);
+    assert_int_equal(st.peak_bytes, 4 * 57);
+    assert_int_equal(st.words_per_element, 57);
+    /* The diamond |x - 32| + |y - 32| < 28 at pixel centres, no more. */
+    uint64_t want = 0;
+    for (int y = 0; y < 64; y++)
+        for (int x = 0; x < 64; x++) {
+            double d = fabs(x + 0.5 - 32.0) + fabs(y + 0.5 - 32.0);
+            if (d < 27.999)
+                want++;
+            if (d < 27.999 || d > 28.001)
+                assert_int_equal(fb.mask[y * 64 + x], d < 28.0);
+        }
+    assert_true(st.covered_pixels >= want && st.covered_pixels <= want + 2 * 56);
+    fb_free(&fb);
+    free(ss.patches);
+}
+
 /* ---- the tea set ---- */
 
 /* Against the approximation the engine draws (the Bezier patch of the
@@ -605,6 +656,7 @@ int main(void)
         cmocka_unit_test(test_monotone_cuts),
         cmocka_unit_test(test_solve_closed_form),
         cmocka_unit_test(test_shared_curved_edge_no_holes),
+        cmocka_unit_test(test_store_accounting),
         cmocka_unit_test(test_teaset_no_holes),
         cmocka_unit_test(test_teaset_vs_raycast),
         cmocka_unit_test(test_coarse_tolerance_keeps_silhouettes),
