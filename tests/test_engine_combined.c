@@ -421,6 +421,60 @@ static void test_store_accounting(void **state)
     free(ss.patches);
 }
 
+/* Nothing to draw, a frame of one pixel, patches behind the eye or off
+ * screen, degenerate patches: no crash, stats consistent with the frame. */
+static void test_edge_cases(void **state)
+{
+    (void)state;
+    /* No patches. */
+    screen_scene_t ss = {0};
+    view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 16,
+                .height = 16, .light = {0, 0, 1}};
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    render_opts_t o;
+    render_opts_default(&o);
+    framebuffer_t fb;
+    engine_stats_t st;
+    memset(&st, 0, sizeof st);
+    assert_int_equal(fb_alloc(&fb, 16, 16), PL_OK);
+    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
+    assert_int_equal(st.covered_pixels, 0);
+    assert_int_equal(st.peak_bytes, 0);
+    /* Degenerate patches: a point, a segment, one off screen. */
+    ss.count = 3;
+    ss.patches = calloc(3, sizeof *ss.patches);
+    assert_non_null(ss.patches);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            ss.patches[0].s[i][j] = v3(8.3, 8.3, 0.5);
+            ss.patches[1].s[i][j] = v3(2.0 + i + j, 3.0 + 2.0 * (i + j), 0.5);
+            ss.patches[2].s[i][j] = v3(100.0 + i, 100.0 + j, 0.5);
+            ss.patches[0].w[i][j] = ss.patches[1].w[i][j] = ss.patches[2].w[i][j] = v3(i, j, 0);
+        }
+    memset(&st, 0, sizeof st);
+    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
+    assert_int_equal(st.covered_pixels, fb_covered(&fb));
+    assert_true(st.covered_pixels <= 12); /* a point and a thin segment: a few pixels at most */
+    assert_true(st.culled_pieces >= 1);
+    free(ss.patches);
+    fb_free(&fb);
+    /* The teapot into one pixel, and seen from inside its body. */
+    fixture_t fx;
+    fixture_setup(&fx, "teapot", 1, 1);
+    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &fb, &st), PL_OK);
+    assert_int_equal(st.covered_pixels, 1);
+    fb_free(&fb);
+    fixture_teardown(&fx);
+    view_t in = {.eye = {0, 0, 1.5}, .look_at = {3, 0, 1.5}};
+    fixture_setup_ex(&fx, "teapot", 64, 48, &fixture_light, &in);
+    assert_true(fx.ss.near_splits > 0 || fx.ss.near_culled > 0);
+    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &fb, &st), PL_OK);
+    assert_int_equal(st.covered_pixels, 64u * 48u); /* inside a closed body every ray hits it */
+    fb_free(&fb);
+    fixture_teardown(&fx);
+}
+
 /* ---- the tea set ---- */
 
 /* Against the approximation the engine draws (the Bezier patch of the
@@ -657,6 +711,7 @@ int main(void)
         cmocka_unit_test(test_solve_closed_form),
         cmocka_unit_test(test_shared_curved_edge_no_holes),
         cmocka_unit_test(test_store_accounting),
+        cmocka_unit_test(test_edge_cases),
         cmocka_unit_test(test_teaset_no_holes),
         cmocka_unit_test(test_teaset_vs_raycast),
         cmocka_unit_test(test_coarse_tolerance_keeps_silhouettes),
