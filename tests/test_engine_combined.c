@@ -502,6 +502,8 @@ static void check_holes(const char *name, int size, const view_t *over)
     assert_int_equal(missing, 0);
     assert_int_equal(stray, 0);
     assert_int_equal(st.covered_pixels, fb_covered(&fb));
+    /* Every piece ends accepted or dropped (docs/architecture.md's invariant). */
+    assert_int_equal(st.patches + st.splits, st.flat_pieces + st.culled_pieces + st.backface_culled);
     assert_true(st.polygons > 0 && st.edges >= 2 * (st.polygons - st.silhouette_defaults));
     assert_true(st.newton_iters > 0);
     assert_true(st.fallbacks == st.newton_failures);
@@ -658,6 +660,7 @@ static void test_cull_backfaces(void **state)
     o.cull_backfaces = 1;
     assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &b, &sb), PL_OK);
     assert_true(sb.backface_culled > 0);
+    assert_int_equal(sb.patches + sb.splits, sb.flat_pieces + sb.culled_pieces + sb.backface_culled);
     assert_int_equal(sa.backface_culled, 0);
     uint64_t diff = 0;
     for (size_t k = 0; k < 128u * 128u; k++)
