@@ -59,6 +59,7 @@ core_src = files(
   'src/synth.c',
   'src/engine_raycast.c',
   'src/engine_blinn.c',
+  'src/engine_combined.c',
   'src/vertexerr.c',
   'src/compare.c',
   'src/compare_cmd.c',

@@ -35,3 +35,11 @@ bench_blinn = executable('bench_blinn', 'bench_blinn.c', dependencies : [core_de
 benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)
 # Not a benchmark: the figure of docs/engine-blinn.md (engine blinn's edge points).
 executable('blinn_edges', 'blinn_edges.c', dependencies : [core_dep])
+# Issue 8's results: every engine in engine_list on the tea set against the
+# ray-cast ground truth (time, memory, coverage); `--figure FILE.png` draws
+# the side-by-side figure instead (bench/README.md).
+bench_engines = executable('bench_engines', 'bench_engines.c', dependencies : [core_dep])
+benchmark('engines', bench_engines,
+  args : ['--runs', '3', '--csv', meson.project_build_root() / 'bench-out' / 'engines.csv',
+          '--json', meson.project_build_root() / 'bench-out' / 'engines.json'],
+  timeout : 1800)

@@ -152,6 +152,9 @@ extern const engine_t engine_rtl;
 extern const engine_t engine_raycast;
 /* Blinn's algorithm (paper sec. 3): Newton iteration per scan line (src/engine_blinn.c). */
 extern const engine_t engine_blinn;
+/* The paper's proposed algorithm (sec. 6): curved-edge active pieces, procedural inactive records
+ * (src/engine_combined.c, docs/engine-combined.md). */
+extern const engine_t engine_combined;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];
 const engine_t *engine_find(const char *name);
