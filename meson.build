@@ -54,6 +54,7 @@ core_src = files(
   'src/perline.c',
   'src/synth.c',
   'src/engine_raycast.c',
+  'src/engine_whitted.c',
   'src/vertexerr.c',
   'src/compare.c',
   'src/compare_cmd.c',

@@ -3,7 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-const engine_t *const engine_list[] = {&engine_rtl, &engine_float, &engine_raycast, NULL};
+const engine_t *const engine_list[] = {&engine_rtl, &engine_float, &engine_raycast, &engine_whitted, NULL};
 
 const engine_t *engine_find(const char *name)
 {

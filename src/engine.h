@@ -136,6 +136,8 @@ extern const engine_t engine_float;
 extern const engine_t engine_rtl;
 /* Ground truth: per-pixel ray casting against the object-space patches (src/engine_raycast.c). */
 extern const engine_t engine_raycast;
+/* Whitted's algorithm (paper sec. 4): cubic edges and silhouettes (src/engine_whitted.c). */
+extern const engine_t engine_whitted;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];
 const engine_t *engine_find(const char *name);
