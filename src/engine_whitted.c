@@ -225,16 +225,30 @@ double wh_nz(const vec3 g[4][4], double u, double v)
     return fu.x * fv.y - fv.x * fu.y;
 }
 
-/* Nz with its sign: 0 when it is negligible against |f_u| |f_v|. */
-static int nz_sign(const vec3 g[4][4], double u, double v)
+/* Nz with its sign: 0 when |Nz| <= tiny. */
+static int nz_sign(const vec3 g[4][4], double u, double v, double tiny)
 {
-    vec3 fu, fv;
-    bz_deriv_grid(g, u, v, &fu, &fv);
-    double nz = fu.x * fv.y - fv.x * fu.y;
-    double tiny = 1e-9 * hypot(fu.x, fu.y) * hypot(fv.x, fv.y);
+    double nz = wh_nz(g, u, v);
     if (!(fabs(nz) > tiny))
         return 0;
     return nz > 0.0 ? 1 : -1;
+}
+
+/* The negligible Nz of patch g: 1e-10 S^2, S the control net's screen extent
+ * (Nz is a product of two tangents of order S). Rounding leaves |Nz| ~ 1e-13 S^2
+ * along a collapsed edge, where it is 0 exactly. */
+static double nz_tiny(const vec3 g[4][4])
+{
+    double x0 = INFINITY, x1 = -INFINITY, y0 = INFINITY, y1 = -INFINITY;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            x0 = fmin(x0, g[i][j].x);
+            x1 = fmax(x1, g[i][j].x);
+            y0 = fmin(y0, g[i][j].y);
+            y1 = fmax(y1, g[i][j].y);
+        }
+    double s = fmax(x1 - x0, y1 - y0);
+    return 1e-10 * s * s;
 }
 
 /* Side s of [u0,u1] x [v0,v1] at side parameter t in [0, 1], increasing u or v. */
@@ -252,13 +266,14 @@ wh_sil_kind_t wh_silhouette_find(const vec3 g[4][4], double u0, double u1, doubl
 {
     memset(out, 0, sizeof *out);
     int per_side[4] = {0, 0, 0, 0}, seen_pos = 0, seen_neg = 0;
+    double tiny = nz_tiny(g);
     for (int s = 0; s < 4; s++) {
         int last = 0;
         double tlast = 0.0;
         for (int k = 0; k <= WH_SIL_SAMPLES; k++) {
             double t = (double)k / WH_SIL_SAMPLES, u, v;
             side_point(s, u0, u1, v0, v1, t, &u, &v);
-            int sg = nz_sign(g, u, v);
+            int sg = nz_sign(g, u, v, tiny);
             if (sg == 0)
                 continue;
             seen_pos |= sg > 0;
@@ -271,7 +286,7 @@ wh_sil_kind_t wh_silhouette_find(const vec3 g[4][4], double u0, double u1, doubl
                     if (m <= a || m >= b)
                         break;
                     side_point(s, u0, u1, v0, v1, m, &mu, &mv);
-                    int sm = nz_sign(g, mu, mv);
+                    int sm = nz_sign(g, mu, mv, tiny);
                     if (sm == last)
                         a = m;
                     else if (sm == -last)
@@ -298,7 +313,7 @@ wh_sil_kind_t wh_silhouette_find(const vec3 g[4][4], double u0, double u1, doubl
         for (int i = 1; i < WH_INTERIOR_GRID && bs; i++)
             for (int j = 1; j < WH_INTERIOR_GRID; j++) {
                 double u = u0 + (u1 - u0) * i / WH_INTERIOR_GRID, v = v0 + (v1 - v0) * j / WH_INTERIOR_GRID;
-                if (nz_sign(g, u, v) == -bs)
+                if (nz_sign(g, u, v, tiny) == -bs)
                     return out->kind = WH_SIL_DEF_INSIDE;
             }
         return out->kind = WH_SIL_NONE;
@@ -344,20 +359,32 @@ void wh_silhouette_hermite(const vec3 g[4][4], double ua, double va, double ub, 
 
 /* ---- the engine ---- */
 
+/* How an edge runs on its patch: kind 0 f(t, c), 1 f(c, t), 2 the silhouette's
+ * chord (ua, va) + h(t) (du, dv), h the Hermite parameter speed of wh_silhouette_hermite. */
+typedef struct wh_path {
+    int kind;
+    double c, ua, va, du, dv, k;
+} wh_path_t;
+
+/* The stored element: a piece of an edge, monotone in y, with the cubic
+ * approximation of the world normal along it, in s = (t - t0) / (t1 - t0). */
 typedef struct wh_piece {
     uint32_t edge;
+    double nc[3][4];
     double t0, t1;     /* t0 < t1; y monotone between */
     double ylo, yhi;   /* crossed by y = j + 0.5 when ylo <= y < yhi */
     double t;          /* the last line's solution: the next line's seed */
     int seeded;
     long stamp;        /* line of the cached crossing below */
-    double x, z, in;   /* crossing: screen x, zs, Gouraud intensity */
+    double x, z;       /* crossing: screen x, zs */
+    double in[2];      /* crossing: Gouraud intensity with the normal negated (0) or as is (1) */
     double n[3];       /* crossing: world normal (cubic approximation) */
 } wh_piece_t;
 
 typedef struct wh_cell {
     uint32_t first, count; /* piece indices in ref[first, first + count) */
     long j0, j1;           /* first and last scan line */
+    int front;             /* 1: the world normals Pu x Pv face the eye (cell_end) */
 } wh_cell_t;
 
 typedef struct wh_side {
@@ -386,6 +413,9 @@ typedef struct wh {
     shade_params_t sp;
     wh_edge_t *edge;
     size_t nedge, edge_cap;
+    wh_path_t *path;       /* per edge, build time only */
+    size_t path_cap;
+    const spatch_t *patch; /* the patch being built */
     uint32_t *epf, *epn;   /* per edge: first piece, piece count */
     size_t ep_cap;
     wh_piece_t *piece;
@@ -399,7 +429,7 @@ typedef struct wh {
     size_t nbp, bp_cap;
     wh_side_t *side;
     size_t nside, side_cap;
-    uint32_t *cside;       /* per pending cell: first side, side count (pairs) */
+    uint32_t *cside;       /* per pending cell: first side, side count, facing (triples) */
     size_t ncside, cside_cap;
     /* scan */
     uint32_t *act;
@@ -450,41 +480,45 @@ static vec3 world_normal(const vec3 w[4][4], double u, double v)
     return v3(0, 0, 0);
 }
 
-/* An edge record with its normal cubic through the normals at t = k/3 of the
- * parameter path (u(t), v(t)) given at those nodes. */
-static int edge_new(wh_t *W, const double p[3][4], const vec3 w[4][4], const double nu[4], const double nv[4],
-                    uint32_t *id)
+/* A new edge: its curve p, and the parameter path it follows on the patch
+ * (for the normal cubics of its pieces, made in piece_add). */
+static int edge_new(wh_t *W, const double p[3][4], const wh_path_t *path, uint32_t *id)
 {
     if (W->nedge >= WH_MAX_EDGES)
         return PL_ERR_NOMEM;
-    if (grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge))
+    if (grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
+        grow((void **)&W->path, &W->path_cap, W->nedge + 1, sizeof *W->path))
         return PL_ERR_NOMEM;
-    wh_edge_t *e = &W->edge[W->nedge];
-    memcpy(e->p, p, sizeof e->p);
-    double nn[3][4];
-    for (int k = 0; k < 4; k++) {
-        vec3 n = world_normal(w, nu[k], nv[k]);
-        nn[0][k] = n.x;
-        nn[1][k] = n.y;
-        nn[2][k] = n.z;
-    }
-    for (int a = 0; a < 3; a++)
-        interp4(nn[a], e->n[a]);
+    memcpy(W->edge[W->nedge].p, p, sizeof W->edge[W->nedge].p);
+    W->path[W->nedge] = *path;
     *id = (uint32_t)W->nedge++;
     W->st->edges++;
     return PL_OK;
 }
 
+/* The patch parameters of edge e's point at t. */
+static void path_at(const wh_path_t *pa, double t, double *u, double *v)
+{
+    if (pa->kind == 0) {
+        *u = t;
+        *v = pa->c;
+    } else if (pa->kind == 1) {
+        *u = pa->c;
+        *v = t;
+    } else {
+        double h = pa->k * t + (3.0 - 3.0 * pa->k) * t * t + (2.0 * pa->k - 2.0) * t * t * t;
+        *u = pa->ua + pa->du * h;
+        *v = pa->va + pa->dv * h;
+    }
+}
+
 /* The iso-parameter edge dir 0: f(t, c), dir 1: f(c, t). */
 static int iso_edge(wh_t *W, const spatch_t *p, int dir, double c, uint32_t *id)
 {
-    double cur[3][4], nu[4], nv[4];
+    double cur[3][4];
     wh_iso_curve(p->s, dir, c, cur);
-    for (int k = 0; k < 4; k++) {
-        nu[k] = dir == 0 ? k / 3.0 : c;
-        nv[k] = dir == 0 ? c : k / 3.0;
-    }
-    return edge_new(W, (const double(*)[4])cur, p->w, nu, nv, id);
+    wh_path_t pa = {dir, c, 0, 0, 0, 0, 1};
+    return edge_new(W, (const double(*)[4])cur, &pa, id);
 }
 
 static int bp_add(wh_t *W, uint32_t e, double t)
@@ -513,16 +547,38 @@ static int side_add(wh_t *W, uint32_t e, double a, double b)
 /* Starts a pending cell whose sides follow (side_add), ended by cell_end. */
 static int cell_begin(wh_t *W)
 {
-    if (W->ncell + W->ncside / 2 >= WH_MAX_CELLS)
+    if (W->ncell + W->ncside / 3 >= WH_MAX_CELLS)
         return PL_ERR_NOMEM;
-    if (grow((void **)&W->cside, &W->cside_cap, W->ncside + 2, sizeof *W->cside))
+    if (grow((void **)&W->cside, &W->cside_cap, W->ncside + 3, sizeof *W->cside))
         return PL_ERR_NOMEM;
     W->cside[W->ncside++] = (uint32_t)W->nside;
+    W->cside[W->ncside++] = 0;
     W->cside[W->ncside++] = 0;
     return PL_OK;
 }
 
-static void cell_end(wh_t *W) { W->cside[W->ncside - 1] = (uint32_t)W->nside - W->cside[W->ncside - 2]; }
+/* Ends the pending cell and finds its facing: whether the world normal
+ * Pu x Pv points to the eye (1) or away (0) inside it. A cell holds no
+ * silhouette, so the sign is one over it; it is taken as the sign of the sum of
+ * cos(N, E) at the ends and middles of its sides, where points on a silhouette
+ * add about 0. The crossings' normals are oriented by it, not point by point:
+ * near a silhouette N.E is about 0 and its sign is noise. */
+static void cell_end(wh_t *W)
+{
+    uint32_t first = W->cside[W->ncside - 3];
+    W->cside[W->ncside - 2] = (uint32_t)W->nside - first;
+    double sum = 0.0;
+    for (size_t k = first; k < W->nside; k++)
+        for (int m = 0; m < 3; m++) {
+            double t = W->side[k].a + (W->side[k].b - W->side[k].a) * 0.5 * m, u, v;
+            path_at(&W->path[W->side[k].edge], t, &u, &v);
+            vec3 e = v3_sub(W->cam->v.eye, bz_eval_grid(W->patch->w, u, v));
+            double el = v3_len(e);
+            if (el > 0.0)
+                sum += v3_dot(world_normal(W->patch->w, u, v), e) / el;
+        }
+    W->cside[W->ncside - 1] = sum >= 0.0;
+}
 
 /* A subpatch's four sides in loop order: 0 e[0] = f(u, v0) over [u0, u1],
  * 1 e[1] = f(u1, v) over [v0, v1], 2 e[2] = f(u, v1), 3 e[3] = f(u0, v). */
@@ -578,15 +634,11 @@ static int subpatch(wh_t *W, const spatch_t *p, const wh_quad_t *q, int depth)
     if (k == WH_SIL_NONE)
         return plain_cell(W, q);
     if (k == WH_SIL_SPAN) {
-        double cur[3][4], kk, nu[4], nv[4];
+        double cur[3][4], kk;
         wh_silhouette_hermite(p->s, sil.u[0], sil.v[0], sil.u[1], sil.v[1], cur, &kk);
-        for (int i = 0; i < 4; i++) {
-            double t = i / 3.0, h = kk * t + (3.0 - 3.0 * kk) * t * t + (2.0 * kk - 2.0) * t * t * t;
-            nu[i] = sil.u[0] + (sil.u[1] - sil.u[0]) * h;
-            nv[i] = sil.v[0] + (sil.v[1] - sil.v[0]) * h;
-        }
+        wh_path_t path = {2, 0, sil.u[0], sil.v[0], sil.u[1] - sil.u[0], sil.v[1] - sil.v[0], kk};
         uint32_t es;
-        if ((rc = edge_new(W, (const double(*)[4])cur, p->w, nu, nv, &es)))
+        if ((rc = edge_new(W, (const double(*)[4])cur, &path, &es)))
             return rc;
         double pa = sil.side[0] % 2 == 0 ? sil.u[0] : sil.v[0], pb = sil.side[1] % 2 == 0 ? sil.u[1] : sil.v[1];
         if ((rc = bp_add(W, q->e[sil.side[0]], pa)) || (rc = bp_add(W, q->e[sil.side[1]], pb)) ||
@@ -673,6 +725,17 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
     line_range(pc.ylo, pc.yhi, W->h, &j0, &j1);
     if (j1 < j0 || !isfinite(pc.ylo) || !isfinite(pc.yhi))
         return PL_OK; /* no sample line crosses it: it adds nothing to any cell's crossings */
+    double nn[3][4];
+    for (int k = 0; k < 4; k++) {
+        double u, v;
+        path_at(&W->path[e], t0 + (t1 - t0) * k / 3.0, &u, &v);
+        vec3 n = world_normal(W->patch->w, u, v);
+        nn[0][k] = n.x;
+        nn[1][k] = n.y;
+        nn[2][k] = n.z;
+    }
+    for (int a = 0; a < 3; a++)
+        interp4(nn[a], pc.nc[a]);
     if (grow((void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
         return PL_ERR_NOMEM;
     W->piece[W->npiece++] = pc;
@@ -714,9 +777,9 @@ static int finish_patch(wh_t *W, size_t e0)
         }
     }
     /* Each pending cell: the pieces inside its sides' ranges. */
-    for (size_t c = 0; c < W->ncside; c += 2) {
+    for (size_t c = 0; c < W->ncside; c += 3) {
         uint32_t sf = W->cside[c], sn = W->cside[c + 1];
-        wh_cell_t cl = {(uint32_t)W->nref, 0, 0, -1};
+        wh_cell_t cl = {(uint32_t)W->nref, 0, 0, -1, (int)W->cside[c + 2]};
         double ylo = INFINITY, yhi = -INFINITY;
         for (uint32_t s = sf; s < sf + sn; s++) {
             const wh_side_t *sd = &W->side[s];
@@ -748,6 +811,7 @@ static int finish_patch(wh_t *W, size_t e0)
 static int build_patch(wh_t *W, const spatch_t *p)
 {
     int m, n, rc;
+    W->patch = p;
     wh_interior_edges(p, W->o->flat_tol, &m, &n);
     size_t e0 = W->nedge;
     double ug[WH_MAX_K + 1], vg[WH_MAX_K + 1];
@@ -805,9 +869,13 @@ static const wh_piece_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint6
     pc->x = wh_cubic_eval(e->p[0], t);
     pc->z = wh_cubic_eval(e->p[2], t);
     for (int a = 0; a < 3; a++)
-        pc->n[a] = wh_cubic_eval(e->n[a], t);
+        pc->n[a] = wh_cubic_eval(pc->nc[a], (t - pc->t0) / (pc->t1 - pc->t0));
+    /* s max(0, N.L) with N oriented by the cell (shade_lambert orients by N.E). */
     vec3 n = v3(pc->n[0], pc->n[1], pc->n[2]);
-    pc->in = W->perpix ? 0.0 : shade_lambert(W->cam, W->o, n, unproject(W->cam, pc->x, yc, pc->z));
+    double nl = v3_len(n), d = nl > 0.0 && isfinite(nl) ? v3_dot(n, W->cam->light_dir) / nl : 0.0;
+    pc->in[1] = d > 0.0 ? W->o->reflectance * d : 0.0;
+    pc->in[0] = d < 0.0 ? -W->o->reflectance * d : 0.0;
+    (void)yc;
     (*solved)++;
     return pc;
 }
@@ -820,7 +888,7 @@ static int cmp_seg(const void *a, const void *b)
     return x->order < y->order ? -1 : x->order > y->order ? 1 : 0;
 }
 
-static int seg_push(wh_t *W, const wh_piece_t *l, const wh_piece_t *r)
+static int seg_push(wh_t *W, const wh_piece_t *l, const wh_piece_t *r, int front)
 {
     if (!(r->x > l->x))
         return PL_OK;
@@ -831,10 +899,12 @@ static int seg_push(wh_t *W, const wh_piece_t *l, const wh_piece_t *r)
     s->xr = r->x;
     s->zl = l->z;
     s->zr = r->z;
-    s->il = l->in;
-    s->ir = r->in;
-    memcpy(s->nl, l->n, sizeof s->nl);
-    memcpy(s->nr, r->n, sizeof s->nr);
+    s->il = l->in[front];
+    s->ir = r->in[front];
+    for (int a = 0; a < 3; a++) {
+        s->nl[a] = front ? l->n[a] : -l->n[a];
+        s->nr[a] = front ? r->n[a] : -r->n[a];
+    }
     s->key = 0.5 * (l->z + r->z);
     s->order = (uint32_t)W->nseg;
     W->nseg++;
@@ -925,7 +995,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
                 nc++;
             }
             for (int k = 0; k + 1 < nc && rc == PL_OK; k += 2)
-                rc = seg_push(W, cr[k], cr[k + 1]);
+                rc = seg_push(W, cr[k], cr[k + 1], cl->front);
         }
         W->nact = keep;
         if (rc)
@@ -963,6 +1033,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
 static void wh_free(wh_t *W)
 {
     free(W->edge);
+    free(W->path);
     free(W->epf);
     free(W->epn);
     free(W->piece);

@@ -21,12 +21,12 @@
 
 #define WH_MAX_K 16 /* interior edges: at most WH_MAX_K intervals in u and in v */
 
-/* The edge record, the paper's module of 24 coefficients: 12 for the curve
- * (x, y, zs) and 12 for the cubic approximation of the world-space normal
- * along it (not unit; interpolated at the four nodes t = 0, 1/3, 2/3, 1). */
+/* An edge's curve: x, y (pixels), zs as cubics in its parameter t, the
+ * paper's 12 curve coefficients. The other 12 of the paper's module, the cubic
+ * approximation of the world-space normal, are held per monotone piece of the
+ * edge in the engine (docs/engine-whitted.md says why). */
 typedef struct wh_edge {
     double p[3][4];
-    double n[3][4];
 } wh_edge_t;
 
 /* Counters of the intersection processor. */
@@ -94,8 +94,9 @@ typedef struct wh_sil {
 
 /* The silhouette generator on one subpatch: sign changes of Nz along the four
  * sides (WH_SIL_SAMPLES samples a side, each change refined by bisection) and
- * on an interior grid. Samples with |Nz| below 1e-9 |f_u| |f_v| (a collapsed
- * edge, a pole) carry no sign and are skipped. Returns out->kind. */
+ * on an interior grid. Samples with |Nz| <= 1e-10 S^2, S the control net's
+ * screen extent (a collapsed edge, a pole, rounding), carry no sign and are
+ * skipped. Returns out->kind. */
 #define WH_SIL_SAMPLES 16
 wh_sil_kind_t wh_silhouette_find(const vec3 g[4][4], double u0, double u1, double v0, double v1, wh_sil_t *out);
 
