@@ -17,7 +17,8 @@
  *     a silhouette inside) the subpatch is split at its midpoints by two more
  *     interior edges and each quarter is examined again, WH_DEFAULT_DEPTH levels
  *     at most; a quarter still defaulting there is drawn unsplit (its error is
- *     confined to it) and counted in depth_capped. Every default is counted.
+ *     confined to it). Every default is counted: silhouette_defaults = splits
+ *     + the subpatches left at the cap.
  *  3. Monotone splitting (4.2). Every edge is cut at the parameters where cells
  *     meet it (grid values, silhouette end points) and at its y extrema (the
  *     quadratic formula, wh_monotone_split) into pieces monotone in y.
@@ -657,10 +658,8 @@ static int subpatch(wh_t *W, const spatch_t *p, const wh_quad_t *q, int depth)
     }
     /* The generator defaults: counted, then handled by two more interior edges. */
     W->st->silhouette_defaults++;
-    if (depth >= WH_DEFAULT_DEPTH) {
-        W->st->depth_capped++;
-        return plain_cell(W, q);
-    }
+    if (depth >= WH_DEFAULT_DEPTH)
+        return plain_cell(W, q); /* left: silhouette_defaults - splits of them */
     W->st->splits++;
     double um = 0.5 * (q->u0 + q->u1), vm = 0.5 * (q->v0 + q->v1);
     uint32_t eu, ev;

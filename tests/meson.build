@@ -12,7 +12,8 @@ ref_lib = static_library('refimage', 'refimage.c', 'fixture.c', 'runcli.c', depe
 foreach t : ['scene', 'camera', 'bezier', 'engine_float', 'cli', 'hwcfg',
              'fx', 'su', 'sg', 'zb', 'lo', 'ps', 'rtl', 'rtl_skip',
              'vcd', 'trace', 'perline', 'plot', 'synth',
-             'raycast', 'compare', 'sweep', 'vertexerr', 'link', 'cull', 'shading']
+             'raycast', 'compare', 'sweep', 'vertexerr', 'link', 'cull', 'shading',
+             'engine_whitted']
   exe = executable('test_' + t, 'test_' + t + '.c', link_with : ref_lib, dependencies : [core_dep, cmocka_dep])
   test(t, exe, env : test_env, timeout : 900, depends : [patchline_exe])
 endforeach
