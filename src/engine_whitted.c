@@ -752,7 +752,8 @@ static int finish_patch(wh_t *W, size_t e0)
     if (!np)
         return PL_ERR_NOMEM;
     W->epn = np;
-    qsort(W->bp, W->nbp, sizeof *W->bp, cmp_bp);
+    if (W->nbp > 1)
+        qsort(W->bp, W->nbp, sizeof *W->bp, cmp_bp);
     size_t k = 0;
     int rc;
     for (size_t e = e0; e < W->nedge; e++) {
@@ -1004,7 +1005,8 @@ static int scan(wh_t *W, framebuffer_t *fb)
         if (W->nseg > W->peak_seg)
             W->peak_seg = W->nseg;
         /* The depth-ordered segment list, far first, into the scan-line z-buffer. */
-        qsort(W->seg, W->nseg, sizeof *W->seg, cmp_seg);
+        if (W->nseg > 1)
+            qsort(W->seg, W->nseg, sizeof *W->seg, cmp_seg);
         for (int i = 0; i < W->w; i++) {
             W->zline[i] = INFINITY;
             W->mline[i] = 0;
