@@ -417,6 +417,7 @@ typedef struct wh {
     wh_path_t *path;       /* per edge, build time only */
     size_t path_cap;
     const spatch_t *patch; /* the patch being built */
+    double wtiny;          /* its negligible |Pu x Pv|: 1e-10 of its extent squared */
     uint32_t *epf, *epn;   /* per edge: first piece, piece count */
     size_t ep_cap;
     wh_piece_t *piece;
@@ -459,16 +460,12 @@ static int grow(void **p, size_t *cap, size_t need, size_t elem)
 
 /* The world-space normal Pu x Pv at (u, v), unit; where it vanishes (a pole, a
  * collapsed edge) the parameters move inward by 1e-6, 1e-5, ... until it does
- * not. Zero only when every nudge fails (then shaded 0). */
-static vec3 world_normal(const vec3 w[4][4], double u, double v)
+ * not. tiny: the negligible |Pu x Pv| (wtiny). Zero only when every nudge
+ * fails (then shaded 0). */
+static vec3 world_normal(const vec3 w[4][4], double tiny, double u, double v)
 {
     u = fmin(fmax(u, 0.0), 1.0);
     v = fmin(fmax(v, 0.0), 1.0);
-    double scale = 0.0;
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++)
-            scale = fmax(scale, v3_len(v3_sub(w[i][j], w[0][0])));
-    double tiny = 1e-10 * scale * scale;
     for (double h = 0.0; h <= 1e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
         double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
         vec3 pu, pv;
@@ -576,7 +573,7 @@ static void cell_end(wh_t *W)
             vec3 e = v3_sub(W->cam->v.eye, bz_eval_grid(W->patch->w, u, v));
             double el = v3_len(e);
             if (el > 0.0)
-                sum += v3_dot(world_normal(W->patch->w, u, v), e) / el;
+                sum += v3_dot(world_normal(W->patch->w, W->wtiny, u, v), e) / el;
         }
     W->cside[W->ncside - 1] = sum >= 0.0;
 }
@@ -728,7 +725,7 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
     for (int k = 0; k < 4; k++) {
         double u, v;
         path_at(&W->path[e], t0 + (t1 - t0) * k / 3.0, &u, &v);
-        vec3 n = world_normal(W->patch->w, u, v);
+        vec3 n = world_normal(W->patch->w, W->wtiny, u, v);
         nn[0][k] = n.x;
         nn[1][k] = n.y;
         nn[2][k] = n.z;
@@ -812,6 +809,11 @@ static int build_patch(wh_t *W, const spatch_t *p)
 {
     int m, n, rc;
     W->patch = p;
+    double scale = 0.0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            scale = fmax(scale, v3_len(v3_sub(p->w[i][j], p->w[0][0])));
+    W->wtiny = 1e-10 * scale * scale;
     wh_interior_edges(p, W->o->flat_tol, &m, &n);
     size_t e0 = W->nedge;
     double ug[WH_MAX_K + 1], vg[WH_MAX_K + 1];
