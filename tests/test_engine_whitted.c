@@ -18,6 +18,7 @@
 #include "compare.h"
 #include "engine_whitted.h"
 #include "fixture.h"
+#include "runcli.h"
 
 /* A patch grid as the const the interfaces take. */
 #define CG(g) ((const vec3(*)[4])(g))
@@ -732,6 +733,51 @@ static void test_refused(void **state)
     fixture_teardown(&fx);
 }
 
+/* ---- the CLI ---- */
+
+static char g_cli[4096], g_tmp[4096];
+#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 300000)
+
+static void test_cli(void **state)
+{
+    (void)state;
+    static runcli_result_t r;
+    char png[4200], js[4200];
+    runcli_path(png, sizeof png, g_tmp, "w.png");
+    runcli_path(js, sizeof js, g_tmp, "w.json");
+    RUN(&r, "render", "teapot", "--engine", "whitted", "--size", "96x64", "-o", "w.png", "--stats", "w.json", "-q");
+    runcli_expect(&r, 0, NULL);
+    runcli_check_png(png, 96, 64);
+    RUN(&r, "render", "teacup", "--engine", "whitted", "--size", "64x64", "--shading", "blinn", "-o", "w.png", "-q");
+    runcli_expect(&r, 0, NULL);
+    RUN(&r, "compare", "teaspoon", "--engine", "whitted", "--against", "raycast", "--size", "64x64");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "engine whitted against raycast"));
+    RUN(&r, "render", "teapot", "--engine", "whitted", "--cull-backfaces", "--size", "32x32", "-o", "w.png");
+    runcli_expect(&r, 1, "whitted engine");
+    RUN(&r, "render", "--help");
+    runcli_expect(&r, 0, NULL);
+    assert_non_null(strstr(r.out, "whitted"));
+    remove(png);
+    remove(js);
+}
+
+static int group_setup(void **state)
+{
+    (void)state;
+    if (runcli_find_cli("test_engine_whitted", g_cli, sizeof g_cli) ||
+        fixture_tmpdir("test_engine_whitted", g_tmp, sizeof g_tmp))
+        return -1;
+    return 0;
+}
+
+static int group_teardown(void **state)
+{
+    (void)state;
+    remove(g_tmp);
+    return 0;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -741,7 +787,7 @@ int main(void)
         cmocka_unit_test(test_interior_edges),   cmocka_unit_test(test_teapot),
         cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),
         cmocka_unit_test(test_stats),            cmocka_unit_test(test_shading),
-        cmocka_unit_test(test_refused),
+        cmocka_unit_test(test_refused),          cmocka_unit_test(test_cli),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, group_setup, group_teardown);
 }
