@@ -521,7 +521,9 @@ static void test_interior_edges(void **state)
 
 /* ---- the tea set against the ground truth ---- */
 
-static void run_compare(const char *scene, int size, const engine_t *against, compare_result_t *r)
+/* compare_run at size x size from the default view, or from eye / look when eye is not NULL. */
+static void run_compare_at(const char *scene, int size, const engine_t *against, const vec3 *eye, const vec3 *look,
+                           compare_result_t *r)
 {
     scene_t s;
     assert_int_equal(scene_builtin(scene, &s), PL_OK);
@@ -529,6 +531,10 @@ static void run_compare(const char *scene, int size, const engine_t *against, co
     v.width = v.height = size;
     camera_default_view(&s, &v);
     v.light = fixture_light;
+    if (eye) {
+        v.eye = *eye;
+        v.look_at = *look;
+    }
     camera_t cam;
     assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t o = {&engine_whitted, against, NULL, 0.5};
@@ -538,6 +544,11 @@ static void run_compare(const char *scene, int size, const engine_t *against, co
         print_message("# compare_run: %s\n", d.msg);
     assert_int_equal(rc, PL_OK);
     scene_free(&s);
+}
+
+static void run_compare(const char *scene, int size, const engine_t *against, compare_result_t *r)
+{
+    run_compare_at(scene, size, against, NULL, NULL, r);
 }
 
 /* Bounds from measurement at 256 x 256, tolerance 0.5 px, with a margin (about
@@ -585,6 +596,32 @@ static void test_teaspoon(void **state)
 {
     (void)state;
     check_scene("teaspoon", 0.0025, 2, 1e-4);
+}
+
+/* Close views: the teapot cut by the frame's edges (x and y clipping of
+ * segments and pieces), and the eye inside the body (every pixel is the inner
+ * wall; the near plane splits patches). Measured: 0.354 % mismatch, 0 interior,
+ * 0 cracks (float 0.414 %); inside, 0 mismatches. */
+static void test_close_views(void **state)
+{
+    (void)state;
+    compare_result_t r;
+    vec3 eye = v3(2.5, -4.5, 3.2), look = v3(1.5, 0.0, 1.8);
+    run_compare_at("teapot", 256, &engine_raycast, &eye, &look, &r);
+    double share = (double)r.mismatch_pixels / (double)r.ref_covered_pixels;
+    print_message("# clipped view: mismatch %.3f %% (%llu interior), cracks %llu, depth max %.3g\n", 100.0 * share,
+                  (unsigned long long)r.mismatch_interior, (unsigned long long)r.crack_pixels, r.depth_err_max);
+    assert_true(r.ref_covered_pixels > 20000);
+    assert_true(share <= 0.006);
+    assert_true(r.mismatch_interior <= r.mismatch_pixels / 10);
+    assert_true(r.crack_pixels <= 2);
+    eye = v3(0.6, -2.2, 2.2);
+    look = v3(0.0, 0.0, 1.5);
+    run_compare_at("teapot", 128, &engine_raycast, &eye, &look, &r);
+    print_message("# inside: %llu of %llu covered, mismatch %llu\n", (unsigned long long)r.covered_pixels,
+                  (unsigned long long)r.ref_covered_pixels, (unsigned long long)r.mismatch_pixels);
+    assert_int_equal(r.ref_covered_pixels, 128 * 128);
+    assert_true(r.mismatch_pixels <= 16); /* 0.1 % */
 }
 
 /* ---- stats, shading, options ---- */
@@ -785,7 +822,7 @@ int main(void)
         cmocka_unit_test(test_newton_fallback),  cmocka_unit_test(test_silhouette_closed_form),
         cmocka_unit_test(test_silhouette_defaults), cmocka_unit_test(test_fold_coverage),
         cmocka_unit_test(test_interior_edges),   cmocka_unit_test(test_teapot),
-        cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),
+        cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),          cmocka_unit_test(test_close_views),
         cmocka_unit_test(test_stats),            cmocka_unit_test(test_shading),
         cmocka_unit_test(test_refused),          cmocka_unit_test(test_cli),
     };
