@@ -8,3 +8,5 @@ bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_de
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
+bench_whitted = executable('bench_whitted', 'bench_whitted.c', dependencies : [core_dep])
+benchmark('whitted_vs_float', bench_whitted, args : ['5', '512'], timeout : 1800)

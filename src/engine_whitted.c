@@ -1107,6 +1107,56 @@ static int wh_render(const screen_scene_t *ss, const camera_t *cam, const render
     return PL_OK;
 }
 
+/* Plots piece pc's curve into fb in colour rgb, about four samples a pixel. */
+static void plot_piece(const wh_t *W, const wh_piece_t *pc, const uint8_t rgb[3], framebuffer_t *fb)
+{
+    const wh_edge_t *e = &W->edge[pc->edge];
+    double len = 0.0, px = wh_cubic_eval(e->p[0], pc->t0), py = wh_cubic_eval(e->p[1], pc->t0);
+    for (int k = 1; k <= 8; k++) {
+        double t = pc->t0 + (pc->t1 - pc->t0) * k / 8.0, x = wh_cubic_eval(e->p[0], t), y = wh_cubic_eval(e->p[1], t);
+        len += hypot(x - px, y - py);
+        px = x;
+        py = y;
+    }
+    double n = ceil(4.0 * fmin(len, 4.0 * (fb->width + fb->height))) + 1.0;
+    for (double k = 0.0; k <= n; k += 1.0) {
+        double t = pc->t0 + (pc->t1 - pc->t0) * k / n;
+        double x = floor(wh_cubic_eval(e->p[0], t)), y = floor(wh_cubic_eval(e->p[1], t));
+        if (!(x >= 0.0 && y >= 0.0 && x < fb->width && y < fb->height))
+            continue;
+        size_t q = (size_t)y * (size_t)fb->width + (size_t)x;
+        memcpy(fb->rgb + 3 * q, rgb, 3);
+    }
+}
+
+int wh_edge_overlay(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb)
+{
+    engine_stats_t st;
+    memset(&st, 0, sizeof st);
+    wh_t W;
+    memset(&W, 0, sizeof W);
+    W.ss = ss;
+    W.cam = cam;
+    W.o = o;
+    W.st = &st;
+    W.w = fb->width;
+    W.h = fb->height;
+    int rc = PL_OK;
+    for (size_t k = 0; k < ss->count && rc == PL_OK; k++)
+        rc = build_patch(&W, &ss->patches[k]);
+    static const uint8_t boundary[3] = {255, 255, 255}, interior[3] = {70, 110, 255}, sil[3] = {255, 40, 40};
+    /* Interior first, so that boundaries and silhouettes stay on top. */
+    for (int pass = 0; pass < 3 && rc == PL_OK; pass++)
+        for (size_t k = 0; k < W.npiece; k++) {
+            const wh_path_t *pa = &W.path[W.piece[k].edge];
+            int kind = pa->kind == 2 ? 2 : pa->c == 0.0 || pa->c == 1.0 ? 1 : 0;
+            if (kind == pass)
+                plot_piece(&W, &W.piece[k], kind == 2 ? sil : kind == 1 ? boundary : interior, fb);
+        }
+    wh_free(&W);
+    return rc;
+}
+
 const engine_t engine_whitted = {
     .name = "whitted",
     .summary = "Whitted's algorithm (paper sec. 4): cubic edges, Newton scan-line intersection",

@@ -111,4 +111,10 @@ wh_sil_kind_t wh_silhouette_find(const vec3 g[4][4], double u0, double u1, doubl
 void wh_silhouette_hermite(const vec3 g[4][4], double ua, double va, double ub, double vb, double out[3][4],
                            double *k);
 
+/* Draws the frame's stored edge pieces over fb (which may hold a render) as
+ * engine whitted builds them with options o: boundary edges white, interior
+ * edges (k_u, k_v and default splits) blue, silhouette segments red. For
+ * pictures (bench/bench_whitted.c); returns PL_OK or PL_ERR_NOMEM. */
+int wh_edge_overlay(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb);
+
 #endif

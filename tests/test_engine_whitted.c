@@ -474,6 +474,45 @@ static void test_fold_coverage(void **state)
     assert_true(bad <= 4);
 }
 
+/* The edge overlay draws the silhouette segment where the closed form puts it:
+ * a red pixel within 2 px (the 1.06 px Hermite error and the pixel grid) of
+ * y = Y0 - H s(u)^2 in every column, and the boundary v = 1 in white where it
+ * is in the frame. */
+static void test_edge_overlay(void **state)
+{
+    (void)state;
+    vec3 g[4][4];
+    sil_patch(g);
+    one_t o;
+    one_setup(&o, CG(g));
+    render_opts_t ro;
+    render_opts_default(&ro);
+    ro.flat_tol = 64.0; /* one subpatch, one silhouette segment */
+    framebuffer_t fb;
+    assert_int_equal(fb_alloc(&fb, 256, 256), PL_OK);
+    assert_int_equal(wh_edge_overlay(&o.ss, &o.cam, &ro, &fb), PL_OK);
+    int cols = 0, wcols = 0;
+    for (int i = (int)SX0 + 2; i < (int)(SX0 + SW) - 2; i++, cols++) {
+        double u = ((double)i + 0.5 - SX0) / SW, ys = SY0 - SH * sil_s(u) * sil_s(u), yb = SY0 + SH * (1 - 2 * sil_s(u));
+        int red = 0, white = 0;
+        for (int j = (int)floor(ys) - 2; j <= (int)floor(ys) + 2; j++) {
+            const uint8_t *p = fb.rgb + 3 * ((size_t)j * 256 + (size_t)i);
+            red |= p[0] == 255 && p[1] == 40 && p[2] == 40;
+        }
+        for (int j = (int)floor(yb) - 1; j <= (int)floor(yb) + 1; j++) {
+            const uint8_t *p = fb.rgb + 3 * ((size_t)j * 256 + (size_t)i);
+            white |= p[0] == 255 && p[1] == 255 && p[2] == 255;
+        }
+        assert_true(red);
+        if (yb < 254.0) {
+            assert_true(white);
+            wcols++;
+        }
+    }
+    assert_true(cols > 100 && wcols > 50);
+    fb_free(&fb);
+}
+
 /* ---- the curvature rule ---- */
 
 static void test_interior_edges(void **state)
@@ -820,7 +859,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_monotone_split),   cmocka_unit_test(test_newton_seeded),
         cmocka_unit_test(test_newton_fallback),  cmocka_unit_test(test_silhouette_closed_form),
-        cmocka_unit_test(test_silhouette_defaults), cmocka_unit_test(test_fold_coverage),
+        cmocka_unit_test(test_silhouette_defaults), cmocka_unit_test(test_fold_coverage),   cmocka_unit_test(test_edge_overlay),
         cmocka_unit_test(test_interior_edges),   cmocka_unit_test(test_teapot),
         cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),          cmocka_unit_test(test_close_views),
         cmocka_unit_test(test_stats),            cmocka_unit_test(test_shading),
