@@ -52,8 +52,12 @@
 #define WH_BISECT_MAX 64
 #define WH_DEFAULT_DEPTH 4     /* midpoint splits of a defaulting subpatch, at most */
 #define WH_INTERIOR_GRID 6     /* interior samples (K-1)^2 for a silhouette inside */
-#define WH_MAX_CELLS (1u << 22) /* whole-frame budget: refuse beyond it */
-#define WH_MAX_EDGES (1u << 22)
+/* Whole-frame budgets (the store is about 1 GB at their limits): a frame
+ * beyond them is refused with a message, never allocated without bound. */
+#define WH_MAX_CELLS (1u << 22)
+#define WH_MAX_EDGES (1u << 21)
+#define WH_MAX_PIECES (1u << 22)
+#define WH_MAX_REFS (1u << 24)
 
 /* ---- cubics ---- */
 
@@ -440,7 +444,7 @@ typedef struct wh {
     size_t nseg, seg_cap, peak_seg;
     double *zline, *iline;
     uint8_t *mline;
-    int err;
+    int over;              /* a budget (WH_MAX_*) was reached */
 } wh_t;
 
 static int grow(void **p, size_t *cap, size_t need, size_t elem)
@@ -482,8 +486,10 @@ static vec3 world_normal(const vec3 w[4][4], double tiny, double u, double v)
  * (for the normal cubics of its pieces, made in piece_add). */
 static int edge_new(wh_t *W, const double p[3][4], const wh_path_t *path, uint32_t *id)
 {
-    if (W->nedge >= WH_MAX_EDGES)
+    if (W->nedge >= WH_MAX_EDGES) {
+        W->over = 1;
         return PL_ERR_NOMEM;
+    }
     if (grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
         grow((void **)&W->path, &W->path_cap, W->nedge + 1, sizeof *W->path))
         return PL_ERR_NOMEM;
@@ -545,8 +551,10 @@ static int side_add(wh_t *W, uint32_t e, double a, double b)
 /* Starts a pending cell whose sides follow (side_add), ended by cell_end. */
 static int cell_begin(wh_t *W)
 {
-    if (W->ncell + W->ncside / 3 >= WH_MAX_CELLS)
+    if (W->ncell + W->ncside / 3 >= WH_MAX_CELLS) {
+        W->over = 1;
         return PL_ERR_NOMEM;
+    }
     if (grow((void **)&W->cside, &W->cside_cap, W->ncside + 3, sizeof *W->cside))
         return PL_ERR_NOMEM;
     W->cside[W->ncside++] = (uint32_t)W->nside;
@@ -732,6 +740,10 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
     }
     for (int a = 0; a < 3; a++)
         interp4(nn[a], pc.nc[a]);
+    if (W->npiece >= WH_MAX_PIECES) {
+        W->over = 1;
+        return PL_ERR_NOMEM;
+    }
     if (grow((void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
         return PL_ERR_NOMEM;
     W->piece[W->npiece++] = pc;
@@ -784,6 +796,10 @@ static int finish_patch(wh_t *W, size_t e0)
                 const wh_piece_t *pc = &W->piece[pi];
                 if (pc->t0 < sd->a || pc->t1 > sd->b)
                     continue;
+                if (W->nref >= WH_MAX_REFS) {
+                    W->over = 1;
+                    return PL_ERR_NOMEM;
+                }
                 if (grow((void **)&W->ref, &W->ref_cap, W->nref + 1, sizeof *W->ref))
                     return PL_ERR_NOMEM;
                 W->ref[W->nref++] = pi;
@@ -1088,8 +1104,12 @@ static int wh_render(const screen_scene_t *ss, const camera_t *cam, const render
         rc = scan(&W, fb);
     if (rc) {
         wh_free(&W);
-        return pl_diag_set(d, rc, NULL, 0, "whitted engine: out of memory (or beyond %u edges / cells)",
-                           (unsigned)WH_MAX_CELLS);
+        int over = W.over;
+        return over ? pl_diag_set(d, rc, NULL, 0,
+                                  "whitted engine: the scene needs more than %u edges, %u pieces or %u cells "
+                                  "(%zu patches); raise --tolerance",
+                                  (unsigned)WH_MAX_EDGES, (unsigned)WH_MAX_PIECES, (unsigned)WH_MAX_CELLS, ss->count)
+                    : pl_diag_set(d, rc, NULL, 0, "whitted engine: out of memory");
     }
     st->polygons = W.ncell;
     st->newton_iters = W.cnt.newton_iters;
