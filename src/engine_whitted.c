@@ -375,16 +375,24 @@ typedef struct wh_path {
  * approximation of the world normal along it, in s = (t - t0) / (t1 - t0). */
 typedef struct wh_piece {
     uint32_t edge;
+    uint32_t slot;     /* its scan state while active (wh_state_t), else WH_NO_SLOT */
     double nc[3][4];
     double t0, t1;     /* t0 < t1; y monotone between */
     double ylo, yhi;   /* crossed by y = j + 0.5 when ylo <= y < yhi */
-    double t;          /* the last line's solution: the next line's seed */
-    int seeded;
-    long stamp;        /* line of the cached crossing below */
+    long jlast;        /* the last line crossing it */
+} wh_piece_t;
+
+/* A piece's scan state, held only from its first line to its last (the
+ * active list's part of the store). */
+#define WH_NO_SLOT UINT32_MAX
+typedef struct wh_state {
+    uint32_t piece;
+    long stamp;        /* line of the crossing below */
+    double t;          /* its t: the next line's seed */
     double x, z;       /* crossing: screen x, zs */
     double in[2];      /* crossing: Gouraud intensity with the normal negated (0) or as is (1) */
     double n[3];       /* crossing: world normal (cubic approximation) */
-} wh_piece_t;
+} wh_state_t;
 
 typedef struct wh_cell {
     uint32_t first, count; /* piece indices in ref[first, first + count) */
@@ -426,6 +434,10 @@ typedef struct wh {
     size_t ep_cap;
     wh_piece_t *piece;
     size_t npiece, piece_cap;
+    wh_state_t *state;     /* slots; the live ones are listed in live[] */
+    size_t nstate, state_cap;
+    uint32_t *live, *freeslot;
+    size_t nlive, live_cap, nfree, free_cap;
     uint32_t *ref;
     size_t nref, ref_cap;
     wh_cell_t *cell;
@@ -724,9 +736,10 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
     pc.t1 = t1;
     pc.ylo = fmin(y0, y1);
     pc.yhi = fmax(y0, y1);
-    pc.stamp = -1;
+    pc.slot = WH_NO_SLOT;
     long j0, j1;
     line_range(pc.ylo, pc.yhi, W->h, &j0, &j1);
+    pc.jlast = j1;
     if (j1 < j0 || !isfinite(pc.ylo) || !isfinite(pc.yhi))
         return PL_OK; /* no sample line crosses it: it adds nothing to any cell's crossings */
     double nn[3][4];
@@ -870,32 +883,72 @@ static vec3 unproject(const camera_t *c, double x, double y, double zs)
                   v3_add(v3_add(v3_scale(c->right, ex), v3_scale(c->upv, ey)), v3_scale(c->fwd, ze)));
 }
 
-/* The crossing of piece pi with line j (centre yc), once per line. */
-static const wh_piece_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint64_t *solved)
+/* The crossing of piece pi with line j (centre yc), once per line; NULL when
+ * out of memory. */
+static const wh_state_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint64_t *solved)
 {
     wh_piece_t *pc = &W->piece[pi];
-    if (pc->stamp == j)
-        return pc;
     const wh_edge_t *e = &W->edge[pc->edge];
-    double seed = pc->seeded ? pc->t
-                             : pc->t0 + (pc->t1 - pc->t0) * (yc - wh_cubic_eval(e->p[1], pc->t0)) /
-                                            (wh_cubic_eval(e->p[1], pc->t1) - wh_cubic_eval(e->p[1], pc->t0));
+    wh_state_t *sc;
+    double seed;
+    if (pc->slot != WH_NO_SLOT) {
+        sc = &W->state[pc->slot];
+        if (sc->stamp == j)
+            return sc;
+        seed = sc->t;
+    } else {
+        /* First line: a slot, and a seed by linear interpolation in y. */
+        uint32_t slot;
+        if (W->nfree) {
+            slot = W->freeslot[--W->nfree];
+        } else {
+            if (grow((void **)&W->state, &W->state_cap, W->nstate + 1, sizeof *W->state))
+                return NULL;
+            slot = (uint32_t)W->nstate++;
+        }
+        if (grow((void **)&W->live, &W->live_cap, W->nlive + 1, sizeof *W->live))
+            return NULL;
+        W->live[W->nlive++] = slot;
+        pc->slot = slot;
+        sc = &W->state[slot];
+        sc->piece = pi;
+        double y0 = wh_cubic_eval(e->p[1], pc->t0), y1 = wh_cubic_eval(e->p[1], pc->t1);
+        seed = pc->t0 + (pc->t1 - pc->t0) * (yc - y0) / (y1 - y0);
+    }
     double t = wh_solve_y(e->p[1], pc->t0, pc->t1, yc, seed, &W->cnt);
-    pc->t = t;
-    pc->seeded = 1;
-    pc->stamp = j;
-    pc->x = wh_cubic_eval(e->p[0], t);
-    pc->z = wh_cubic_eval(e->p[2], t);
+    sc->t = t;
+    sc->stamp = j;
+    sc->x = wh_cubic_eval(e->p[0], t);
+    sc->z = wh_cubic_eval(e->p[2], t);
     for (int a = 0; a < 3; a++)
-        pc->n[a] = wh_cubic_eval(pc->nc[a], (t - pc->t0) / (pc->t1 - pc->t0));
+        sc->n[a] = wh_cubic_eval(pc->nc[a], (t - pc->t0) / (pc->t1 - pc->t0));
     /* s max(0, N.L) with N oriented by the cell (shade_lambert orients by N.E). */
-    vec3 n = v3(pc->n[0], pc->n[1], pc->n[2]);
+    vec3 n = v3(sc->n[0], sc->n[1], sc->n[2]);
     double nl = v3_len(n), d = nl > 0.0 && isfinite(nl) ? v3_dot(n, W->cam->light_dir) / nl : 0.0;
-    pc->in[1] = d > 0.0 ? W->o->reflectance * d : 0.0;
-    pc->in[0] = d < 0.0 ? -W->o->reflectance * d : 0.0;
-    (void)yc;
+    sc->in[1] = d > 0.0 ? W->o->reflectance * d : 0.0;
+    sc->in[0] = d < 0.0 ? -W->o->reflectance * d : 0.0;
     (*solved)++;
-    return pc;
+    return sc;
+}
+
+/* After line j: the states of pieces whose last line it was go back to the pool. */
+static int retire_states(wh_t *W, long j)
+{
+    size_t keep = 0;
+    for (size_t k = 0; k < W->nlive; k++) {
+        uint32_t slot = W->live[k];
+        wh_piece_t *pc = &W->piece[W->state[slot].piece];
+        if (pc->jlast > j) {
+            W->live[keep++] = slot;
+            continue;
+        }
+        pc->slot = WH_NO_SLOT;
+        if (grow((void **)&W->freeslot, &W->free_cap, W->nfree + 1, sizeof *W->freeslot))
+            return PL_ERR_NOMEM;
+        W->freeslot[W->nfree++] = slot;
+    }
+    W->nlive = keep;
+    return PL_OK;
 }
 
 static int cmp_seg(const void *a, const void *b)
@@ -906,7 +959,7 @@ static int cmp_seg(const void *a, const void *b)
     return x->order < y->order ? -1 : x->order > y->order ? 1 : 0;
 }
 
-static int seg_push(wh_t *W, const wh_piece_t *l, const wh_piece_t *r, int front)
+static int seg_push(wh_t *W, const wh_state_t *l, const wh_state_t *r, int front)
 {
     if (!(r->x > l->x))
         return PL_OK;
@@ -978,7 +1031,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
             rc = ysort_push(&ys, (int)W->cell[c].j0, (int32_t)c);
     int step = W->h / 100 > 0 ? W->h / 100 : 1;
     double xs[64];
-    const wh_piece_t *cr[64];
+    const wh_state_t *cr[64];
     for (long j = 0; j < W->h && rc == PL_OK; j++) {
         double yc = (double)j + 0.5;
         for (int32_t id; (id = ysort_pop(&ys, (int)j)) >= 0;) {
@@ -999,14 +1052,17 @@ static int scan(wh_t *W, framebuffer_t *fb)
                 const wh_piece_t *pc = &W->piece[W->ref[r]];
                 if (!(pc->ylo <= yc && yc < pc->yhi) || nc == 64)
                     continue;
-                cr[nc] = crossing(W, W->ref[r], j, yc, &solved);
+                if (!(cr[nc] = crossing(W, W->ref[r], j, yc, &solved))) {
+                    rc = PL_ERR_NOMEM;
+                    break;
+                }
                 xs[nc] = cr[nc]->x;
                 /* Insertion into x order (a cell has only a few crossings). */
                 for (int k = nc; k > 0 && xs[k] < xs[k - 1]; k--) {
                     double tx = xs[k];
                     xs[k] = xs[k - 1];
                     xs[k - 1] = tx;
-                    const wh_piece_t *tp = cr[k];
+                    const wh_state_t *tp = cr[k];
                     cr[k] = cr[k - 1];
                     cr[k - 1] = tp;
                 }
@@ -1042,6 +1098,8 @@ static int scan(wh_t *W, framebuffer_t *fb)
             fb->depth[k] = (float)W->zline[i];
             fb->mask[k] = 1;
         }
+        if ((rc = retire_states(W, j)))
+            break;
         if (W->o->progress && ((j + 1) % step == 0 || j + 1 == W->h))
             W->o->progress(W->o->progress_ctx, (int)j + 1, W->h);
     }
@@ -1056,6 +1114,9 @@ static void wh_free(wh_t *W)
     free(W->epf);
     free(W->epn);
     free(W->piece);
+    free(W->state);
+    free(W->live);
+    free(W->freeslot);
     free(W->ref);
     free(W->cell);
     free(W->bp);
@@ -1118,6 +1179,7 @@ static int wh_render(const screen_scene_t *ss, const camera_t *cam, const render
     size_t store = W.nedge * (sizeof *W.edge + sizeof *W.epf + sizeof *W.epn) + W.npiece * sizeof *W.piece +
                    W.nref * sizeof *W.ref + W.ncell * sizeof *W.cell;
     st->peak_bytes = store + W.act_cap * sizeof *W.act + W.peak_seg * sizeof *W.seg +
+                     W.nstate * sizeof *W.state + (W.live_cap + W.free_cap) * sizeof *W.live +
                      wsz * (sizeof *W.zline + sizeof *W.iline + 1);
     st->words_per_element = W.nedge ? (store + 4 * W.nedge - 1) / (4 * W.nedge) : 0;
     st->covered_pixels = fb_covered(fb);
