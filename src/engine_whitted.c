@@ -883,9 +883,9 @@ static vec3 unproject(const camera_t *c, double x, double y, double zs)
                   v3_add(v3_add(v3_scale(c->right, ex), v3_scale(c->upv, ey)), v3_scale(c->fwd, ze)));
 }
 
-/* The crossing of piece pi with line j (centre yc), once per line; NULL when
- * out of memory. */
-static const wh_state_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint64_t *solved)
+/* The crossing of piece pi with line j (centre yc), once per line: the slot
+ * of its state (an index: the pool may move), or WH_NO_SLOT when out of memory. */
+static uint32_t crossing(wh_t *W, uint32_t pi, long j, double yc, uint64_t *solved)
 {
     wh_piece_t *pc = &W->piece[pi];
     const wh_edge_t *e = &W->edge[pc->edge];
@@ -894,7 +894,7 @@ static const wh_state_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint6
     if (pc->slot != WH_NO_SLOT) {
         sc = &W->state[pc->slot];
         if (sc->stamp == j)
-            return sc;
+            return pc->slot;
         seed = sc->t;
     } else {
         /* First line: a slot, and a seed by linear interpolation in y. */
@@ -902,12 +902,13 @@ static const wh_state_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint6
         if (W->nfree) {
             slot = W->freeslot[--W->nfree];
         } else {
-            if (grow((void **)&W->state, &W->state_cap, W->nstate + 1, sizeof *W->state))
-                return NULL;
+            if (W->nstate >= WH_NO_SLOT ||
+                grow((void **)&W->state, &W->state_cap, W->nstate + 1, sizeof *W->state))
+                return WH_NO_SLOT;
             slot = (uint32_t)W->nstate++;
         }
         if (grow((void **)&W->live, &W->live_cap, W->nlive + 1, sizeof *W->live))
-            return NULL;
+            return WH_NO_SLOT;
         W->live[W->nlive++] = slot;
         pc->slot = slot;
         sc = &W->state[slot];
@@ -928,7 +929,7 @@ static const wh_state_t *crossing(wh_t *W, uint32_t pi, long j, double yc, uint6
     sc->in[1] = d > 0.0 ? W->o->reflectance * d : 0.0;
     sc->in[0] = d < 0.0 ? -W->o->reflectance * d : 0.0;
     (*solved)++;
-    return sc;
+    return pc->slot;
 }
 
 /* After line j: the states of pieces whose last line it was go back to the pool. */
@@ -959,8 +960,9 @@ static int cmp_seg(const void *a, const void *b)
     return x->order < y->order ? -1 : x->order > y->order ? 1 : 0;
 }
 
-static int seg_push(wh_t *W, const wh_state_t *l, const wh_state_t *r, int front)
+static int seg_push(wh_t *W, uint32_t ls, uint32_t rs, int front)
 {
+    const wh_state_t *l = &W->state[ls], *r = &W->state[rs];
     if (!(r->x > l->x))
         return PL_OK;
     if (grow((void **)&W->seg, &W->seg_cap, W->nseg + 1, sizeof *W->seg))
@@ -1031,7 +1033,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
             rc = ysort_push(&ys, (int)W->cell[c].j0, (int32_t)c);
     int step = W->h / 100 > 0 ? W->h / 100 : 1;
     double xs[64];
-    const wh_state_t *cr[64];
+    uint32_t cr[64];
     for (long j = 0; j < W->h && rc == PL_OK; j++) {
         double yc = (double)j + 0.5;
         for (int32_t id; (id = ysort_pop(&ys, (int)j)) >= 0;) {
@@ -1052,17 +1054,17 @@ static int scan(wh_t *W, framebuffer_t *fb)
                 const wh_piece_t *pc = &W->piece[W->ref[r]];
                 if (!(pc->ylo <= yc && yc < pc->yhi) || nc == 64)
                     continue;
-                if (!(cr[nc] = crossing(W, W->ref[r], j, yc, &solved))) {
+                if ((cr[nc] = crossing(W, W->ref[r], j, yc, &solved)) == WH_NO_SLOT) {
                     rc = PL_ERR_NOMEM;
                     break;
                 }
-                xs[nc] = cr[nc]->x;
+                xs[nc] = W->state[cr[nc]].x;
                 /* Insertion into x order (a cell has only a few crossings). */
                 for (int k = nc; k > 0 && xs[k] < xs[k - 1]; k--) {
                     double tx = xs[k];
                     xs[k] = xs[k - 1];
                     xs[k - 1] = tx;
-                    const wh_state_t *tp = cr[k];
+                    uint32_t tp = cr[k];
                     cr[k] = cr[k - 1];
                     cr[k - 1] = tp;
                 }

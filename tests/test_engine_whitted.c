@@ -499,12 +499,12 @@ static void test_edge_overlay(void **state)
             const uint8_t *p = fb.rgb + 3 * ((size_t)j * 256 + (size_t)i);
             red |= p[0] == 255 && p[1] == 40 && p[2] == 40;
         }
-        for (int j = (int)floor(yb) - 1; j <= (int)floor(yb) + 1; j++) {
-            const uint8_t *p = fb.rgb + 3 * ((size_t)j * 256 + (size_t)i);
-            white |= p[0] == 255 && p[1] == 255 && p[2] == 255;
-        }
         assert_true(red);
         if (yb < 254.0) {
+            for (int j = (int)floor(yb) - 1; j <= (int)floor(yb) + 1; j++) {
+                const uint8_t *p = fb.rgb + 3 * ((size_t)j * 256 + (size_t)i);
+                white |= p[0] == 255 && p[1] == 255 && p[2] == 255;
+            }
             assert_true(white);
             wcols++;
         }
