@@ -6,9 +6,10 @@
  *  1. Edge generator (4.1). Per patch, the curvature rule (wh_interior_edges)
  *     picks m x n subpatches; the edges are the iso-curves f(u, j/n), j = 0..n,
  *     and f(i/m, v), i = 0..m: the four boundary cubics and the interior edges
- *     at k_u = i/m, k_v = j/n. Each edge record holds the paper's 24
- *     coefficients: x, y, zs of the curve and a cubic approximation of the
- *     world-space normal along it.
+ *     at k_u = i/m, k_v = j/n. The paper's 24 coefficients: each edge holds
+ *     the 12 of its curve (x, y, zs), and each of its monotone pieces the 12
+ *     of a cubic approximation of the world-space normal along it (one cubic
+ *     for a whole edge misses normals that turn by 180 degrees, the lid knob).
  *  2. Silhouette generator (4.1). Each subpatch is examined (wh_silhouette_find):
  *     with two crossings on two different sides, a Hermite segment with the
  *     paper's alpha and beta joins them (wh_silhouette_hermite) and divides the
@@ -30,12 +31,15 @@
  *     into segments; the line's segments are ordered by the mean depth of their
  *     end points (far first, the paper's reverse order of visibility) and drawn
  *     through a scan-line z-buffer, which decides visibility.
- *  5. Shading: at each crossing the edge's cubic normal is evaluated; Gouraud
- *     shades the end points (shade_lambert) and interpolates the intensity
- *     along the segment; Phong and Blinn interpolate the normal and evaluate
- *     the model per pixel, the point recovered from screen x, y, zs.
+ *  5. Shading: at each crossing the piece's cubic normal is evaluated and
+ *     oriented by its cell's facing (cell_end); Gouraud shades the end points
+ *     (s max(0, N.L)) and interpolates the intensity along the segment; Phong
+ *     and Blinn interpolate the normal and evaluate the model per pixel, the
+ *     point recovered from screen x, y, zs.
  * The whole edge list is built before the first line, as the paper's y-sorted
- * list of modules; peak_bytes counts it, the active list and the line buffers.
+ * list of modules; a piece's scan state (seed, crossing) lives in a slot of a
+ * pool only from its first line to its last. peak_bytes counts the store, the
+ * slots, the active list and the line buffers.
  */
 #include "engine_whitted.h"
 
