@@ -290,6 +290,50 @@ static void test_silhouette_closed_form(void **state)
     assert_true(e2 < emax / 4.0);
 }
 
+/* Newton on a known surface: the edge f(c, v) of the silhouette patch is
+ * x = X0 + W c, y = Y0 + H (v^2 - 2 s v) with s = s(c), whose extremum is at
+ * v = s and whose crossings with y = yc are v = s -+ sqrt(s^2 + (yc - Y0) / H)
+ * in closed form. The iso-curve, its monotone split and every line's solution
+ * from the previous line's seed are checked against them. */
+static void test_newton_on_surface(void **state)
+{
+    (void)state;
+    vec3 g[4][4];
+    sil_patch(g);
+    const double c = 0.6, sc = sil_s(c);
+    double e[3][4];
+    wh_iso_curve(CG(g), 1, c, e);
+    for (int k = 0; k <= 8; k++) {
+        double v = k / 8.0;
+        assert_true(fabs(poly(e[0], v) - (SX0 + SW * c)) < 1e-9);
+        assert_true(fabs(poly(e[1], v) - (SY0 + SH * (v * v - 2 * sc * v))) < 1e-9);
+    }
+    double b[4];
+    assert_int_equal(wh_monotone_split(e[1], 0.0, 1.0, b), 3);
+    assert_true(fabs(b[1] - sc) < 1e-12);
+    /* Piece 0, v in [0, s]: y falls from Y0 to Y0 - H s^2; piece 1 rises to Y0 + H (1 - 2s). */
+    wh_count_t cnt = {0};
+    int lines = 0;
+    for (int p = 0; p < 2; p++) {
+        double ya = poly(e[1], b[p]), yb = poly(e[1], b[p + 1]);
+        double lo = fmin(ya, yb), hi = fmax(ya, yb);
+        double t = -1.0;
+        for (double yc = floor(lo - 0.5) + 1.5; yc < hi; yc += 1.0, lines++) {
+            double seed = t < 0.0 ? 0.5 * (b[p] + b[p + 1]) : t;
+            t = wh_solve_y(e[1], b[p], b[p + 1], yc, seed, &cnt);
+            double r = sqrt(sc * sc + (yc - SY0) / SH), want = p == 0 ? sc - r : sc + r;
+            assert_true(fabs(t - want) < 1e-9);
+        }
+    }
+    print_message("# surface edge: %d lines, %llu Newton steps, %llu fallbacks\n", lines,
+                  (unsigned long long)cnt.newton_iters, (unsigned long long)cnt.fallbacks);
+    assert_true(lines > 100);
+    /* Near the extremum y' -> 0 and the first line of each piece starts far off;
+     * elsewhere one or two steps a line. */
+    assert_true(cnt.newton_iters <= 4u * (uint64_t)lines);
+    assert_true(cnt.fallbacks <= 2);
+}
+
 /* ---- the generator's defaults ---- */
 
 /* x = X0 + W u, y = Y0 + H gy(u, v) with gy given; Nz = W H d gy / dv. */
@@ -858,7 +902,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_monotone_split),   cmocka_unit_test(test_newton_seeded),
-        cmocka_unit_test(test_newton_fallback),  cmocka_unit_test(test_silhouette_closed_form),
+        cmocka_unit_test(test_newton_fallback),  cmocka_unit_test(test_silhouette_closed_form), cmocka_unit_test(test_newton_on_surface),
         cmocka_unit_test(test_silhouette_defaults), cmocka_unit_test(test_fold_coverage),   cmocka_unit_test(test_edge_overlay),
         cmocka_unit_test(test_interior_edges),   cmocka_unit_test(test_teapot),
         cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),          cmocka_unit_test(test_close_views),
