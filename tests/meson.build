@@ -12,11 +12,15 @@ ref_lib = static_library('refimage', 'refimage.c', 'fixture.c', 'runcli.c', depe
 foreach t : ['scene', 'camera', 'bezier', 'engine_float', 'cli', 'hwcfg',
              'fx', 'su', 'sg', 'zb', 'lo', 'ps', 'rtl', 'rtl_skip',
              'vcd', 'trace', 'perline', 'plot', 'synth',
-             'raycast', 'compare', 'sweep', 'vertexerr', 'link', 'cull', 'shading',
-             'engine_whitted']
+             'raycast', 'compare', 'sweep', 'vertexerr', 'link', 'cull', 'shading']
   exe = executable('test_' + t, 'test_' + t + '.c', link_with : ref_lib, dependencies : [core_dep, cmocka_dep])
   test(t, exe, env : test_env, timeout : 900, depends : [patchline_exe])
 endforeach
+
+# Engine whitted (docs/engine-whitted.md).
+test('engine_whitted', executable('test_engine_whitted', 'test_engine_whitted.c', link_with : ref_lib,
+    dependencies : [core_dep, cmocka_dep]),
+  env : test_env, timeout : 900, depends : [patchline_exe])
 
 zlib_dep = dependency('zlib', required : true)
 test('board', executable('test_board', 'test_board.c', dependencies : [core_dep, cmocka_dep, zlib_dep]),
