@@ -620,7 +620,7 @@ static void run_compare_at(const char *scene, int size, const engine_t *against,
     }
     camera_t cam;
     assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    compare_opts_t o = {&engine_whitted, against, NULL, 0.5};
+    compare_opts_t o = {.engine = &engine_whitted, .against = against, .hw = NULL, .flat_tol = 0.5};
     pl_diag_t d = {0};
     int rc = compare_run(&s, &cam, &o, r, NULL, &d);
     if (rc)
