@@ -784,9 +784,9 @@ static double share_close(const framebuffer_t *fa, const framebuffer_t *fb, int 
 }
 
 /* Shading against raycast's on the pixels both cover, Gouraud and Phong: the
- * share within 8 levels at least engine float's (the Lane-Carpenter reference,
- * corner normals) less 1 point. Measured: Gouraud whitted 95.2 %, float 93.7 %;
- * Phong whitted 96.6 %, float 95.2 %. */
+ * share within 8 levels, measured 95.2 % (Gouraud) and 96.6 % (Phong), asserted
+ * above 94 % and 95.5 %. Engine float (corner normals) is printed beside it for
+ * scale: 93.7 % and 95.2 %. */
 static void test_shading(void **state)
 {
     (void)state;
@@ -806,8 +806,7 @@ static void test_shading(void **state)
         print_message("# %s: whitted %.2f %% of %llu pixels within 8 levels, float %.2f %%\n",
                       m ? "phong" : "gouraud", 100.0 * cw, (unsigned long long)nw, 100.0 * cf);
         assert_true(nw > 10000);
-        assert_true(cw >= cf - 0.01);
-        assert_true(cw >= 0.9);
+        assert_true(cw >= (m ? 0.955 : 0.94));
         fb_free(&fw);
         fb_free(&fr);
         fb_free(&ff);
