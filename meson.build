@@ -60,6 +60,7 @@ core_src = files(
   'src/engine_raycast.c',
   'src/engine_blinn.c',
   'src/engine_combined.c',
+  'src/engine_whitted.c',
   'src/vertexerr.c',
   'src/compare.c',
   'src/compare_cmd.c',

@@ -3,7 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-const engine_t *const engine_list[] = {&engine_rtl, &engine_float, &engine_raycast, &engine_blinn, &engine_combined, NULL};
+const engine_t *const engine_list[] = {&engine_rtl,     &engine_float,   &engine_raycast,
+                                       &engine_blinn,   &engine_whitted, &engine_combined, NULL};
 
 const engine_t *engine_find(const char *name)
 {

@@ -155,6 +155,8 @@ extern const engine_t engine_blinn;
 /* The paper's proposed algorithm (sec. 6): curved-edge active pieces, procedural inactive records
  * (src/engine_combined.c, docs/engine-combined.md). */
 extern const engine_t engine_combined;
+/* Whitted's algorithm (paper sec. 4): cubic edges and silhouettes (src/engine_whitted.c). */
+extern const engine_t engine_whitted;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];
 const engine_t *engine_find(const char *name);

@@ -19,6 +19,11 @@ foreach t : ['scene', 'camera', 'bezier', 'engine_float', 'cli', 'hwcfg',
   test(t, exe, env : test_env, timeout : 900, depends : [patchline_exe])
 endforeach
 
+# Engine whitted (docs/engine-whitted.md).
+test('engine_whitted', executable('test_engine_whitted', 'test_engine_whitted.c', link_with : ref_lib,
+    dependencies : [core_dep, cmocka_dep]),
+  env : test_env, timeout : 900, depends : [patchline_exe])
+
 zlib_dep = dependency('zlib', required : true)
 test('board', executable('test_board', 'test_board.c', dependencies : [core_dep, cmocka_dep, zlib_dep]),
   env : test_env)
