@@ -35,6 +35,15 @@ typedef struct piece {
     int depth;
 } piece_t;
 
+/* The working store in packed 32-bit words, as a hardware store would hold it
+ * (stats.peak_bytes = 4 x its peak; words_per_element at that peak): an
+ * inactive piece is its 16 screen control points (x, y, z) and 16 world points
+ * (for the normals), 96 words, plus the source patch and parameter box (2
+ * words); an active polygon is 4 edges of 8 words (x, z, i and their
+ * increments, the last line, the cover offset) plus its last line (1 word).
+ * This C model's own structs are larger (doubles). */
+enum { LCF_WORDS_INACTIVE = 98, LCF_WORDS_ACTIVE = 33 };
+
 typedef struct edge {
     long j0, j1;         /* first and last scan line the edge crosses */
     double x, z, i;      /* values at the current line's centre */
@@ -647,6 +656,14 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             st->peak_store = L.ys.count;
         if (L.act_n > st->peak_active)
             st->peak_active = L.act_n;
+        {
+            uint64_t words = (uint64_t)L.ys.count * LCF_WORDS_INACTIVE + (uint64_t)L.act_n * LCF_WORDS_ACTIVE;
+            if (4u * words > st->peak_bytes) {
+                uint64_t n = (uint64_t)L.ys.count + (uint64_t)L.act_n;
+                st->peak_bytes = 4u * words;
+                st->words_per_element = n ? (words + n / 2) / n : 0;
+            }
+        }
         /* Steps 3-4: scan-convert into the scanline z-buffer, then line out. */
         for (int i = 0; i < L.w; i++) {
             L.zline[i] = 1.0;

@@ -363,6 +363,8 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->polygons = st->hw.sg.quads_in - st->hw.sg.overflow;
     st->peak_active = st->hw.sg.max_active;
     st->peak_store = st->hw.ps.max_bucket;
+    /* a piece record in patch memory (rtl_piece_bytes: control points in the formats, link) */
+    st->words_per_element = (rtl_piece_bytes(&h.cfg) + 3u) / 4u;
     st->aa_samples = h.aa > 1 ? (uint64_t)h.aa * (uint64_t)h.aa : 0; /* span_pixels etc. count samples */
     st->span_pixels = st->hw.zb.pixels_tested;
     st->pixels_written = st->hw.zb.pixels_written;
