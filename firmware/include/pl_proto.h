@@ -94,7 +94,18 @@ enum plp_request {
     PLP_REQ_GET_INFO = 1,   /* IN, plp_info_t */
     PLP_REQ_GET_STATUS = 2, /* IN, plp_status_t */
     PLP_REQ_RESET = 3,      /* OUT, no data: drop any partial frame, clear counters */
+    PLP_REQ_GET_COUNTERS = 4, /* IN, plp_counters_t (the RP2040 board; older boards stall) */
 };
+
+/* GET_COUNTERS reply, 16 bytes: transport counters kept beside plp_status_t
+ * (cleared by RESET, like the status). */
+typedef struct plp_counters {
+    uint32_t bytes_received; /* bulk OUT stream bytes handed to the parser */
+    uint32_t frames_begun;   /* FRAME_BEGIN messages accepted */
+    uint32_t bus_resets;     /* USB bus resets seen (each restarts the parser) */
+    uint32_t usb_errors;     /* refused (stalled) SETUPs and SIE receive errors */
+} plp_counters_t;
+#define PLP_COUNTERS_BYTES 16
 
 #define PLP_INFO_MAGIC 0x31424C50u /* "PLB1" */
 enum plp_feature {

@@ -1,0 +1,94 @@
+// board.mjs - the patchline display board in rp2040js: boots the firmware
+// image from SRAM (no bootrom: VTOR, SP and PC from the vector table at
+// 0x20000000), wires SPI0 and the DC/CS pins to an ST7789 model, and runs the
+// CPU in bounded slices of emulated time. Used by serve.mjs, the tests and
+// bench/fw_cycles.mjs.
+import { RP2040 } from 'rp2040js';
+import { ST7789 } from './st7789.mjs';
+
+export const SRAM_BASE = 0x20000000;
+export const BOARD_DESC_OFFSET = 0xc0;
+export const BOARD_DESC_MAGIC = 0x44424c50; // "PLBD"
+export const PIN = { DC: 16, CS: 17, SCK: 18, MOSI: 19, BL: 20, RST: 21 };
+
+// rp2040js logs through this; nothing may reach stdout (the line protocol).
+export function stderrLogger(verbose) {
+  const out = (lvl) => (component, msg) => process.stderr.write(`rp2040js ${lvl} ${component}: ${msg}\n`);
+  const none = () => {};
+  return { debug: none, info: none, warn: verbose ? out('warn') : none, error: out('error') };
+}
+
+// The board descriptor (firmware/rp2040/board.h) at image offset 0xC0.
+export function readBoardDesc(image) {
+  if (image.length < BOARD_DESC_OFFSET + 16) throw new Error('image too small for a board descriptor');
+  const v = new DataView(image.buffer, image.byteOffset, image.byteLength);
+  const o = BOARD_DESC_OFFSET;
+  if (v.getUint32(o, true) !== BOARD_DESC_MAGIC) throw new Error('no board descriptor ("PLBD") at offset 0xc0');
+  return {
+    width: v.getUint16(o + 4, true), height: v.getUint16(o + 6, true),
+    xoff: v.getUint16(o + 8, true), yoff: v.getUint16(o + 10, true), madctl: v.getUint8(o + 12),
+  };
+}
+
+export class Board {
+  constructor(image, { verbose = false, hz = 133e6 } = {}) {
+    if (image.length < 8 || image.length > 256 * 1024) throw new Error(`image of ${image.length} bytes: not an SRAM image`);
+    this.desc = readBoardDesc(image);
+    const mcu = new RP2040();
+    this.mcu = mcu;
+    mcu.logger = stderrLogger(verbose);
+    mcu.sram.set(image);
+    const v = new DataView(image.buffer, image.byteOffset, image.byteLength);
+    mcu.core.VTOR = SRAM_BASE;
+    mcu.core.SP = v.getUint32(0, true);
+    mcu.core.PC = v.getUint32(4, true) & ~1;
+    this.nsPerCycle = 1e9 / hz;
+    this.fault = null;
+    mcu.onBreak = (code) => { this.fault = `BKPT ${code} at pc=0x${(mcu.core.PC >>> 0).toString(16)}`; };
+
+    this.lcd = new ST7789(this.desc);
+    this.spiStrayBytes = 0;
+    const spi = mcu.spi[0];
+    spi.onTransmit = (value) => {
+      if (mcu.gpio[PIN.CS].outputValue) this.lcd.errors++; // CS high: the panel does not listen
+      else this.lcd.byte(value, mcu.gpio[PIN.DC].outputValue);
+      spi.completeTransmit(0);
+    };
+    let cs = true;
+    mcu.gpio[PIN.CS].addListener(() => {
+      const now = mcu.gpio[PIN.CS].outputValue;
+      if (now && !cs) this.lcd.csHigh();
+      cs = now;
+    });
+  }
+
+  get cycles() { return this.mcu.core.cycles; }
+  get nanos() { return this.mcu.clock.nanos; }
+
+  // Runs the CPU until done() is true or budgetNs of emulated time passed.
+  // A sleeping core (WFI) skips to the next timer/USB event. Returns done().
+  run(done, budgetNs) {
+    const { mcu } = this;
+    const { core, clock } = mcu;
+    const deadline = clock.nanos + budgetNs;
+    const ns = this.nsPerCycle;
+    for (;;) {
+      if (done()) return true;
+      if (this.fault) return false;
+      if (clock.nanos >= deadline) return done();
+      for (let i = 0; i < 64; i++) {
+        if (core.waiting) {
+          // WFI/WFE end when an enabled line is pending, even with PRIMASK set
+          if (core.pendingInterrupts & core.enabledInterrupts) { core.waiting = false; continue; }
+          if (!clock.nextAlarm) { clock.tick(deadline - clock.nanos); break; }
+          const dt = Math.min(clock.nanosToNextAlarm, Math.max(0, deadline - clock.nanos));
+          clock.tick(dt);
+          break;
+        }
+        const c = core.executeInstruction();
+        clock.tick(c * ns);
+        if (this.fault) break;
+      }
+    }
+  }
+}

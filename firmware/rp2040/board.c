@@ -1,0 +1,224 @@
+/* board.c - the display board's main loop: USB in, the portable core
+ * (firmware/core/plb.c, unchanged) in the middle, the ST7789 out.
+ *
+ * Crop/centre rule, per dimension, for a frame of size F on a panel of size P:
+ *   F > P: the panel shows the frame's centre, source offset floor((F - P) / 2);
+ *   F <= P: the frame is centred, destination offset floor((P - F) / 2), and
+ *           the rest of the panel shows the frame's background colour.
+ * FRAME_BEGIN paints the whole panel with the background; spans are drawn as
+ * they arrive (a RAMWR window per run of pixels: a run that continues the
+ * previous one on the same row reuses the open window). A frame cut off half
+ * way leaves a partly drawn panel; the next frame repaints every pixel.
+ */
+#include <stdint.h>
+#include <string.h>
+
+#include "board.h"
+#include "hw.h"
+#include "panel.h"
+#include "plb.h"
+#include "st7789.h"
+#include "usbd.h"
+
+typedef struct board {
+    plb_t core;
+    plp_counters_t cnt;   /* GET_COUNTERS */
+    /* the frame being shown */
+    uint8_t format;
+    int32_t src_x, src_y;   /* frame pixel shown at the window's first column/row */
+    int32_t dst_x, dst_y;   /* panel position of that pixel */
+    int32_t vis_w, vis_h;   /* visible part of the frame */
+    /* the open RAMWR window: next panel pixel it writes, -1 when closed */
+    int32_t cur_x, cur_y;
+    uint8_t status_pending; /* a FRAME_END to report on bulk IN 0x81 */
+    char serial[20];
+} board_t;
+
+static board_t board__b;
+
+static uint16_t board__bg565(uint32_t rgb)
+{
+    /* 0x00RRGGBB to RGB565 by truncation, as the protocol defines */
+    return (uint16_t)(((rgb >> 19) & 0x1fu) << 11 | ((rgb >> 10) & 0x3fu) << 5 | ((rgb >> 3) & 0x1fu));
+}
+
+static void board__axis(uint32_t frame, uint32_t panel, int32_t *src, int32_t *dst, int32_t *vis)
+{
+    if (frame > panel) {
+        *src = (int32_t)((frame - panel) / 2u);
+        *dst = 0;
+        *vis = (int32_t)panel;
+    } else {
+        *src = 0;
+        *dst = (int32_t)((panel - frame) / 2u);
+        *vis = (int32_t)frame;
+    }
+}
+
+static void board__close(board_t *b)
+{
+    if (b->cur_y >= 0)
+        st_end();
+    b->cur_x = b->cur_y = -1;
+}
+
+static void board__frame_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format, uint32_t bg)
+{
+    board_t *b = ctx;
+    board__close(b);
+    b->cnt.frames_begun++;
+    b->format = format;
+    board__axis(w, PLB_PANEL_W, &b->src_x, &b->dst_x, &b->vis_w);
+    board__axis(h, PLB_PANEL_H, &b->src_y, &b->dst_y, &b->vis_h);
+    st_window(0, 0, PLB_PANEL_W - 1, PLB_PANEL_H - 1);
+    st_fill565(board__bg565(bg), (uint32_t)PLB_PANEL_W * PLB_PANEL_H);
+    st_end();
+}
+
+static void board__pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, uint16_t n)
+{
+    board_t *b = ctx;
+    uint32_t bpp = b->format == PLP_FMT_RGB888 ? 3u : 2u;
+    int32_t fy = (int32_t)y - b->src_y, i0, i1, i, px0, py;
+    uint16_t buf[32];
+    uint32_t k = 0;
+
+    if (fy < 0 || fy >= b->vis_h)
+        return;
+    i0 = b->src_x - (int32_t)x;
+    if (i0 < 0)
+        i0 = 0;
+    i1 = b->src_x + b->vis_w - (int32_t)x;
+    if (i1 > (int32_t)n)
+        i1 = n;
+    if (i0 >= i1)
+        return;
+    px0 = (int32_t)x + i0 - b->src_x + b->dst_x;
+    py = fy + b->dst_y;
+    if (py != b->cur_y || px0 != b->cur_x) {
+        board__close(b);
+        st_window((uint16_t)px0, (uint16_t)py, PLB_PANEL_W - 1, (uint16_t)py);
+    }
+    for (i = i0; i < i1; i++) {
+        const uint8_t *p = px + (uint32_t)i * bpp;
+        if (bpp == 2)
+            buf[k++] = (uint16_t)(p[0] | p[1] << 8);
+        else
+            buf[k++] = (uint16_t)((p[0] >> 3) << 11 | (p[1] >> 2) << 5 | (p[2] >> 3));
+        if (k == 32) {
+            st_put565(buf, k);
+            k = 0;
+        }
+    }
+    st_put565(buf, k);
+    b->cur_y = py;
+    b->cur_x = px0 + (i1 - i0);
+}
+
+static void board__frame_end(void *ctx, int ok, uint32_t crc)
+{
+    board_t *b = ctx;
+    (void)ok;
+    (void)crc;
+    board__close(b);
+    b->status_pending = 1;
+}
+
+static const plb_display_t board__disp = {
+    board__frame_begin, board__pixels, 0, board__frame_end,
+};
+
+static void board__wr32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)v, p[1] = (uint8_t)(v >> 8), p[2] = (uint8_t)(v >> 16), p[3] = (uint8_t)(v >> 24);
+}
+
+static int board__vendor(const usbd_setup_t *s, uint8_t *in, uint16_t cap)
+{
+    board_t *b = &board__b;
+    uint8_t tmp[PLP_COUNTERS_BYTES];
+    int r;
+    if ((s->bmRequestType & 0x1fu) > 1u) /* recipient device or interface */
+        return -1;
+    if (s->bRequest == PLP_REQ_GET_COUNTERS) {
+        if (!(s->bmRequestType & 0x80u))
+            return -1;
+        board__wr32(tmp, b->cnt.bytes_received);
+        board__wr32(tmp + 4, b->cnt.frames_begun);
+        board__wr32(tmp + 8, b->cnt.bus_resets);
+        board__wr32(tmp + 12, b->cnt.usb_errors);
+        r = cap < sizeof tmp ? cap : (int)sizeof tmp;
+        memcpy(in, tmp, (size_t)r);
+        return r;
+    }
+    if (((s->bmRequestType & 0x80u) != 0) != (s->bRequest != PLP_REQ_RESET))
+        return -1; /* GET_INFO and GET_STATUS are IN, RESET is OUT */
+    r = plb_control(&b->core, s->bRequest, in, cap);
+    if (r >= 0 && s->bRequest == PLP_REQ_RESET) {
+        board__close(b);
+        memset(&b->cnt, 0, sizeof b->cnt);
+    }
+    return r;
+}
+
+static void board__rx(const uint8_t *p, uint32_t n)
+{
+    board__b.cnt.bytes_received += n;
+    plb_feed(&board__b.core, p, n);
+}
+
+static void board__config(plb_config_t *cfg)
+{
+    cfg->width = PLB_MAX_FRAME;
+    cfg->height = PLB_MAX_FRAME;
+    cfg->formats = 1u << PLP_FMT_RGB565 | 1u << PLP_FMT_RGB888;
+    cfg->features = PLP_FEAT_RLD565;
+    cfg->max_transfer = PLB_MAX_TRANSFER;
+}
+
+/* A bus reset: the host starts over, so the stream parser starts over too
+ * (a message cut by the reset would otherwise swallow the next frame's
+ * first bytes). The counters and the panel are kept. */
+static void board__bus_reset(void)
+{
+    board_t *b = &board__b;
+    plb_config_t cfg;
+    plp_status_t keep = b->core.st;
+    board__close(b);
+    board__config(&cfg);
+    plb_init(&b->core, &cfg, &board__disp, b);
+    b->core.st = keep;
+    b->cnt.bus_resets++;
+}
+
+static void board__usb_error(void)
+{
+    board__b.cnt.usb_errors++;
+}
+
+static const usbd_class_t board__usb = {
+    board__vendor, board__rx, board__bus_reset, board__usb_error,
+};
+
+void board_main(void)
+{
+    board_t *b = &board__b;
+    plb_config_t cfg;
+    uint8_t st[PLP_STATUS_BYTES];
+
+    b->cur_x = b->cur_y = -1;
+    board__config(&cfg);
+    plb_init(&b->core, &cfg, &board__disp, b);
+    st_init();
+    board_serial(b->serial, sizeof b->serial);
+    usbd_init(&board__usb, b->serial);
+    for (;;) {
+        usbd_poll();
+        if (b->status_pending && usbd_configured()) {
+            int n = plb_control(&b->core, PLP_REQ_GET_STATUS, st, sizeof st);
+            if (n > 0 && usbd_in_send(st, (uint32_t)n))
+                b->status_pending = 0;
+        }
+        usbd_wait();
+    }
+}

@@ -1,0 +1,214 @@
+/* startup.c - vector table, reset handler and clock bring-up of the display
+ * board image. The image is loaded into SRAM by its loader (the RP2040
+ * bootrom from a UF2, or the rp2040js runner), so there is no .data copy;
+ * .bss is zeroed here. Faults end in a BKPT the emulator reports. */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "hw.h"
+#include "panel.h"
+
+extern uint32_t __bss_start, __bss_end, __stack_top;
+void plb_reset_handler(void);
+void plb_fault_handler(void);
+void plb_irq_wake(void);
+
+/* The freestanding runtime the compiler may call (no libc is linked). */
+void *memcpy(void *restrict d, const void *restrict s, size_t n);
+void *memset(void *d, int c, size_t n);
+void *memmove(void *d, const void *s, size_t n);
+int memcmp(const void *a, const void *b, size_t n);
+
+void *memcpy(void *restrict d, const void *restrict s, size_t n)
+{
+    uint8_t *dp = d;
+    const uint8_t *sp = s;
+    while (n--)
+        *dp++ = *sp++;
+    return d;
+}
+
+void *memset(void *d, int c, size_t n)
+{
+    uint8_t *dp = d;
+    while (n--)
+        *dp++ = (uint8_t)c;
+    return d;
+}
+
+void *memmove(void *d, const void *s, size_t n)
+{
+    uint8_t *dp = d;
+    const uint8_t *sp = s;
+    if (dp < sp) {
+        while (n--)
+            *dp++ = *sp++;
+    } else {
+        while (n--)
+            dp[n] = sp[n];
+    }
+    return d;
+}
+
+int memcmp(const void *a, const void *b, size_t n)
+{
+    const uint8_t *ap = a, *bp = b;
+    for (; n; n--, ap++, bp++)
+        if (*ap != *bp)
+            return *ap < *bp ? -1 : 1;
+    return 0;
+}
+
+typedef void (*plb_vector_t)(void);
+typedef struct plb_vectors {
+    uint32_t *sp;
+    plb_vector_t vec[47]; /* reset .. IRQ31 */
+} plb_vectors_t;
+
+__attribute__((section(".vectors"), used)) const plb_vectors_t plb_vectors = {
+    &__stack_top,
+    {
+        plb_reset_handler, /* 1 reset */
+        plb_fault_handler, /* 2 NMI */
+        plb_fault_handler, /* 3 HardFault */
+        0, 0, 0, 0, 0, 0, 0,
+        plb_fault_handler, /* 11 SVCall */
+        0, 0,
+        plb_fault_handler, /* 14 PendSV */
+        plb_fault_handler, /* 15 SysTick */
+        plb_irq_wake,      /* IRQ0 TIMER_IRQ_0 */
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_irq_wake,      /* IRQ5 USBCTRL_IRQ */
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler, plb_fault_handler, plb_fault_handler,
+        plb_fault_handler, plb_fault_handler,
+    },
+};
+
+/* The board descriptor, right after the 48-word vector table (image offset
+ * 0xC0): the panel this image was built for, read by the emulator runner so
+ * its ST7789 model has the same size, offsets and orientation. */
+__attribute__((section(".board_desc"), used)) const plb_board_desc_t plb_board_desc = {
+    PLB_BOARD_DESC_MAGIC, PLB_PANEL_W, PLB_PANEL_H, PLB_PANEL_XOFF, PLB_PANEL_YOFF,
+    PLB_PANEL_MADCTL, 0, 0,
+};
+
+void plb_fault_handler(void)
+{
+    for (;;)
+        __asm__ volatile("bkpt #1");
+}
+
+/* Every interrupt only wakes the main loop: it masks its own line in the NVIC
+ * (the loop polls the peripheral and unmasks it before sleeping again). */
+void plb_irq_wake(void)
+{
+    uint32_t ipsr;
+    __asm__ volatile("mrs %0, ipsr" : "=r"(ipsr));
+    RP_REG(NVIC_ICER) = 1u << ((ipsr - 16u) & 31u);
+}
+
+void hw_wait_irq(uint32_t irq, uint32_t reg, uint32_t mask)
+{
+    __asm__ volatile("cpsid i" ::: "memory");
+    RP_REG(NVIC_ICPR) = 1u << irq;
+    RP_REG(NVIC_ISER) = 1u << irq;
+    /* WFI wakes on a pending line even with PRIMASK set; the handler then runs
+     * at cpsie and masks the line. A source already raised skips the sleep. */
+    if (!(RP_REG(reg) & mask))
+        __asm__ volatile("wfi" ::: "memory");
+    __asm__ volatile("cpsie i" ::: "memory");
+}
+
+static void hw_unreset(uint32_t bits)
+{
+    RP_CLR(RESETS_RESET) = bits;
+    while ((RP_REG(RESETS_DONE) & bits) != bits) {
+    }
+}
+
+static void hw_pll(uint32_t base, uint32_t fbdiv, uint32_t post1, uint32_t post2)
+{
+    /* datasheet 2.18.2: REFDIV 1, FBDIV, power up VCO, wait LOCK, post dividers */
+    RP_REG(PLL_PWR(base)) = 0xffffffffu;
+    RP_REG(PLL_FBDIV_INT(base)) = 0;
+    RP_REG(PLL_CS(base)) = 1;
+    RP_REG(PLL_FBDIV_INT(base)) = fbdiv;
+    RP_CLR(PLL_PWR(base)) = PLL_PWR_PD | PLL_PWR_VCOPD;
+    while (!(RP_REG(PLL_CS(base)) & PLL_CS_LOCK)) {
+    }
+    RP_REG(PLL_PRIM(base)) = post1 << 16 | post2 << 12;
+    RP_CLR(PLL_PWR(base)) = PLL_PWR_POSTDIVPD;
+}
+
+void hw_init(void)
+{
+    /* clk_ref and clk_sys back on the ring oscillator while the PLLs change */
+    RP_REG(CLK_SYS_RESUS_CTRL) = 0;
+    RP_CLR(CLK_SYS_CTRL) = 1u; /* SRC = clk_ref */
+    while (!(RP_REG(CLK_SYS_SELECTED) & 1u)) {
+    }
+    RP_REG(CLK_REF_CTRL) = 0; /* SRC = rosc */
+    while (!(RP_REG(CLK_REF_SELECTED) & 1u)) {
+    }
+
+    RP_REG(XOSC_CTRL) = XOSC_CTRL_1_15MHZ;
+    RP_REG(XOSC_STARTUP) = (HW_XOSC_HZ / 1000u + 128u) / 256u; /* ~1 ms */
+    RP_SET(XOSC_CTRL) = XOSC_CTRL_ENABLE;
+    while (!(RP_REG(XOSC_STATUS) & XOSC_STATUS_STABLE)) {
+    }
+
+    RP_SET(RESETS_RESET) = RESET_PLL_SYS | RESET_PLL_USB;
+    hw_unreset(RESET_PLL_SYS | RESET_PLL_USB);
+    hw_pll(PLL_SYS_BASE, 133, 6, 2); /* 12 MHz * 133 = 1596 MHz VCO / 12 = 133 MHz */
+    hw_pll(PLL_USB_BASE, 120, 6, 5); /* 12 MHz * 120 = 1440 MHz VCO / 30 = 48 MHz */
+
+    RP_REG(CLK_REF_DIV) = CLK_DIV_1;
+    RP_REG(CLK_REF_CTRL) = 2u; /* SRC = xosc */
+    while (!(RP_REG(CLK_REF_SELECTED) & 4u)) {
+    }
+    RP_REG(CLK_SYS_DIV) = CLK_DIV_1;
+    RP_REG(CLK_SYS_CTRL) = 0u << 5; /* AUXSRC = pll_sys, SRC still clk_ref */
+    RP_SET(CLK_SYS_CTRL) = 1u;      /* SRC = aux */
+    while (!(RP_REG(CLK_SYS_SELECTED) & 2u)) {
+    }
+    RP_REG(CLK_PERI_CTRL) = CLK_CTRL_ENABLE | 0u << 5; /* clk_sys */
+    RP_REG(CLK_USB_DIV) = CLK_DIV_1;
+    RP_REG(CLK_USB_CTRL) = CLK_CTRL_ENABLE | 0u << 5;  /* pll_usb */
+
+    /* the timer counts microseconds from the watchdog tick of clk_ref */
+    RP_REG(WATCHDOG_TICK) = (HW_XOSC_HZ / 1000000u) | 1u << 9;
+    hw_unreset(RESET_IO_BANK0 | RESET_PADS_BANK0 | RESET_TIMER | RESET_SPI0 | RESET_USBCTRL);
+}
+
+void hw_delay_us(uint32_t us)
+{
+    RP_REG(TIMER_INTR) = 1u;
+    RP_SET(TIMER_INTE) = 1u;
+    RP_REG(TIMER_ALARM0) = RP_REG(TIMER_TIMERAWL) + us;
+    while (!(RP_REG(TIMER_INTR) & 1u))
+        hw_wait_irq(IRQ_TIMER0, TIMER_INTR, 1u);
+    RP_REG(TIMER_INTR) = 1u;
+}
+
+void hw_gpio_sio_out(uint32_t pin, int level)
+{
+    hw_gpio_put(pin, level);
+    RP_REG(SIO_GPIO_OE_SET) = 1u << pin;
+    RP_REG(GPIO_CTRL(pin)) = GPIO_FUNC_SIO;
+}
+
+void plb_reset_handler(void)
+{
+    uint32_t *p;
+    for (p = &__bss_start; p < &__bss_end; p++)
+        *p = 0;
+    RP_REG(0xe000ed08u) = (uint32_t)(uintptr_t)&plb_vectors; /* VTOR */
+    hw_init();
+    board_main();
+}

@@ -1,0 +1,442 @@
+/* usbd.c - RP2040 USB device controller driver (datasheet 4.1), polled.
+ *
+ * DPRAM layout (offsets from 0x50100000):
+ *   0x000 SETUP packet   0x008.. endpoint control   0x080.. buffer control
+ *   0x100 EP0 buffer (64, IN and OUT share it: one control stage at a time)
+ *   0x180 EP1 OUT buffer A (64)   0x1C0 EP1 OUT buffer B (64)
+ *   0x200 EP1 IN buffer (64)
+ *
+ * Bulk OUT double buffering: exactly one of A/B is armed (AVAILABLE) at a
+ * time. When it fills, the endpoint control is pointed at the other buffer,
+ * which is armed at once, and only then is the full one handed to the
+ * stream: the host's next packet lands while the CPU parses this one. (The
+ * controller's own DOUBLE_BUFFERED mode would arm both; rp2040js 1.4.1
+ * writes double-buffered OUT data into buffer 0 only, so the ping-pong is
+ * done by the driver, which works the same on silicon.)
+ *
+ * Data toggles: EP0 stages start at DATA1 after each SETUP; EP1 toggles per
+ * packet and restarts at DATA0 on SET_CONFIGURATION, CLEAR_FEATURE(HALT)
+ * and bus reset.
+ */
+#include "usbd.h"
+
+#include <stddef.h>
+#include <string.h>
+
+#include "hw.h"
+#include "pl_proto.h"
+
+#define USBD_EP0_MPS 64u
+#define USBD_EP1_MPS 64u
+#define USBD_BUF_A 0x180u
+#define USBD_BUF_B 0x1c0u
+#define USBD_BUF_IN 0x200u
+#define USBD_DPRAM8(off) ((volatile uint8_t *)(uintptr_t)(USB_DPRAM_BASE + (off)))
+#define USBD_DPRAM32(off) RP_REG(USB_DPRAM_BASE + (off))
+
+enum { USBD_STR_LANG, USBD_STR_MANUFACTURER, USBD_STR_PRODUCT, USBD_STR_SERIAL, USBD_STR_COUNT };
+
+static const uint8_t usbd__dev_desc[18] = {
+    18, 1, 0x00, 0x02, /* USB 2.0 */
+    0, 0, 0, USBD_EP0_MPS,
+    PLP_DEFAULT_VID & 0xff, PLP_DEFAULT_VID >> 8, PLP_DEFAULT_PID & 0xff, PLP_DEFAULT_PID >> 8,
+    0x00, 0x01, /* bcdDevice 1.00 */
+    USBD_STR_MANUFACTURER, USBD_STR_PRODUCT, USBD_STR_SERIAL, 1,
+};
+
+static const uint8_t usbd__cfg_desc[32] = {
+    9, 2, 32, 0, 1, 1, 0, 0x80, 50,          /* one interface, bus powered, 100 mA */
+    9, 4, 0, 0, 2, 0xff, 0, 0, 0,            /* interface 0: vendor class, 2 endpoints */
+    7, 5, 0x01, 2, USBD_EP1_MPS, 0, 0,       /* bulk OUT 0x01 */
+    7, 5, 0x81, 2, USBD_EP1_MPS, 0, 0,       /* bulk IN 0x81 */
+};
+
+static const char *const usbd__strings[USBD_STR_COUNT] = {
+    0, "patchline", "patchline display board", 0,
+};
+
+typedef struct usbd {
+    const usbd_class_t *cls;
+    const char *serial;
+    uint8_t reply[128];      /* EP0 IN data being sent */
+    uint16_t reply_len, reply_off;
+    uint8_t ep0_pid;         /* next EP0 data toggle (0/1) */
+    uint8_t ep0_in_data;     /* 1: EP0 IN is sending the data stage; 0: status */
+    uint8_t ep0_zlp;         /* a zero-length packet ends the data stage */
+    uint8_t addr_pending;    /* SET_ADDRESS value, applied after the status stage */
+    uint8_t set_addr;
+    uint8_t config;          /* bConfigurationValue: 0 or 1 */
+    uint8_t out_cur;         /* which OUT buffer is armed: 0 = A, 1 = B */
+    uint8_t out_pid, in_pid;
+    uint8_t in_busy;
+} usbd_t;
+
+static usbd_t usbd__s;
+
+static void usbd__arm(uint32_t bufctl_off, uint32_t len, uint8_t pid, int full)
+{
+    uint32_t v = (len & USB_BUF_LEN_MASK) | (pid ? USB_BUF_DATA1 : 0u) | (full ? USB_BUF_FULL : 0u);
+    USBD_DPRAM32(bufctl_off) = v;
+    /* datasheet 4.1.2.5.1: set AVAILABLE last, a few clk_sys later */
+    __asm__ volatile("nop\n nop\n nop" ::: "memory");
+    USBD_DPRAM32(bufctl_off) = v | USB_BUF_AVAILABLE;
+}
+
+static void usbd__copy_in(uint32_t off, const uint8_t *p, uint32_t n)
+{
+    uint32_t i;
+    for (i = 0; i < n; i++)
+        *USBD_DPRAM8(off + i) = p[i];
+}
+
+static void usbd__ep0_stall(void)
+{
+    RP_REG(USB_EP_STALL_ARM) = 3u;
+    USBD_DPRAM32(USB_DPRAM_EP_IN_BUF(0)) = USB_BUF_STALL;
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(0)) = USB_BUF_STALL;
+    if (usbd__s.cls->usb_error)
+        usbd__s.cls->usb_error();
+}
+
+static void usbd__ep0_next_in(void)
+{
+    usbd_t *u = &usbd__s;
+    uint32_t n = (uint32_t)(u->reply_len - u->reply_off);
+    if (n > USBD_EP0_MPS)
+        n = USBD_EP0_MPS;
+    usbd__copy_in(USB_DPRAM_EP0_BUF, u->reply + u->reply_off, n);
+    u->reply_off = (uint16_t)(u->reply_off + n);
+    u->ep0_in_data = 1;
+    usbd__arm(USB_DPRAM_EP_IN_BUF(0), n, u->ep0_pid, 1);
+    u->ep0_pid ^= 1u;
+}
+
+/* Starts the data stage of an IN request: len bytes of u->reply, cut to wLength. */
+static void usbd__ep0_reply(uint32_t len, uint16_t wlength)
+{
+    usbd_t *u = &usbd__s;
+    if (len > wlength)
+        len = wlength;
+    u->reply_len = (uint16_t)len;
+    u->reply_off = 0;
+    /* an answer shorter than asked that ends on a full packet needs a ZLP */
+    u->ep0_zlp = len < wlength && len && len % USBD_EP0_MPS == 0;
+    usbd__ep0_next_in();
+}
+
+/* The status stage of an OUT request without data: a ZLP on EP0 IN. */
+static void usbd__ep0_status_in(void)
+{
+    usbd__s.ep0_in_data = 0;
+    usbd__arm(USB_DPRAM_EP_IN_BUF(0), 0, 1, 1);
+}
+
+static uint32_t usbd__string(uint8_t idx)
+{
+    usbd_t *u = &usbd__s;
+    const char *s;
+    uint32_t n = 0;
+    if (idx == USBD_STR_LANG) {
+        u->reply[0] = 4, u->reply[1] = 3, u->reply[2] = 0x09, u->reply[3] = 0x04; /* en-US */
+        return 4;
+    }
+    if (idx >= USBD_STR_COUNT)
+        return 0;
+    s = idx == USBD_STR_SERIAL ? u->serial : usbd__strings[idx];
+    while (s[n] && 2u + 2u * (n + 1u) <= sizeof u->reply) {
+        u->reply[2 + 2 * n] = (uint8_t)s[n];
+        u->reply[3 + 2 * n] = 0;
+        n++;
+    }
+    u->reply[0] = (uint8_t)(2 + 2 * n);
+    u->reply[1] = 3;
+    return 2 + 2 * n;
+}
+
+static void usbd__configure(uint8_t config)
+{
+    usbd_t *u = &usbd__s;
+    u->config = config;
+    u->out_cur = 0;
+    u->out_pid = 0;
+    u->in_pid = 0;
+    u->in_busy = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(1)) = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_IN_BUF(1)) = 0;
+    if (!config) {
+        USBD_DPRAM32(USB_DPRAM_EP_OUT_CTRL(1)) = 0;
+        USBD_DPRAM32(USB_DPRAM_EP_IN_CTRL(1)) = 0;
+        return;
+    }
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_CTRL(1)) =
+        USB_EP_CTRL_ENABLE | USB_EP_CTRL_INT_PER_BUF | USB_EP_CTRL_TYPE_BULK | USBD_BUF_A;
+    USBD_DPRAM32(USB_DPRAM_EP_IN_CTRL(1)) =
+        USB_EP_CTRL_ENABLE | USB_EP_CTRL_INT_PER_BUF | USB_EP_CTRL_TYPE_BULK | USBD_BUF_IN;
+    usbd__arm(USB_DPRAM_EP_OUT_BUF(1), USBD_EP1_MPS, 0, 0);
+}
+
+static void usbd__setup(void)
+{
+    usbd_t *u = &usbd__s;
+    usbd_setup_t s;
+    volatile uint8_t *p = USBD_DPRAM8(USB_DPRAM_SETUP);
+    uint32_t n;
+    int r;
+
+    s.bmRequestType = p[0];
+    s.bRequest = p[1];
+    s.wValue = (uint16_t)(p[2] | p[3] << 8);
+    s.wIndex = (uint16_t)(p[4] | p[5] << 8);
+    s.wLength = (uint16_t)(p[6] | p[7] << 8);
+    /* a SETUP cancels whatever EP0 was doing, and any stall */
+    RP_REG(USB_EP_STALL_ARM) = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_IN_BUF(0)) = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(0)) = 0;
+    u->ep0_pid = 1;
+    u->set_addr = 0;
+
+    if ((s.bmRequestType & 0x60u) == 0x40u) { /* vendor */
+        if (s.bmRequestType & 0x80u) {
+            uint16_t cap = s.wLength < sizeof u->reply ? s.wLength : (uint16_t)sizeof u->reply;
+            r = u->cls->vendor ? u->cls->vendor(&s, u->reply, cap) : -1;
+            if (r < 0)
+                usbd__ep0_stall();
+            else
+                usbd__ep0_reply((uint32_t)r, s.wLength);
+        } else if (s.wLength == 0) {
+            r = u->cls->vendor ? u->cls->vendor(&s, 0, 0) : -1;
+            if (r < 0)
+                usbd__ep0_stall();
+            else
+                usbd__ep0_status_in();
+        } else {
+            usbd__ep0_stall(); /* no vendor request carries OUT data */
+        }
+        return;
+    }
+    if ((s.bmRequestType & 0x60u) != 0) {
+        usbd__ep0_stall(); /* class requests: none */
+        return;
+    }
+    switch (s.bRequest) {
+    case 0: /* GET_STATUS: not self-powered, no remote wakeup, no halted endpoint */
+        if (!(s.bmRequestType & 0x80u)) {
+            usbd__ep0_stall();
+            return;
+        }
+        u->reply[0] = 0, u->reply[1] = 0;
+        usbd__ep0_reply(2, s.wLength);
+        return;
+    case 1: /* CLEAR_FEATURE */
+    case 3: /* SET_FEATURE */
+        if ((s.bmRequestType & 0x1fu) == 2u && s.wValue == 0) { /* ENDPOINT_HALT */
+            if (s.bRequest == 1 && (s.wIndex & 0x7fu) == 1u) {
+                if (s.wIndex & 0x80u)
+                    u->in_pid = 0;
+                else
+                    u->out_pid = 0; /* the next packet into the armed buffer is DATA0 */
+            }
+            usbd__ep0_status_in();
+        } else if ((s.bmRequestType & 0x1fu) == 0u && s.wValue == 1) { /* DEVICE_REMOTE_WAKEUP */
+            usbd__ep0_status_in();
+        } else {
+            usbd__ep0_stall();
+        }
+        return;
+    case 5: /* SET_ADDRESS: takes effect after the status stage */
+        u->addr_pending = (uint8_t)(s.wValue & 0x7fu);
+        u->set_addr = 1;
+        usbd__ep0_status_in();
+        return;
+    case 6: /* GET_DESCRIPTOR */
+        switch (s.wValue >> 8) {
+        case 1:
+            memcpy(u->reply, usbd__dev_desc, sizeof usbd__dev_desc);
+            usbd__ep0_reply(sizeof usbd__dev_desc, s.wLength);
+            return;
+        case 2:
+            memcpy(u->reply, usbd__cfg_desc, sizeof usbd__cfg_desc);
+            usbd__ep0_reply(sizeof usbd__cfg_desc, s.wLength);
+            return;
+        case 3:
+            n = usbd__string((uint8_t)(s.wValue & 0xffu));
+            if (!n) {
+                usbd__ep0_stall();
+                return;
+            }
+            usbd__ep0_reply(n, s.wLength);
+            return;
+        default: /* device qualifier (full-speed only device), others */
+            usbd__ep0_stall();
+            return;
+        }
+    case 8: /* GET_CONFIGURATION */
+        u->reply[0] = u->config;
+        usbd__ep0_reply(1, s.wLength);
+        return;
+    case 9: /* SET_CONFIGURATION */
+        if (s.wValue > 1u) {
+            usbd__ep0_stall();
+            return;
+        }
+        usbd__configure((uint8_t)s.wValue);
+        usbd__ep0_status_in();
+        return;
+    case 10: /* GET_INTERFACE */
+        u->reply[0] = 0;
+        usbd__ep0_reply(1, s.wLength);
+        return;
+    case 11: /* SET_INTERFACE: alternate setting 0 only */
+        if (s.wValue != 0) {
+            usbd__ep0_stall();
+            return;
+        }
+        usbd__configure(u->config);
+        usbd__ep0_status_in();
+        return;
+    default:
+        usbd__ep0_stall();
+        return;
+    }
+}
+
+static void usbd__bus_reset(void)
+{
+    usbd_t *u = &usbd__s;
+    RP_REG(USB_SIE_STATUS) = USB_SIE_STATUS_BUS_RESET;
+    RP_REG(USB_ADDR_ENDP) = 0;
+    u->set_addr = 0;
+    u->reply_len = u->reply_off = 0;
+    RP_REG(USB_EP_STALL_ARM) = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_IN_BUF(0)) = 0;
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(0)) = 0;
+    usbd__configure(0);
+    RP_REG(USB_BUFF_STATUS) = 0xffffffffu;
+    if (u->cls->bus_reset)
+        u->cls->bus_reset();
+}
+
+static void usbd__ep1_out(void)
+{
+    usbd_t *u = &usbd__s;
+    uint32_t full = u->out_cur ? USBD_BUF_B : USBD_BUF_A;
+    uint32_t len = USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(1)) & USB_BUF_LEN_MASK;
+    uint8_t tmp[USBD_EP1_MPS];
+    uint32_t i;
+
+    /* arm the other buffer first, then parse this one */
+    u->out_cur ^= 1u;
+    u->out_pid ^= 1u;
+    USBD_DPRAM32(USB_DPRAM_EP_OUT_CTRL(1)) = USB_EP_CTRL_ENABLE | USB_EP_CTRL_INT_PER_BUF |
+                                             USB_EP_CTRL_TYPE_BULK | (u->out_cur ? USBD_BUF_B : USBD_BUF_A);
+    if (len > USBD_EP1_MPS)
+        len = USBD_EP1_MPS;
+    /* word reads from DPRAM, then the bytes leave the buffer before it is re-armed */
+    for (i = 0; i < len; i += 4) {
+        uint32_t w = USBD_DPRAM32(full + i);
+        tmp[i] = (uint8_t)w, tmp[i + 1] = (uint8_t)(w >> 8);
+        tmp[i + 2] = (uint8_t)(w >> 16), tmp[i + 3] = (uint8_t)(w >> 24);
+    }
+    usbd__arm(USB_DPRAM_EP_OUT_BUF(1), USBD_EP1_MPS, u->out_pid, 0);
+    if (u->cls->rx && len)
+        u->cls->rx(tmp, len);
+}
+
+void usbd_poll(void)
+{
+    usbd_t *u = &usbd__s;
+    for (;;) {
+        uint32_t ints = RP_REG(USB_INTS);
+        uint32_t sie = RP_REG(USB_SIE_STATUS);
+        if (!ints)
+            return;
+        if (ints & USB_INT_BUS_RESET) {
+            usbd__bus_reset();
+            continue;
+        }
+        if (ints & USB_INT_ERRORS) {
+            RP_REG(USB_SIE_STATUS) = sie & USB_SIE_STATUS_ERRORS;
+            if (u->cls->usb_error)
+                u->cls->usb_error();
+        }
+        if (ints & USB_INT_SETUP_REQ) {
+            RP_REG(USB_SIE_STATUS) = USB_SIE_STATUS_SETUP_REC;
+            usbd__setup();
+        }
+        if (ints & USB_INT_BUFF_STATUS) {
+            uint32_t bs = RP_REG(USB_BUFF_STATUS);
+            if (bs & 1u) { /* EP0 IN done */
+                RP_REG(USB_BUFF_STATUS) = 1u;
+                if (u->ep0_in_data) {
+                    if (u->reply_off < u->reply_len) {
+                        usbd__ep0_next_in();
+                    } else if (u->ep0_zlp) {
+                        u->ep0_zlp = 0;
+                        usbd__ep0_next_in(); /* zero bytes */
+                    } else {
+                        u->ep0_in_data = 0;
+                        usbd__arm(USB_DPRAM_EP_OUT_BUF(0), 0, 1, 0); /* status stage */
+                    }
+                } else if (u->set_addr) {
+                    RP_REG(USB_ADDR_ENDP) = u->addr_pending;
+                    u->set_addr = 0;
+                }
+            }
+            if (bs & 2u) /* EP0 OUT done: the status stage of an IN request */
+                RP_REG(USB_BUFF_STATUS) = 2u;
+            if (bs & 4u) { /* EP1 IN taken by the host */
+                RP_REG(USB_BUFF_STATUS) = 4u;
+                u->in_busy = 0;
+            }
+            if (bs & 8u) {
+                RP_REG(USB_BUFF_STATUS) = 8u;
+                usbd__ep1_out();
+            }
+            bs &= ~0xfu;
+            if (bs)
+                RP_REG(USB_BUFF_STATUS) = bs; /* endpoints we do not use */
+        }
+    }
+}
+
+int usbd_in_send(const uint8_t *p, uint32_t n)
+{
+    usbd_t *u = &usbd__s;
+    if (!u->config || u->in_busy)
+        return 0;
+    if (n > USBD_EP1_MPS)
+        n = USBD_EP1_MPS;
+    usbd__copy_in(USBD_BUF_IN, p, n);
+    u->in_busy = 1;
+    usbd__arm(USB_DPRAM_EP_IN_BUF(1), n, u->in_pid, 1);
+    u->in_pid ^= 1u;
+    return 1;
+}
+
+int usbd_configured(void)
+{
+    return usbd__s.config != 0;
+}
+
+void usbd_wait(void)
+{
+    hw_wait_irq(IRQ_USBCTRL, USB_INTS, 0xfffffu);
+}
+
+void usbd_init(const usbd_class_t *cls, const char *serial)
+{
+    uint32_t i;
+    usbd_t *u = &usbd__s;
+    memset(u, 0, sizeof *u);
+    u->cls = cls;
+    u->serial = serial;
+    for (i = 0; i < 4096u; i += 4)
+        USBD_DPRAM32(i) = 0;
+    RP_REG(USB_MUXING) = USB_MUXING_TO_PHY | USB_MUXING_SOFTCON;
+    /* no VBUS sense pin on the Pico's USB: force VBUS present */
+    RP_REG(USB_PWR) = USB_PWR_VBUS_DETECT | USB_PWR_VBUS_DETECT_OVERRIDE_EN;
+    RP_REG(USB_MAIN_CTRL) = 1u; /* CONTROLLER_EN, device mode */
+    RP_REG(USB_SIE_CTRL) = USB_SIE_CTRL_EP0_INT_1BUF;
+    RP_REG(USB_INTE) = USB_INT_BUFF_STATUS | USB_INT_BUS_RESET | USB_INT_SETUP_REQ | USB_INT_ERRORS;
+    RP_SET(USB_SIE_CTRL) = USB_SIE_CTRL_PULLUP_EN; /* connect: the host sees us */
+}
