@@ -86,6 +86,8 @@ static_library('plb_freestanding', 'firmware/core/plb.c', 'firmware/core/rld565.
 patchline_exe = executable('patchline', 'src/main.c',
   dependencies : [core_dep], install : true)
 
+subdir('firmware')
+
 if cmocka_dep.found()
   subdir('tests')
 endif

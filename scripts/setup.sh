@@ -3,9 +3,34 @@
 # nothing when everything is present.
 #   scripts/setup.sh          build and test dependencies
 #   scripts/setup.sh --ci     also clang and its runtimes (sanitizers, libFuzzer)
+# Also installs the firmware emulator (rp2040js, pinned in firmware/emu's
+# package-lock.json) with `npm ci` when firmware/emu/node_modules is missing.
 set -eu
+top=$(cd "$(dirname "$0")/.." && pwd)
 
-pkgs="gcc libc6-dev pkg-config meson ninja-build python3 libpng-dev libjson-c-dev libinih-dev libcmocka-dev libusb-1.0-0-dev zlib1g-dev gnuplot-nox parallel umockdev libumockdev-dev"
+# The RP2040 emulator for the firmware tests (npm, exact versions from the lockfile).
+emu_install() {
+    [ -d "$top/firmware/emu/node_modules/rp2040js" ] && return 0
+    if ! command -v npm >/dev/null 2>&1; then
+        echo "setup: npm not found: the firmware emulator tests will be skipped" >&2
+        return 0
+    fi
+    echo "setup: npm ci --prefix firmware/emu (rp2040js)" >&2
+    if ! npm ci --prefix "$top/firmware/emu" --no-audit --no-fund >"$top/firmware/emu/npm-ci.log" 2>&1; then
+        cat "$top/firmware/emu/npm-ci.log" >&2
+        echo "setup: npm ci failed" >&2
+        exit 1
+    fi
+    rm -f "$top/firmware/emu/npm-ci.log"
+}
+
+pkgs="gcc libc6-dev pkg-config meson ninja-build python3 libpng-dev libjson-c-dev libinih-dev libcmocka-dev libusb-1.0-0-dev zlib1g-dev gnuplot-nox parallel umockdev libumockdev-dev gcc-arm-none-eabi libnewlib-arm-none-eabi"
+# Node.js 18 or later for the emulator: Debian's nodejs and npm, unless a node
+# and npm are already there (e.g. NodeSource's nodejs, which bundles npm and
+# conflicts with Debian's npm package).
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    pkgs="$pkgs nodejs npm"
+fi
 if [ "${1:-}" = "--ci" ]; then
     pkgs="$pkgs clang libclang-rt-14-dev"
 fi
@@ -18,7 +43,10 @@ for p in $pkgs; do
         *) missing="$missing $p" ;;
     esac
 done
-[ -z "$missing" ] && exit 0
+if [ -z "$missing" ]; then
+    emu_install
+    exit 0
+fi
 
 if ! command -v apt-get >/dev/null 2>&1; then
     echo "setup: missing packages:$missing (and no apt-get to install them)" >&2
@@ -43,3 +71,4 @@ if ! { $sudo apt-get update -q && $sudo apt-get install -y -q --no-install-recom
     exit 1
 fi
 rm -f "$log"
+emu_install
