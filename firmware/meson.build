@@ -9,6 +9,7 @@ uf2_inc = include_directories('tools')
 
 fw_image = disabler()
 fw_uf2 = disabler()
+fw_targets = [] # what a test of the image depends on
 fw_gcc = find_program('arm-none-eabi-gcc', required : get_option('firmware'))
 if fw_gcc.found()
   find_program('arm-none-eabi-size', required : true)
@@ -28,4 +29,5 @@ if fw_gcc.found()
     input : fw_image, output : 'patchline-board.uf2',
     command : [uf2conv, '@INPUT@', '@OUTPUT@'],
     build_by_default : true)
+  fw_targets = [fw_out, fw_uf2]
 endif

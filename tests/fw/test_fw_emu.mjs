@@ -1,0 +1,268 @@
+// test_fw_emu.mjs - the real RP2040 display-board image in rp2040js, driven
+// through firmware/emu/serve.mjs as a USB host would: enumeration and
+// descriptors, the protocol's control requests, hand-built span streams, the
+// decoded ST7789 panel against the crop/centre rule, malformed streams, bus
+// reset mid-frame. Run by meson (suite fw_emu); exits 77 (skip) when the
+// image or rp2040js is not there.
+import { test, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync, mkdtempSync, writeFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { Runner } from './runner.mjs';
+import { FMT, encodeFrame, expectedPanel, frameShown, msg, rng, bg565 } from './plproto.mjs';
+import { crc32 } from '../../firmware/emu/crc32.mjs';
+
+const { PL_FW_IMAGE: image, PL_EMU_SERVE: serve, PL_NODE: node } = process.env;
+if (!image || !serve || !node) {
+  console.log('SKIP: PL_FW_IMAGE/PL_EMU_SERVE/PL_NODE not set (no arm-none-eabi-gcc, or no firmware/emu/node_modules: run scripts/setup.sh)');
+  process.exit(77);
+}
+
+const PW = 240, PH = 240; // the default fw_panel
+const tmp = mkdtempSync(join(tmpdir(), 'pl-fw-'));
+const r = new Runner(node, serve, image);
+const ready = await r.next();
+after(async () => { await r.close(); rmSync(tmp, { recursive: true, force: true }); });
+
+const h2 = (n) => n.toString(16).padStart(2, '0');
+const setup = (bm, req, val, idx, len) =>
+  [bm, req, val & 0xff, val >> 8, idx & 0xff, idx >> 8, len & 0xff, len >> 8].map(h2).join('');
+const bytes = (hexs) => (hexs === '-' ? new Uint8Array(0) : new Uint8Array(Buffer.from(hexs, 'hex')));
+const u32 = (b, o) => (b[o] | (b[o + 1] << 8) | (b[o + 2] << 16) | (b[o + 3] << 24)) >>> 0;
+const u16 = (b, o) => b[o] | (b[o + 1] << 8);
+
+async function status() {
+  const b = bytes(await r.ok(`CTRL ${setup(0xc1, 2, 0, 0, 52)} -`));
+  assert.equal(b.length, 52);
+  return { frames: u32(b, 0), crc: u32(b, 4), errors: Array.from({ length: 10 }, (_, i) => u32(b, 8 + 4 * i)), last: u16(b, 48) };
+}
+async function counters() {
+  const b = bytes(await r.ok(`CTRL ${setup(0xc1, 4, 0, 0, 16)} -`));
+  assert.equal(b.length, 16);
+  return { bytes: u32(b, 0), begun: u32(b, 4), resets: u32(b, 8), usbErrors: u32(b, 12) };
+}
+async function send(data) {
+  for (let o = 0; o < data.length; o += 16384) {
+    const part = data.subarray(o, o + 16384);
+    assert.equal(await r.ok(`BULKOUT 1 ${Buffer.from(part).toString('hex')}`), String(part.length));
+  }
+}
+async function panel() {
+  const path = join(tmp, 'panel.raw');
+  const [w, h, crc] = (await r.ok(`PANEL ${path}`)).split(' ');
+  const raw = readFileSync(path);
+  assert.equal(Number(w), PW);
+  assert.equal(Number(h), PH);
+  assert.equal(raw.length, PW * PH * 2);
+  assert.equal(crc, crc32(raw).toString(16).padStart(8, '0'));
+  return new Uint16Array(raw.buffer, raw.byteOffset, raw.length / 2);
+}
+function samePanel(got, want, what) {
+  for (let i = 0; i < want.length; i++) {
+    if (got[i] !== want[i]) {
+      assert.fail(`${what}: panel pixel (${i % PW}, ${Math.floor(i / PW)}) is 0x${got[i].toString(16)}, expected 0x${want[i].toString(16)}`);
+    }
+  }
+}
+async function lcdErrors() {
+  return Number(/errors=(\d+)/.exec(await r.ok('LCD'))[1]);
+}
+
+// A frame with random spans: every `step`-th row, spans at pseudo-random x.
+function randomFrame(seed, width, height, format, { step = 1, frame = 1 } = {}) {
+  const rnd = rng(seed);
+  const lines = [];
+  for (let y = 0; y < height; y += step) {
+    const spans = [];
+    let x = rnd() % 8;
+    while (x < width) {
+      const len = Math.min(width - x, 1 + (rnd() % 40));
+      const px = Array.from({ length: len }, () => (format === FMT.RGB565 ? rnd() & 0xffff : [rnd() & 0xff, rnd() & 0xff, rnd() & 0xff]));
+      spans.push({ x, px });
+      x += len + (rnd() % 20);
+    }
+    lines.push({ y, spans });
+  }
+  return { frame, width, height, format, background: rnd() & 0xffffff, lines };
+}
+
+test('READY: the runner enumerated the board; descriptors as CONTRACT 2 says', () => {
+  const f = ready.split(' ');
+  assert.equal(f[0], 'READY', ready + r.stderr);
+  const dev = bytes(f[1]), cfg = bytes(f[2]);
+  assert.equal(dev.length, 18);
+  assert.equal(u16(dev, 8), 0x1209);
+  assert.equal(u16(dev, 10), 0x0001);
+  assert.equal(dev[7], 64);
+  assert.deepEqual([dev[14], dev[15], dev[16]], [1, 2, 3]); // string indices
+  assert.equal(u16(cfg, 2), cfg.length);
+  assert.equal(cfg[9 + 5], 0xff); // interface class: vendor
+  assert.deepEqual(Array.from(cfg.subarray(18, 32)), [7, 5, 0x01, 2, 64, 0, 0, 7, 5, 0x81, 2, 64, 0, 0]);
+});
+
+test('string descriptors: language, manufacturer, product, emulation serial', async () => {
+  const str = async (i) => {
+    const b = bytes(await r.ok(`CTRL ${setup(0x80, 6, 0x0300 | i, 0x0409, 255)} -`));
+    assert.equal(b[0], b.length);
+    assert.equal(b[1], 3);
+    return b;
+  };
+  assert.deepEqual(Array.from(await str(0)), [4, 3, 0x09, 0x04]);
+  const text = (b) => Buffer.from(b.subarray(2)).toString('utf16le');
+  assert.equal(text(await str(1)), 'patchline');
+  assert.equal(text(await str(2)), 'patchline display board');
+  assert.equal(text(await str(3)), 'EMU00000000');
+  // a short read gets the first bytes only
+  const part = bytes(await r.ok(`CTRL ${setup(0x80, 6, 0x0302, 0x0409, 6)} -`));
+  assert.deepEqual(Array.from(part), [48, 3, 0x70, 0, 0x61, 0]);
+});
+
+test('GET_INFO, GET_STATUS and GET_COUNTERS before any frame; unknown requests stall', async () => {
+  const info = bytes(await r.ok(`CTRL ${setup(0xc1, 1, 0, 0, 20)} -`));
+  assert.equal(u32(info, 0), 0x31424c50);
+  assert.equal(u16(info, 4), 1);
+  assert.deepEqual([u16(info, 6), u16(info, 8)], [1024, 1024]);
+  assert.equal(info[10], 3); // RGB565 and RGB888
+  assert.equal(info[11], 1); // RLD565
+  assert.equal(u32(info, 12), 16384);
+  const s = await status();
+  assert.equal(s.frames, 0);
+  assert.deepEqual(s.errors, new Array(10).fill(0));
+  const before = await counters();
+  assert.equal(before.bytes, 0);
+  assert.equal(before.resets, 1); // the runner's reset before enumerating
+  assert.equal(await r.req(`CTRL ${setup(0xc1, 0x63, 0, 0, 8)} -`), 'STALL');
+  assert.equal(await r.req(`CTRL ${setup(0x80, 6, 0x0309, 0x0409, 255)} -`), 'STALL'); // no string 9
+  assert.equal(await r.req(`CTRL ${setup(0x41, 1, 0, 0, 0)} -`), 'STALL'); // GET_INFO the wrong way
+  assert.equal((await counters()).usbErrors, before.usbErrors + 3);
+  // standard requests still work after a stall
+  assert.equal(await r.ok(`CTRL ${setup(0x80, 8, 0, 0, 1)} -`), '01'); // GET_CONFIGURATION
+  assert.equal(await r.ok(`CTRL ${setup(0x80, 0, 0, 0, 2)} -`), '0000'); // GET_STATUS (device)
+});
+
+test('the panel is black before any frame', async () => {
+  const p = await panel();
+  assert.ok(p.every((v) => v === 0));
+});
+
+test('a small RGB565 frame is centred on its background', async () => {
+  const f = randomFrame(7, 100, 60, FMT.RGB565, { step: 3 });
+  const s0 = await status();
+  await send(encodeFrame(f));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1);
+  assert.equal(s.crc, crc32(frameShown(f)));
+  const p = await panel();
+  samePanel(p, expectedPanel(f, PW, PH), '100x60 centred');
+  // the rule itself, spelled out: offset floor((240 - 100) / 2) = 70, floor((240 - 60) / 2) = 90
+  assert.equal(p[0], bg565(f.background));
+  const sp = f.lines[0].spans[0];
+  assert.equal(p[90 * PW + 70 + sp.x], sp.px[0]);
+  assert.equal(await lcdErrors(), 0);
+});
+
+test('a large RGB888 frame shows its centre, truncated to RGB565', async () => {
+  const f = randomFrame(11, 301, 250, FMT.RGB888, { step: 2, frame: 2 });
+  const s0 = await status();
+  await send(encodeFrame(f));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1, JSON.stringify(s));
+  assert.equal(s.crc, crc32(frameShown(f)));
+  samePanel(await panel(), expectedPanel(f, PW, PH), '301x250 cropped');
+  assert.equal(await lcdErrors(), 0);
+});
+
+test('a full 240x240 frame in 16 KiB transfers; status on bulk IN 0x81', async () => {
+  const f = randomFrame(3, 240, 240, FMT.RGB565, { frame: 3 });
+  const data = encodeFrame(f);
+  const c0 = await counters();
+  await send(data);
+  const c = await counters();
+  assert.equal(c.bytes - c0.bytes, data.length);
+  assert.equal(c.begun - c0.begun, 1);
+  samePanel(await panel(), expectedPanel(f, PW, PH), '240x240');
+  // the board posts its status after each frame on bulk IN 0x81
+  const s = await status();
+  let last = null;
+  for (;;) {
+    const rep = await r.req('BULKIN 1 64');
+    if (rep === 'TIMEOUT') break;
+    last = bytes(rep.slice(3));
+  }
+  assert.ok(last, 'a status packet on bulk IN');
+  assert.equal(last.length, 52);
+  assert.equal(u32(last, 0), s.frames);
+  assert.equal(u32(last, 4), s.crc);
+});
+
+test('a malformed stream is counted; the next frame is shown correctly', async () => {
+  const s0 = await status();
+  const junk = new Uint8Array(37).fill(0xaa);
+  const badType = new Uint8Array(msg(9, []));
+  const endNoBegin = new Uint8Array(msg(4, [1, 2, 3, 4]));
+  const f = randomFrame(5, 200, 230, FMT.RGB565, { step: 5, frame: 4 });
+  const wrongCrc = encodeFrame(f, { crc: 0x12345678 });
+  await send(new Uint8Array([...badType, ...endNoBegin, ...junk, ...wrongCrc]));
+  const s1 = await status();
+  assert.equal(s1.frames, s0.frames, 'a frame with a wrong CRC is not counted as shown');
+  assert.ok(s1.errors[0] >= s0.errors[0] + 37, 'junk bytes skipped');
+  assert.equal(s1.errors[1], s0.errors[1] + 1, 'one loss of sync');
+  assert.equal(s1.errors[2], s0.errors[2] + 1, 'unknown type');
+  assert.equal(s1.errors[6], s0.errors[6] + 1, 'FRAME_END without FRAME_BEGIN');
+  assert.equal(s1.errors[9], s0.errors[9] + 1, 'CRC');
+  const g = randomFrame(6, 239, 241, FMT.RGB565, { step: 1, frame: 5 });
+  await send(encodeFrame(g));
+  const s2 = await status();
+  assert.equal(s2.frames, s1.frames + 1);
+  assert.equal(s2.crc, crc32(frameShown(g)));
+  samePanel(await panel(), expectedPanel(g, PW, PH), 'after a malformed stream');
+});
+
+test('a bus reset mid-frame: re-enumerated, partial frame dropped, next frame correct', async () => {
+  const f = randomFrame(8, 240, 240, FMT.RGB565, { frame: 6 });
+  const data = encodeFrame(f);
+  const s0 = await status();
+  const c0 = await counters();
+  // stop inside a SPAN's pixels, half-way through the frame
+  await send(data.subarray(0, Math.floor(data.length / 2) + 3));
+  assert.equal(await r.ok('RESET'), '');
+  const c1 = await counters();
+  assert.equal(c1.resets, c0.resets + 1);
+  const p = await panel();
+  const want = expectedPanel(f, PW, PH);
+  samePanel(p.subarray(0, PW * 40), want.subarray(0, PW * 40), 'the first rows of the cut frame');
+  const g = randomFrame(9, 240, 240, FMT.RGB565, { step: 2, frame: 7 });
+  await send(encodeFrame(g));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1);
+  assert.equal(s.crc, crc32(frameShown(g)));
+  samePanel(await panel(), expectedPanel(g, PW, PH), 'after a bus reset');
+  assert.equal(await lcdErrors(), 0);
+});
+
+test('the RESET request clears status and counters', async () => {
+  assert.equal(await r.ok(`CTRL ${setup(0x41, 3, 0, 0, 0)} -`), '-');
+  const s = await status();
+  assert.equal(s.frames, 0);
+  assert.deepEqual(s.errors, new Array(10).fill(0));
+  const c = await counters();
+  assert.deepEqual([c.bytes, c.begun, c.resets, c.usbErrors], [0, 0, 0, 0]);
+  const m = /cmds=(\d+) ramwr_bytes=(\d+) windows=(\d+) errors=(\d+) inits=(\d+)/.exec(await r.ok('LCD'));
+  assert.ok(m);
+  assert.equal(Number(m[5]), 1, 'one init sequence');
+  assert.ok(Number(m[2]) > PW * PH * 2 * 6, 'the frames went through RAMWR');
+  assert.ok(Number(await r.ok('CYCLES')) > 0);
+});
+
+test('serve.mjs refuses a missing or foreign image clearly', async () => {
+  const bad = join(tmp, 'not-an-image.bin');
+  writeFileSync(bad, new Uint8Array(512).fill(7));
+  for (const [path, want] of [[join(tmp, 'missing.bin'), /missing\.bin/], [bad, /PLBD/]]) {
+    const x = new Runner(node, serve, path);
+    const line = await x.next();
+    assert.match(line, /^FAIL /);
+    assert.match(line, want);
+    assert.equal(await x.exited, 1);
+  }
+});
