@@ -8,3 +8,12 @@ bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_de
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
+
+# The RP2040 board image in rp2040js (issue 7): CPU cycles per received byte
+# and per frame, and whether 133 MHz keeps up with full-speed USB.
+fw_node = find_program('node', 'nodejs', required : false)
+if fw_targets.length() > 0 and fw_node.found() and import('fs').exists(
+    meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js' / 'package.json')
+  benchmark('fw_cycles', fw_node, args : [meson.current_source_dir() / 'fw_cycles.mjs', fw_image.full_path()],
+    depends : fw_targets, timeout : 600)
+endif

@@ -50,8 +50,14 @@ export class Board {
     this.spiStrayBytes = 0;
     const spi = mcu.spi[0];
     spi.onTransmit = (value) => {
-      if (mcu.gpio[PIN.CS].outputValue) this.lcd.errors++; // CS high: the panel does not listen
-      else this.lcd.byte(value, mcu.gpio[PIN.DC].outputValue);
+      // 16-bit frames go out MSB first: two bytes on the wire
+      const n = spi.dataBits > 8 ? 2 : 1;
+      if (mcu.gpio[PIN.CS].outputValue) this.lcd.errors += n; // CS high: the panel does not listen
+      else {
+        const dc = mcu.gpio[PIN.DC].outputValue;
+        if (n === 2) this.lcd.byte(value >> 8, dc);
+        this.lcd.byte(value, dc);
+      }
       spi.completeTransmit(0);
     };
     let cs = true;

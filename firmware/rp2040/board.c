@@ -79,9 +79,8 @@ static void board__pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, 
 {
     board_t *b = ctx;
     uint32_t bpp = b->format == PLP_FMT_RGB888 ? 3u : 2u;
-    int32_t fy = (int32_t)y - b->src_y, i0, i1, i, px0, py;
-    uint16_t buf[32];
-    uint32_t k = 0;
+    int32_t fy = (int32_t)y - b->src_y, i0, i1, px0, py;
+    const uint8_t *p, *end;
 
     if (fy < 0 || fy >= b->vis_h)
         return;
@@ -99,18 +98,16 @@ static void board__pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, 
         board__close(b);
         st_window((uint16_t)px0, (uint16_t)py, PLB_PANEL_W - 1, (uint16_t)py);
     }
-    for (i = i0; i < i1; i++) {
-        const uint8_t *p = px + (uint32_t)i * bpp;
-        if (bpp == 2)
-            buf[k++] = (uint16_t)(p[0] | p[1] << 8);
-        else
-            buf[k++] = (uint16_t)((p[0] >> 3) << 11 | (p[1] >> 2) << 5 | (p[2] >> 3));
-        if (k == 32) {
-            st_put565(buf, k);
-            k = 0;
-        }
+    st_pixels();
+    p = px + (uint32_t)i0 * bpp;
+    end = px + (uint32_t)i1 * bpp;
+    if (bpp == 2) {
+        for (; p < end; p += 2)
+            st_push565((uint32_t)p[0] | (uint32_t)p[1] << 8);
+    } else {
+        for (; p < end; p += 3) /* RGB888 to RGB565 by truncation */
+            st_push565((uint32_t)(p[0] >> 3) << 11 | (uint32_t)(p[1] >> 2) << 5 | (uint32_t)(p[2] >> 3));
     }
-    st_put565(buf, k);
     b->cur_y = py;
     b->cur_x = px0 + (i1 - i0);
 }

@@ -76,6 +76,10 @@
 #define SIO_GPIO_OUT_SET (SIO_BASE + 0x14u)
 #define SIO_GPIO_OUT_CLR (SIO_BASE + 0x18u)
 #define SIO_GPIO_OE_SET (SIO_BASE + 0x24u)
+#define SIO_DIV_UDIVIDEND (SIO_BASE + 0x60u)
+#define SIO_DIV_UDIVISOR (SIO_BASE + 0x64u)
+#define SIO_DIV_QUOTIENT (SIO_BASE + 0x70u)
+#define SIO_DIV_REMAINDER (SIO_BASE + 0x74u)
 
 /* ---- 4.4 SPI (ARM PL022) ---- */
 #define SPI0_BASE 0x4003c000u

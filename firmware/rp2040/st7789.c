@@ -13,7 +13,10 @@
  *
  * A command is a byte with DC low; its parameters follow with DC high. The
  * SPI FIFO is drained (BSY clear) before DC changes. CS stays low from a
- * window to st_end().
+ * window to st_end(). Pixels go out as 16-bit SPI frames (MSB first: the
+ * same bytes as two 8-bit frames, high byte first) to halve the FIFO writes;
+ * commands and parameters as 8-bit frames. The frame size is changed with the
+ * SPI disabled and idle (PL022 TRM 3.3.1).
  */
 #include "st7789.h"
 
@@ -31,6 +34,8 @@
 #define ST_MADCTL 0x36u
 #define ST_COLMOD 0x3Au
 
+static uint32_t st__bits = 8; /* current SPI frame size */
+
 static void st__drain(void)
 {
     while (RP_REG(SPI_SR(SPI0_BASE)) & SPI_SR_BSY) {
@@ -41,7 +46,18 @@ static void st__drain(void)
     RP_REG(SPI_ICR(SPI0_BASE)) = 1u;
 }
 
-static inline void st__byte(uint32_t v)
+static void st__frame_bits(uint32_t bits)
+{
+    if (bits == st__bits)
+        return;
+    st__drain();
+    RP_REG(SPI_CR1(SPI0_BASE)) = 0;
+    RP_REG(SPI_CR0(SPI0_BASE)) = PLB_SPI_SCR << 8 | (bits - 1u); /* mode 0, Motorola */
+    RP_REG(SPI_CR1(SPI0_BASE)) = SPI_CR1_SSE;
+    st__bits = bits;
+}
+
+static inline __attribute__((always_inline)) void st__byte(uint32_t v)
 {
     while (!(RP_REG(SPI_SR(SPI0_BASE)) & SPI_SR_TNF)) {
     }
@@ -50,6 +66,7 @@ static inline void st__byte(uint32_t v)
 
 static void st__cmd(uint8_t cmd, const uint8_t *arg, uint32_t n)
 {
+    st__frame_bits(8);
     st__drain();
     hw_gpio_put(PLB_PIN_CS, 0);
     hw_gpio_put(PLB_PIN_DC, 0);
@@ -74,21 +91,23 @@ void st_window(uint16_t x0, uint16_t y0, uint16_t x1, uint16_t y1)
     st__cmd(ST_RAMWR, 0, 0);
 }
 
+void st_pixels(void)
+{
+    st__frame_bits(16);
+}
+
 void st_put565(const uint16_t *px, uint32_t n)
 {
-    while (n--) {
-        uint32_t c = *px++;
-        st__byte(c >> 8);
-        st__byte(c & 0xffu);
-    }
+    st__frame_bits(16);
+    while (n--)
+        st__byte(*px++);
 }
 
 void st_fill565(uint16_t c, uint32_t n)
 {
-    while (n--) {
-        st__byte((uint32_t)c >> 8);
-        st__byte((uint32_t)c & 0xffu);
-    }
+    st__frame_bits(16);
+    while (n--)
+        st__byte(c);
 }
 
 void st_end(void)

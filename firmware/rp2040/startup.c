@@ -24,9 +24,44 @@ void *memcpy(void *restrict d, const void *restrict s, size_t n)
 {
     uint8_t *dp = d;
     const uint8_t *sp = s;
+    if ((((uintptr_t)dp | (uintptr_t)sp) & 3u) == 0) {
+        for (; n >= 4; n -= 4, dp += 4, sp += 4)
+            *(uint32_t *)(void *)dp = *(const uint32_t *)(const void *)sp;
+    }
     while (n--)
         *dp++ = *sp++;
     return d;
+}
+
+/* Unsigned division on the SIO's hardware divider (datasheet 2.3.1.5: write
+ * dividend then divisor, the result is ready 8 cycles later; read the
+ * remainder before the quotient). Our interrupt handlers never divide, so
+ * the divider needs no saving. Division by zero is not used by the image. */
+unsigned __aeabi_uidiv(unsigned a, unsigned b);
+uint64_t __aeabi_uidivmod(unsigned a, unsigned b);
+
+static inline __attribute__((always_inline)) void hw__div(unsigned a, unsigned b, unsigned *q, unsigned *r)
+{
+    RP_REG(SIO_DIV_UDIVIDEND) = a;
+    RP_REG(SIO_DIV_UDIVISOR) = b;
+    __asm__ volatile("b 1f\n1: b 1f\n1: b 1f\n1: b 1f\n1:" ::: "memory"); /* 8 cycles */
+    *r = RP_REG(SIO_DIV_REMAINDER);
+    *q = RP_REG(SIO_DIV_QUOTIENT);
+}
+
+unsigned __aeabi_uidiv(unsigned a, unsigned b)
+{
+    unsigned q, r;
+    hw__div(a, b, &q, &r);
+    return q;
+}
+
+/* quotient in r0, remainder in r1 (a 64-bit return value, low word first) */
+uint64_t __aeabi_uidivmod(unsigned a, unsigned b)
+{
+    unsigned q, r;
+    hw__div(a, b, &q, &r);
+    return (uint64_t)r << 32 | q;
 }
 
 void *memset(void *d, int c, size_t n)

@@ -1,0 +1,77 @@
+// fw_cycles.mjs - how many RP2040 CPU cycles the display-board firmware
+// spends per received byte and per frame, counted by rp2040js (the Cortex-M0+
+// model counts instruction cycles; a core sleeping in WFI counts none), and
+// whether a 133 MHz RP2040 keeps up with full-speed USB.
+//   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin
+// (meson test -C build --benchmark fw_cycles -v)
+import { readFileSync } from 'node:fs';
+import { Board } from '../firmware/emu/board.mjs';
+import { UsbHost } from '../firmware/emu/usbhost.mjs';
+import { FMT, encodeFrame, rng } from '../tests/fw/plproto.mjs';
+
+const path = process.argv[2] ?? process.env.PL_FW_IMAGE;
+if (!path) {
+  console.error('usage: node bench/fw_cycles.mjs <patchline-board.bin>');
+  process.exit(2);
+}
+const HZ = 133e6;
+const FS_MAX = 19 * 64 * 1000; // bytes/s: 19 bulk packets of 64 bytes per 1 ms frame
+const FS_REAL = 1.0e6;         // what hosts deliver in practice
+const SCK = 133e6 / 4;         // the image's SPI0 clock (panel.h): 33.25 MHz
+
+const board = new Board(new Uint8Array(readFileSync(path)));
+const host = new UsbHost(board, { budgetNs: 2e9 });
+if (!host.waitEnabled(3e9) || !host.busReset()) throw new Error(`board did not come up ${board.fault ?? ''}`);
+host.enumerate();
+const { width: PW, height: PH } = board.desc;
+
+// A frame of w x h with every pixel in spans of `run` pixels (random colours).
+function frame(seed, w, h, format, run) {
+  const rnd = rng(seed);
+  const lines = [];
+  for (let y = 0; y < h; y++) {
+    const spans = [];
+    for (let x = 0; x < w; x += run) {
+      const n = Math.min(run, w - x);
+      spans.push({ x, px: Array.from({ length: n }, () => (format === FMT.RGB565 ? rnd() & 0xffff : [rnd() & 0xff, rnd() & 0xff, rnd() & 0xff])) });
+    }
+    lines.push({ y, spans });
+  }
+  return { frame: seed, width: w, height: h, format, background: 0x102030, lines };
+}
+
+function measure(name, f) {
+  const data = encodeFrame(f);
+  const c0 = board.cycles, w0 = board.lcd.ramwrBytes;
+  for (let o = 0; o < data.length; o += 16384) {
+    if (host.bulkOut(1, data.subarray(o, o + 16384)) < 0) throw new Error(`${name}: bulk OUT timed out`);
+  }
+  const cycles = board.cycles - c0;
+  // rp2040js completes SPI transfers at once; on silicon the panel bytes take
+  // 8 SCK each, which the CPU overlaps with its work through the 8-deep FIFO
+  const spiMs = ((board.lcd.ramwrBytes - w0) * 8 / SCK) * 1e3;
+  const perByte = cycles / data.length;
+  const bps = HZ / perByte;
+  const row = {
+    name, bytes: data.length, cycles, perByte, msPerFrame: (cycles / HZ) * 1e3,
+    mbps: bps / 1e6, keepsUp: bps >= FS_MAX ? 'yes' : bps >= FS_REAL ? 'at ~1.0 MB/s only' : 'no',
+  };
+  console.log(`${name.padEnd(34)} ${String(row.bytes).padStart(7)} B  ${String(cycles).padStart(9)} cycles  ` +
+    `${perByte.toFixed(1).padStart(6)} cycles/B  ${row.msPerFrame.toFixed(1).padStart(6)} ms/frame @133MHz  ` +
+    `${row.mbps.toFixed(2).padStart(5)} MB/s  keeps up with FS USB: ${row.keepsUp}  ` +
+    `(wire at 1.0 MB/s: ${(data.length / FS_REAL * 1e3).toFixed(1)} ms; SPI at 33.25 MHz: ${spiMs.toFixed(1)} ms)`);
+  return row;
+}
+
+console.log(`panel ${PW}x${PH}; full-speed USB bulk: ${(FS_MAX / 1e6).toFixed(3)} MB/s at most, ~${FS_REAL / 1e6} MB/s in practice`);
+const rows = [
+  measure(`${PW}x${PH} RGB565, one span per line`, frame(1, PW, PH, FMT.RGB565, PW)),
+  measure(`${PW}x${PH} RGB565, spans of 16 px`, frame(2, PW, PH, FMT.RGB565, 16)),
+  measure(`${PW}x${PH} RGB888, one span per line`, frame(3, PW, PH, FMT.RGB888, PW)),
+  measure('256x256 RGB565 (cropped), one span', frame(4, 256, 256, FMT.RGB565, 256)),
+];
+const idle = board.cycles;
+host.run(() => false, 100e6);
+console.log(`idle: ${board.cycles - idle} cycles in 100 ms with no traffic (the main loop sleeps in WFI)`);
+const worst = Math.max(...rows.map((r) => r.perByte));
+console.log(`fw_cycles: worst ${worst.toFixed(1)} cycles/byte -> ${(HZ / worst / 1e6).toFixed(2)} MB/s at 133 MHz vs ${(FS_MAX / 1e6).toFixed(3)} MB/s full-speed: ${HZ / worst >= FS_MAX ? 'keeps up' : 'does not keep up'}`);
