@@ -12,6 +12,7 @@ import { join } from 'node:path';
 import { Runner } from './runner.mjs';
 import { FMT, encodeFrame, expectedPanel, frameShown, msg, rng, bg565 } from './plproto.mjs';
 import { crc32 } from '../../firmware/emu/crc32.mjs';
+import { readBoardDesc } from '../../firmware/emu/board.mjs';
 
 const { PL_FW_IMAGE: image, PL_EMU_SERVE: serve, PL_NODE: node } = process.env;
 if (!image || !serve || !node) {
@@ -19,7 +20,8 @@ if (!image || !serve || !node) {
   process.exit(77);
 }
 
-const PW = 240, PH = 240; // the default fw_panel
+// the panel the image was built for (fw_panel), from its board descriptor
+const { width: PW, height: PH } = readBoardDesc(new Uint8Array(readFileSync(image)));
 const tmp = mkdtempSync(join(tmpdir(), 'pl-fw-'));
 const r = new Runner(node, serve, image);
 const ready = await r.next();
@@ -147,7 +149,7 @@ test('the panel is black before any frame', async () => {
 });
 
 test('a small RGB565 frame is centred on its background', async () => {
-  const f = randomFrame(7, 100, 60, FMT.RGB565, { step: 3 });
+  const f = randomFrame(7, 100, 60, FMT.RGB565, { step: 3 }); // smaller than every fw_panel
   const s0 = await status();
   await send(encodeFrame(f));
   const s = await status();
@@ -155,33 +157,33 @@ test('a small RGB565 frame is centred on its background', async () => {
   assert.equal(s.crc, crc32(frameShown(f)));
   const p = await panel();
   samePanel(p, expectedPanel(f, PW, PH), '100x60 centred');
-  // the rule itself, spelled out: offset floor((240 - 100) / 2) = 70, floor((240 - 60) / 2) = 90
+  // the rule itself, spelled out: offsets floor((P - F) / 2), e.g. 70 and 90 on 240x240
   assert.equal(p[0], bg565(f.background));
   const sp = f.lines[0].spans[0];
-  assert.equal(p[90 * PW + 70 + sp.x], sp.px[0]);
+  assert.equal(p[Math.floor((PH - 60) / 2) * PW + Math.floor((PW - 100) / 2) + sp.x], sp.px[0]);
   assert.equal(await lcdErrors(), 0);
 });
 
 test('a large RGB888 frame shows its centre, truncated to RGB565', async () => {
-  const f = randomFrame(11, 301, 250, FMT.RGB888, { step: 2, frame: 2 });
+  const f = randomFrame(11, 341, 250, FMT.RGB888, { step: 2, frame: 2 }); // larger than every fw_panel
   const s0 = await status();
   await send(encodeFrame(f));
   const s = await status();
   assert.equal(s.frames, s0.frames + 1, JSON.stringify(s));
   assert.equal(s.crc, crc32(frameShown(f)));
-  samePanel(await panel(), expectedPanel(f, PW, PH), '301x250 cropped');
+  samePanel(await panel(), expectedPanel(f, PW, PH), '341x250 cropped');
   assert.equal(await lcdErrors(), 0);
 });
 
-test('a full 240x240 frame in 16 KiB transfers; status on bulk IN 0x81', async () => {
-  const f = randomFrame(3, 240, 240, FMT.RGB565, { frame: 3 });
+test('a frame of the panel size in 16 KiB transfers; status on bulk IN 0x81', async () => {
+  const f = randomFrame(3, PW, PH, FMT.RGB565, { frame: 3 });
   const data = encodeFrame(f);
   const c0 = await counters();
   await send(data);
   const c = await counters();
   assert.equal(c.bytes - c0.bytes, data.length);
   assert.equal(c.begun - c0.begun, 1);
-  samePanel(await panel(), expectedPanel(f, PW, PH), '240x240');
+  samePanel(await panel(), expectedPanel(f, PW, PH), 'panel-sized');
   // the board posts its status after each frame on bulk IN 0x81
   const s = await status();
   let last = null;
@@ -211,7 +213,7 @@ test('a malformed stream is counted; the next frame is shown correctly', async (
   assert.equal(s1.errors[2], s0.errors[2] + 1, 'unknown type');
   assert.equal(s1.errors[6], s0.errors[6] + 1, 'FRAME_END without FRAME_BEGIN');
   assert.equal(s1.errors[9], s0.errors[9] + 1, 'CRC');
-  const g = randomFrame(6, 239, 241, FMT.RGB565, { step: 1, frame: 5 });
+  const g = randomFrame(6, PW - 1, PH + 1, FMT.RGB565, { step: 1, frame: 5 }); // odd margins both ways
   await send(encodeFrame(g));
   const s2 = await status();
   assert.equal(s2.frames, s1.frames + 1);
