@@ -61,5 +61,5 @@ test('uf2', executable('test_uf2', 'test_uf2.c', link_with : [ref_lib, uf2_lib],
   env : uf2_env, depends : [uf2conv] + fw_targets)
 if node_prog.found()
   test('fw_emu', node_prog, args : [meson.current_source_dir() / 'fw' / 'test_fw_emu.mjs'],
-    env : test_env, depends : fw_targets, timeout : 300)
+    env : test_env, depends : fw_targets + [patchline_exe], timeout : 300)
 endif

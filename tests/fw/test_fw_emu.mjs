@@ -13,6 +13,8 @@ import { Runner } from './runner.mjs';
 import { FMT, encodeFrame, expectedPanel, frameShown, msg, rng, bg565 } from './plproto.mjs';
 import { crc32 } from '../../firmware/emu/crc32.mjs';
 import { readBoardDesc } from '../../firmware/emu/board.mjs';
+import { decodePng, frameFromRgb } from './png.mjs';
+import { execFileSync } from 'node:child_process';
 
 const { PL_FW_IMAGE: image, PL_EMU_SERVE: serve, PL_NODE: node } = process.env;
 if (!image || !serve || !node) {
@@ -240,6 +242,35 @@ test('a bus reset mid-frame: re-enumerated, partial frame dropped, next frame co
   assert.equal(s.frames, s0.frames + 1);
   assert.equal(s.crc, crc32(frameShown(g)));
   samePanel(await panel(), expectedPanel(g, PW, PH), 'after a bus reset');
+  assert.equal(await lcdErrors(), 0);
+});
+
+test('the golden rtl teapot (256x256) shows bit for bit, cropped to the panel', async (t) => {
+  if (!process.env.PL_CLI) return t.skip('PL_CLI not set');
+  const png = join(tmp, 'teapot.png');
+  // the view and light of tests/test_rtl.c's golden frame
+  execFileSync(process.env.PL_CLI, ['render', 'teapot', '--size', '256x256', '--light', '-0.5,-1,1', '-o', png], { stdio: 'ignore' });
+  const img = decodePng(readFileSync(png));
+  let fnv = 0x811c9dc5;
+  for (const b of img.rgb) fnv = Math.imul(fnv ^ b, 16777619) >>> 0;
+  assert.equal(fnv, 0xac911894, 'the PNG is the golden framebuffer (tests/test_rtl.c)');
+  const f = frameFromRgb(img, { frame: 8 });
+  const s0 = await status();
+  await send(encodeFrame(f));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1);
+  assert.equal(s.crc, crc32(img.rgb), 'the board CRC of the frame is the CRC of the framebuffer');
+  const p = await panel();
+  const ax = (fr, pn) => (fr > pn ? [Math.floor((fr - pn) / 2), 0, pn] : [0, Math.floor((pn - fr) / 2), fr]);
+  const [sx, dx, vw] = ax(256, PW), [sy, dy, vh] = ax(256, PH);
+  const want = new Uint16Array(PW * PH); // black background everywhere else
+  for (let y = 0; y < vh; y++) {
+    for (let x = 0; x < vw; x++) {
+      const i = 3 * ((y + sy) * 256 + x + sx);
+      want[(y + dy) * PW + x + dx] = ((img.rgb[i] >> 3) << 11) | ((img.rgb[i + 1] >> 2) << 5) | (img.rgb[i + 2] >> 3);
+    }
+  }
+  samePanel(p, want, 'golden teapot');
   assert.equal(await lcdErrors(), 0);
 });
 
