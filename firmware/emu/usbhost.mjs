@@ -43,6 +43,8 @@ export class UsbHost {
 
   pump(ep) {
     if (this.armed[ep] < 0 || !this.outQ[ep].length) return;
+    // a halted endpoint (STALL in its buffer control) takes nothing
+    if (ep && this.board.mcu.usbDPRAMView.getUint32(0x84 + 8 * ep, true) & BUF_STALL) return;
     const chunk = this.outQ[ep].shift();
     this.armed[ep] = -1;
     this.outSent[ep] += chunk.length;

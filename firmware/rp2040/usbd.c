@@ -69,6 +69,7 @@ typedef struct usbd {
     uint8_t out_cur;         /* which OUT buffer is armed: 0 = A, 1 = B */
     uint8_t out_pid, in_pid;
     uint8_t in_busy;
+    uint8_t halted;          /* bit 0: EP1 OUT halted, bit 1: EP1 IN halted (SET_FEATURE) */
 } usbd_t;
 
 static usbd_t usbd__s;
@@ -161,6 +162,7 @@ static void usbd__configure(uint8_t config)
     u->out_pid = 0;
     u->in_pid = 0;
     u->in_busy = 0;
+    u->halted = 0;
     USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(1)) = 0;
     USBD_DPRAM32(USB_DPRAM_EP_IN_BUF(1)) = 0;
     if (!config) {
@@ -173,6 +175,32 @@ static void usbd__configure(uint8_t config)
     USBD_DPRAM32(USB_DPRAM_EP_IN_CTRL(1)) =
         USB_EP_CTRL_ENABLE | USB_EP_CTRL_INT_PER_BUF | USB_EP_CTRL_TYPE_BULK | USBD_BUF_IN;
     usbd__arm(USB_DPRAM_EP_OUT_BUF(1), USBD_EP1_MPS, 0, 0);
+}
+
+/* SET_FEATURE / CLEAR_FEATURE(ENDPOINT_HALT) on EP1: a halted endpoint
+ * answers STALL (buffer control STALL bit); clearing it restarts the data
+ * toggle at DATA0 and, for OUT, re-arms the current buffer. */
+static void usbd__halt(int in, int set)
+{
+    usbd_t *u = &usbd__s;
+    uint32_t bit = in ? 2u : 1u;
+    uint32_t bufctl = in ? USB_DPRAM_EP_IN_BUF(1) : USB_DPRAM_EP_OUT_BUF(1);
+    if (set) {
+        u->halted |= (uint8_t)bit;
+        USBD_DPRAM32(bufctl) = USB_BUF_STALL;
+        if (in)
+            u->in_busy = 0;
+        return;
+    }
+    u->halted &= (uint8_t)~bit;
+    USBD_DPRAM32(bufctl) = 0;
+    if (in) {
+        u->in_pid = 0;
+        u->in_busy = 0;
+    } else {
+        u->out_pid = 0;
+        usbd__arm(bufctl, USBD_EP1_MPS, 0, 0);
+    }
 }
 
 static void usbd__setup(void)
@@ -219,22 +247,24 @@ static void usbd__setup(void)
         return;
     }
     switch (s.bRequest) {
-    case 0: /* GET_STATUS: not self-powered, no remote wakeup, no halted endpoint */
+    case 0: /* GET_STATUS: not self-powered, no remote wakeup; an endpoint's halt */
         if (!(s.bmRequestType & 0x80u)) {
             usbd__ep0_stall();
             return;
         }
         u->reply[0] = 0, u->reply[1] = 0;
+        if ((s.bmRequestType & 0x1fu) == 2u && (s.wIndex & 0x7fu) == 1u)
+            u->reply[0] = (u->halted >> (s.wIndex & 0x80u ? 1 : 0)) & 1u;
         usbd__ep0_reply(2, s.wLength);
         return;
     case 1: /* CLEAR_FEATURE */
     case 3: /* SET_FEATURE */
         if ((s.bmRequestType & 0x1fu) == 2u && s.wValue == 0) { /* ENDPOINT_HALT */
-            if (s.bRequest == 1 && (s.wIndex & 0x7fu) == 1u) {
-                if (s.wIndex & 0x80u)
-                    u->in_pid = 0;
-                else
-                    u->out_pid = 0; /* the next packet into the armed buffer is DATA0 */
+            if ((s.wIndex & 0x7fu) == 1u && u->config)
+                usbd__halt((s.wIndex & 0x80u) != 0, s.bRequest == 3);
+            else if ((s.wIndex & 0x7fu) != 0) {
+                usbd__ep0_stall(); /* no such endpoint (or not configured) */
+                return;
             }
             usbd__ep0_status_in();
         } else if ((s.bmRequestType & 0x1fu) == 0u && s.wValue == 1) { /* DEVICE_REMOTE_WAKEUP */
@@ -324,6 +354,8 @@ static void usbd__ep1_out(void)
     uint8_t tmp[USBD_EP1_MPS];
     uint32_t i;
 
+    if (u->halted & 1u)
+        return; /* a packet that raced SET_FEATURE(HALT): dropped */
     /* arm the other buffer first, then parse this one */
     u->out_cur ^= 1u;
     u->out_pid ^= 1u;
@@ -402,7 +434,7 @@ void usbd_poll(void)
 int usbd_in_send(const uint8_t *p, uint32_t n)
 {
     usbd_t *u = &usbd__s;
-    if (!u->config || u->in_busy)
+    if (!u->config || u->in_busy || (u->halted & 2u))
         return 0;
     if (n > USBD_EP1_MPS)
         n = USBD_EP1_MPS;

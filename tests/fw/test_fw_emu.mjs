@@ -274,6 +274,24 @@ test('the golden rtl teapot (256x256) shows bit for bit, cropped to the panel', 
   assert.equal(await lcdErrors(), 0);
 });
 
+test('ENDPOINT_HALT on bulk OUT: halted endpoint takes nothing; CLEAR_FEATURE restores it', async () => {
+  const epStatus = async () => (await r.ok(`CTRL ${setup(0x82, 0, 0, 0x01, 2)} -`));
+  assert.equal(await epStatus(), '0000');
+  assert.equal(await r.ok(`CTRL ${setup(0x02, 3, 0, 0x01, 0)} -`), '-'); // SET_FEATURE(ENDPOINT_HALT)
+  assert.equal(await epStatus(), '0100');
+  const f = randomFrame(12, 64, 48, FMT.RGB565, { frame: 9 });
+  const data = Buffer.from(encodeFrame(f)).toString('hex');
+  assert.equal(await r.req(`BULKOUT 1 ${data}`), 'TIMEOUT');
+  assert.equal(await r.ok(`CTRL ${setup(0x02, 1, 0, 0x01, 0)} -`), '-'); // CLEAR_FEATURE(ENDPOINT_HALT)
+  assert.equal(await epStatus(), '0000');
+  assert.equal(await r.req(`CTRL ${setup(0x02, 3, 0, 0x05, 0)} -`), 'STALL'); // no endpoint 5
+  const s0 = await status();
+  assert.equal(await r.ok(`BULKOUT 1 ${data}`), String(data.length / 2));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1);
+  samePanel(await panel(), expectedPanel(f, PW, PH), 'after CLEAR_FEATURE');
+});
+
 test('the RESET request clears status and counters', async () => {
   assert.equal(await r.ok(`CTRL ${setup(0x41, 3, 0, 0, 0)} -`), '-');
   const s = await status();
