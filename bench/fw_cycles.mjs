@@ -2,14 +2,20 @@
 // spends per received byte and per frame, counted by rp2040js (the Cortex-M0+
 // model counts instruction cycles; a core sleeping in WFI counts none), and
 // whether a 133 MHz RP2040 keeps up with full-speed USB.
-//   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin
-// (meson test -C build --benchmark fw_cycles -v)
+//   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin [--profile <patchline-board.elf>]
+// (meson test -C build --benchmark fw_cycles -v). --profile also prints
+// where the cycles of the first frame go, per function (arm-none-eabi-nm).
 import { readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
 import { Board } from '../firmware/emu/board.mjs';
 import { UsbHost } from '../firmware/emu/usbhost.mjs';
 import { FMT, encodeFrame, rng } from '../tests/fw/plproto.mjs';
 
-const path = process.argv[2] ?? process.env.PL_FW_IMAGE;
+const argv = process.argv.slice(2);
+const pi = argv.indexOf('--profile');
+const elf = pi >= 0 ? argv[pi + 1] : null;
+if (pi >= 0) argv.splice(pi, 2);
+const path = argv[0] ?? process.env.PL_FW_IMAGE;
 if (!path) {
   console.error('usage: node bench/fw_cycles.mjs <patchline-board.bin>');
   process.exit(2);
@@ -40,6 +46,24 @@ function frame(seed, w, h, format, run) {
   return { frame: seed, width: w, height: h, format, background: 0x102030, lines };
 }
 
+// Per-function cycle counts: the PC of every executed instruction, looked up
+// in the ELF's text symbols.
+let prof = null;
+if (elf) {
+  const syms = execFileSync('arm-none-eabi-nm', ['-n', elf], { encoding: 'utf8' }).trim().split('\n')
+    .map((l) => l.split(' ')).filter((f) => f.length === 3 && /^[tT]$/.test(f[1])).map((f) => [parseInt(f[0], 16), f[2]]);
+  const core = board.mcu.core, exec = core.executeInstruction.bind(core);
+  prof = new Map();
+  core.executeInstruction = () => {
+    const pc = core.PC;
+    const c = exec();
+    let lo = 0, hi = syms.length - 1;
+    while (lo < hi) { const m = (lo + hi + 1) >> 1; if (syms[m][0] <= pc) lo = m; else hi = m - 1; }
+    prof.set(syms[lo][1], (prof.get(syms[lo][1]) ?? 0) + c);
+    return c;
+  };
+}
+
 function measure(name, f) {
   const data = encodeFrame(f);
   const c0 = board.cycles, w0 = board.lcd.ramwrBytes;
@@ -64,12 +88,20 @@ function measure(name, f) {
 }
 
 console.log(`panel ${PW}x${PH}; full-speed USB bulk: ${(FS_MAX / 1e6).toFixed(3)} MB/s at most, ~${FS_REAL / 1e6} MB/s in practice`);
-const rows = [
-  measure(`${PW}x${PH} RGB565, one span per line`, frame(1, PW, PH, FMT.RGB565, PW)),
+const rows = [measure(`${PW}x${PH} RGB565, one span per line`, frame(1, PW, PH, FMT.RGB565, PW))];
+if (prof) {
+  const total = [...prof.values()].reduce((a, b) => a + b, 0);
+  for (const [fn, c] of [...prof].sort((a, b) => b[1] - a[1]).slice(0, 12)) {
+    console.log(`  ${fn.padEnd(24)} ${String(c).padStart(9)} cycles ${((100 * c) / total).toFixed(1).padStart(5)} %`);
+  }
+  prof = null;
+  delete board.mcu.core.executeInstruction; // back to the prototype's
+}
+rows.push(
   measure(`${PW}x${PH} RGB565, spans of 16 px`, frame(2, PW, PH, FMT.RGB565, 16)),
   measure(`${PW}x${PH} RGB888, one span per line`, frame(3, PW, PH, FMT.RGB888, PW)),
   measure('256x256 RGB565 (cropped), one span', frame(4, 256, 256, FMT.RGB565, 256)),
-];
+);
 const idle = board.cycles;
 host.run(() => false, 100e6);
 console.log(`idle: ${board.cycles - idle} cycles in 100 ms with no traffic (the main loop sleeps in WFI)`);

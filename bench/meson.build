@@ -14,6 +14,7 @@ benchmark('stream', bench_stream, timeout : 600)
 fw_node = find_program('node', 'nodejs', required : false)
 if fw_targets.length() > 0 and fw_node.found() and import('fs').exists(
     meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js' / 'package.json')
-  benchmark('fw_cycles', fw_node, args : [meson.current_source_dir() / 'fw_cycles.mjs', fw_image.full_path()],
+  benchmark('fw_cycles', fw_node, args : [meson.current_source_dir() / 'fw_cycles.mjs', fw_image.full_path(),
+      '--profile', fw_out[0].full_path()],
     depends : fw_targets, timeout : 600)
 endif
