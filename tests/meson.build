@@ -60,6 +60,7 @@ test('uf2', executable('test_uf2', 'test_uf2.c', link_with : [ref_lib, uf2_lib],
     include_directories : uf2_inc, dependencies : [core_dep, cmocka_dep]),
   env : uf2_env, depends : [uf2conv] + fw_targets)
 if node_prog.found()
+  test('st7789_model', node_prog, args : [meson.current_source_dir() / 'fw' / 'test_st7789.mjs'], timeout : 60)
   test('fw_emu', node_prog, args : [meson.current_source_dir() / 'fw' / 'test_fw_emu.mjs'],
     env : test_env, depends : fw_targets + [patchline_exe], timeout : 300)
 endif

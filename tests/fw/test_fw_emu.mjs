@@ -306,6 +306,21 @@ test('the RESET request clears status and counters', async () => {
   assert.ok(Number(await r.ok('CYCLES')) > 0);
 });
 
+test('malformed requests get ERROR and the runner carries on', async () => {
+  for (const bad of ['FROB', 'CTRL', 'CTRL 0102', 'CTRL zz00000000000000 -', 'CTRL 8006000100001200 abc',
+    'BULKOUT 0 00', 'BULKOUT 1 0', 'BULKOUT x 00', 'BULKIN 1', 'BULKIN 1 -4', 'PANEL', `PANEL ${join(tmp, 'no', 'such', 'dir')}`, '']) {
+    assert.match(await r.req(bad), /^ERROR /, bad);
+  }
+  assert.equal(await r.ok(`CTRL ${setup(0x80, 8, 0, 0, 1)} -`), '01');
+});
+
+test('the runner exits on EOF of stdin', async () => {
+  const x = new Runner(node, serve, image);
+  assert.match(await x.next(), /^READY /);
+  x.proc.stdin.end();
+  assert.equal(await x.exited, 0);
+});
+
 test('serve.mjs refuses a missing or foreign image clearly', async () => {
   const bad = join(tmp, 'not-an-image.bin');
   writeFileSync(bad, new Uint8Array(512).fill(7));
