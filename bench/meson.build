@@ -18,3 +18,21 @@ if fw_targets.length() > 0 and fw_node.found() and import('fs').exists(
       '--profile', fw_out[0].full_path()],
     depends : fw_targets, timeout : 600)
 endif
+
+# The end-to-end stream to the board through libusb, umockdev and the bridge
+# (docs/firmware-e2e.md): wall time, URBs, bytes, and the firmware's CPU cycles
+# per byte and per frame in rp2040js; plb_linedev when the emulator is absent.
+if is_variable('plb_linedev') and is_variable('usb_bridge_lib')
+  fw_e2e_env = environment()
+  fw_e2e_env.set('PL_CLI', patchline_exe.full_path())
+  fw_e2e_env.set('PL_LINEDEV', plb_linedev.full_path())
+  if fw_emu_ready
+    fw_e2e_env.set('PL_NODE', fw_emu_node.full_path())
+    fw_e2e_env.set('PL_EMU_SERVE', fw_emu_serve)
+    fw_e2e_env.set('PL_FW_IMAGE', meson.project_build_root() / 'firmware' / 'patchline-board.bin')
+  endif
+  bench_fw_e2e = executable('bench_fw_e2e', 'bench_fw_e2e.c', link_with : usb_bridge_lib,
+    include_directories : include_directories('../tests'), dependencies : [umockdev_dep])
+  benchmark('fw_e2e', bench_fw_e2e, args : ['3'], env : fw_e2e_env, timeout : 1800,
+    depends : [patchline_exe, plb_linedev])
+endif

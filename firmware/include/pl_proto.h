@@ -94,11 +94,13 @@ enum plp_request {
     PLP_REQ_GET_INFO = 1,   /* IN, plp_info_t */
     PLP_REQ_GET_STATUS = 2, /* IN, plp_status_t */
     PLP_REQ_RESET = 3,      /* OUT, no data: drop any partial frame, clear counters */
-    PLP_REQ_GET_COUNTERS = 4, /* IN, plp_counters_t (the RP2040 board; older boards stall) */
+    PLP_REQ_GET_COUNTERS = 4, /* IN, 16 bytes (below); older boards stall it */
 };
 
-/* GET_COUNTERS reply, 16 bytes: transport counters kept beside plp_status_t
- * (cleared by RESET, like the status). */
+/* GET_COUNTERS reply, 16 bytes: four u32 LE, in this order: bytes_received
+ * (bulk OUT stream bytes), frames_begun, bus_resets, usb_errors. Cleared by
+ * RESET, like the status. The struct names the fields (the RP2040 board
+ * keeps its counters in one). */
 typedef struct plp_counters {
     uint32_t bytes_received; /* bulk OUT stream bytes handed to the parser */
     uint32_t frames_begun;   /* FRAME_BEGIN messages accepted */

@@ -15,7 +15,8 @@
 
 #include "board.h"
 #include "hw.h"
-#include "panel.h"
+#include "lcd_panel.h"
+#include "panel.h" /* firmware/core: the crop/centre rule */
 #include "plb.h"
 #include "st7789.h"
 #include "usbd.h"
@@ -25,9 +26,7 @@ typedef struct board {
     plp_counters_t cnt;   /* GET_COUNTERS */
     /* the frame being shown */
     uint8_t format;
-    int32_t src_x, src_y;   /* frame pixel shown at the window's first column/row */
-    int32_t dst_x, dst_y;   /* panel position of that pixel */
-    int32_t vis_w, vis_h;   /* visible part of the frame */
+    panel_map_t map;        /* where the frame lands (firmware/core/panel.c) */
     /* the open RAMWR window: next panel pixel it writes, -1 when closed */
     int32_t cur_x, cur_y;
     uint8_t status_pending; /* a FRAME_END to report on bulk IN 0x81 */
@@ -40,19 +39,6 @@ static uint16_t board__bg565(uint32_t rgb)
 {
     /* 0x00RRGGBB to RGB565 by truncation, as the protocol defines */
     return (uint16_t)(((rgb >> 19) & 0x1fu) << 11 | ((rgb >> 10) & 0x3fu) << 5 | ((rgb >> 3) & 0x1fu));
-}
-
-static void board__axis(uint32_t frame, uint32_t panel, int32_t *src, int32_t *dst, int32_t *vis)
-{
-    if (frame > panel) {
-        *src = (int32_t)((frame - panel) / 2u);
-        *dst = 0;
-        *vis = (int32_t)panel;
-    } else {
-        *src = 0;
-        *dst = (int32_t)((panel - frame) / 2u);
-        *vis = (int32_t)frame;
-    }
 }
 
 static void board__close(board_t *b)
@@ -68,8 +54,7 @@ static void board__frame_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format
     board__close(b);
     b->cnt.frames_begun++;
     b->format = format;
-    board__axis(w, PLB_PANEL_W, &b->src_x, &b->dst_x, &b->vis_w);
-    board__axis(h, PLB_PANEL_H, &b->src_y, &b->dst_y, &b->vis_h);
+    panel_map_init(&b->map, w, h, PLB_PANEL_W, PLB_PANEL_H);
     st_window(0, 0, PLB_PANEL_W - 1, PLB_PANEL_H - 1);
     st_fill565(board__bg565(bg), (uint32_t)PLB_PANEL_W * PLB_PANEL_H);
     st_end();
@@ -79,28 +64,18 @@ static void board__pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, 
 {
     board_t *b = ctx;
     uint32_t bpp = b->format == PLP_FMT_RGB888 ? 3u : 2u;
-    int32_t fy = (int32_t)y - b->src_y, i0, i1, px0, py;
+    uint16_t skip, px0, py, k = panel_clip_run(&b->map, x, y, n, &skip, &px0, &py);
     const uint8_t *p, *end;
 
-    if (fy < 0 || fy >= b->vis_h)
+    if (!k)
         return;
-    i0 = b->src_x - (int32_t)x;
-    if (i0 < 0)
-        i0 = 0;
-    i1 = b->src_x + b->vis_w - (int32_t)x;
-    if (i1 > (int32_t)n)
-        i1 = n;
-    if (i0 >= i1)
-        return;
-    px0 = (int32_t)x + i0 - b->src_x + b->dst_x;
-    py = fy + b->dst_y;
-    if (py != b->cur_y || px0 != b->cur_x) {
+    if ((int32_t)py != b->cur_y || (int32_t)px0 != b->cur_x) {
         board__close(b);
         st_window((uint16_t)px0, (uint16_t)py, PLB_PANEL_W - 1, (uint16_t)py);
     }
     st_pixels();
-    p = px + (uint32_t)i0 * bpp;
-    end = px + (uint32_t)i1 * bpp;
+    p = px + (uint32_t)skip * bpp;
+    end = p + (uint32_t)k * bpp;
     if (bpp == 2) {
         for (; p < end; p += 2)
             st_push565((uint32_t)p[0] | (uint32_t)p[1] << 8);
@@ -109,7 +84,7 @@ static void board__pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, 
             st_push565((uint32_t)(p[0] >> 3) << 11 | (uint32_t)(p[1] >> 2) << 5 | (uint32_t)(p[2] >> 3));
     }
     b->cur_y = py;
-    b->cur_x = px0 + (i1 - i0);
+    b->cur_x = px0 + k;
 }
 
 static void board__frame_end(void *ctx, int ok, uint32_t crc)

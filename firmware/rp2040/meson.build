@@ -22,7 +22,7 @@ panel = get_option('panel').split('x')
 ld = meson.current_source_dir() / 'rp2040_sram.ld'
 elf = executable('patchline-board',
   'startup.c', 'board.c', 'usbd.c', 'st7789.c', 'serial.c',
-  '../core/plb.c', '../core/rld565.c',
+  '../core/plb.c', '../core/rld565.c', '../core/panel.c',
   include_directories : include_directories('../include', '../core'),
   c_args : ['-DPLB_PANEL_W=' + panel[0], '-DPLB_PANEL_H=' + panel[1]],
   link_args : ['-T' + ld, '-Wl,-Map=patchline-board.map', '-lgcc'],

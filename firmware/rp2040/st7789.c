@@ -5,7 +5,7 @@
  *   SWRESET 0x01, wait 150 ms
  *   SLPOUT 0x11, wait 120 ms (sleep-out settling before more commands)
  *   COLMOD 0x3A 0x55 (16-bit RGB565 interface and panel format)
- *   MADCTL 0x36 <orientation> (panel.h)
+ *   MADCTL 0x36 <orientation> (lcd_panel.h)
  *   INVON 0x21 (IPS panels of these boards need inversion for true colours)
  *   CASET/RASET to the whole panel, RAMWR of black (the panel starts black)
  *   NORON 0x13, wait 10 ms
@@ -21,7 +21,7 @@
 #include "st7789.h"
 
 #include "hw.h"
-#include "panel.h"
+#include "lcd_panel.h"
 
 #define ST_SWRESET 0x01u
 #define ST_SLPOUT 0x11u

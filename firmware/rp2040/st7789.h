@@ -1,4 +1,4 @@
-/* st7789.h - the ST7789 LCD controller on SPI0 (pins and panel in panel.h).
+/* st7789.h - the ST7789 LCD controller on SPI0 (pins and panel in lcd_panel.h).
  * Writes only: commands with DC low, parameters and pixels with DC high,
  * RGB565 high byte first (COLMOD 0x55). */
 #ifndef ST7789_H

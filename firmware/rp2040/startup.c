@@ -7,7 +7,7 @@
 
 #include "board.h"
 #include "hw.h"
-#include "panel.h"
+#include "lcd_panel.h"
 
 extern uint32_t __bss_start, __bss_end, __stack_top;
 void plb_reset_handler(void);

@@ -1,4 +1,4 @@
-/* panel.h - the ST7789 panel and its wiring, fixed at build time
+/* lcd_panel.h - the ST7789 panel and its wiring, fixed at build time
  * (meson option fw_panel sets PLB_PANEL_W and PLB_PANEL_H).
  *
  * Pin-out (Pimoroni Pico Display / Pico Display 2.0 style, SPI0):
@@ -12,8 +12,8 @@
  *   320x240  MADCTL 0x60 (MX|MV: landscape),   window at (0, 0)
  *   240x135  MADCTL 0x60 (MX|MV: landscape),   window at (40, 53) (the 1.14" glass)
  */
-#ifndef PANEL_H
-#define PANEL_H
+#ifndef LCD_PANEL_H
+#define LCD_PANEL_H
 
 #if !defined(PLB_PANEL_W) || !defined(PLB_PANEL_H)
 #define PLB_PANEL_W 240
