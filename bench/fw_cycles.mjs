@@ -3,18 +3,28 @@
 // model counts instruction cycles; a core sleeping in WFI counts none), and
 // whether a 133 MHz RP2040 keeps up with full-speed USB.
 //   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin [--profile <patchline-board.elf>]
+//        [--cli <builddir>/patchline]
 // (meson test -C build --benchmark fw_cycles -v). --profile also prints
 // where the cycles of the first frame go, per function (arm-none-eabi-nm).
+// --cli adds the teapot as patchline renders it (engine rtl), RGB565 spans
+// of its covered pixels on a black background: a sparse frame.
 import { readFileSync } from 'node:fs';
 import { execFileSync } from 'node:child_process';
 import { Board } from '../firmware/emu/board.mjs';
 import { UsbHost } from '../firmware/emu/usbhost.mjs';
-import { FMT, encodeFrame, rng } from '../tests/fw/plproto.mjs';
+import { FMT, encodeFrame, rng, to565 } from '../tests/fw/plproto.mjs';
+import { decodePng, frameFromRgb } from '../tests/fw/png.mjs';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
 
 const argv = process.argv.slice(2);
 const pi = argv.indexOf('--profile');
 const elf = pi >= 0 ? argv[pi + 1] : null;
 if (pi >= 0) argv.splice(pi, 2);
+const ci = argv.indexOf('--cli');
+const cli = ci >= 0 ? argv[ci + 1] : null;
+if (ci >= 0) argv.splice(ci, 2);
 const path = argv[0] ?? process.env.PL_FW_IMAGE;
 if (!path) {
   console.error('usage: node bench/fw_cycles.mjs <patchline-board.bin>');
@@ -102,8 +112,21 @@ rows.push(
   measure(`${PW}x${PH} RGB888, one span per line`, frame(3, PW, PH, FMT.RGB888, PW)),
   measure('256x256 RGB565 (cropped), one span', frame(4, 256, 256, FMT.RGB565, 256)),
 );
+if (cli) {
+  const dir = mkdtempSync(join(tmpdir(), 'pl-fwc-'));
+  execFileSync(cli, ['render', 'teapot', '--size', `${PW}x${PH}`, '-o', join(dir, 't.png')], { stdio: 'ignore' });
+  const f = frameFromRgb(decodePng(readFileSync(join(dir, 't.png'))), { background: 0 });
+  rmSync(dir, { recursive: true, force: true });
+  for (const l of f.lines) for (const sp of l.spans) sp.px = sp.px.map(([r, g, b]) => to565(r, g, b));
+  f.format = FMT.RGB565;
+  const row = measure(`teapot ${PW}x${PH} RGB565 (sparse)`, f);
+  const fps = HZ / row.cycles, linkFps = FS_REAL / row.bytes;
+  console.log(`  teapot: ${fps.toFixed(1)} frames/s of CPU at 133 MHz vs ${linkFps.toFixed(1)} frames/s the link carries at 1.0 MB/s: ` +
+    `${fps >= linkFps ? 'the link limits' : 'the firmware limits (per-frame work: the CRC over every pixel and the background fill)'}`);
+  rows.push(row);
+}
 const idle = board.cycles;
 host.run(() => false, 100e6);
 console.log(`idle: ${board.cycles - idle} cycles in 100 ms with no traffic (the main loop sleeps in WFI)`);
-const worst = Math.max(...rows.map((r) => r.perByte));
-console.log(`fw_cycles: worst ${worst.toFixed(1)} cycles/byte -> ${(HZ / worst / 1e6).toFixed(2)} MB/s at 133 MHz vs ${(FS_MAX / 1e6).toFixed(3)} MB/s full-speed: ${HZ / worst >= FS_MAX ? 'keeps up' : 'does not keep up'}`);
+const worst = Math.max(...rows.filter((r) => !r.name.startsWith('teapot')).map((r) => r.perByte));
+console.log(`fw_cycles: dense frames, worst ${worst.toFixed(1)} cycles/byte -> ${(HZ / worst / 1e6).toFixed(2)} MB/s at 133 MHz vs ${(FS_MAX / 1e6).toFixed(3)} MB/s full-speed: ${HZ / worst >= FS_MAX ? 'keeps up' : 'does not keep up'}`);

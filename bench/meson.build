@@ -15,8 +15,8 @@ fw_node = find_program('node', 'nodejs', required : false)
 if fw_targets.length() > 0 and fw_node.found() and import('fs').exists(
     meson.project_source_root() / 'firmware' / 'emu' / 'node_modules' / 'rp2040js' / 'package.json')
   benchmark('fw_cycles', fw_node, args : [meson.current_source_dir() / 'fw_cycles.mjs', fw_image.full_path(),
-      '--profile', fw_out[0].full_path()],
-    depends : fw_targets, timeout : 600)
+      '--profile', fw_out[0].full_path(), '--cli', patchline_exe.full_path()],
+    depends : fw_targets + [patchline_exe], timeout : 600)
 endif
 
 # The end-to-end stream to the board through libusb, umockdev and the bridge

@@ -117,8 +117,10 @@ export class UsbHost {
     const start = this.outSent[ep];
     for (let o = 0; o < data.length; o += MPS) this.outQ[ep].push(data.subarray(o, o + MPS));
     this.pump(ep);
-    // done when every packet is in and the device has re-armed (it took the last one)
-    const ok = this.run(() => !this.outQ[ep].length && this.armed[ep] >= 0);
+    // done when every packet is in, the device has re-armed (it took the last
+    // one) and has gone back to sleep (WFI: it has parsed and drawn all of it)
+    const core = this.board.mcu.core;
+    const ok = this.run(() => !this.outQ[ep].length && this.armed[ep] >= 0 && core.waiting);
     const taken = this.outSent[ep] - start;
     this.outQ[ep] = [];
     return ok ? taken : -1;

@@ -105,7 +105,15 @@ void st_put565(const uint16_t *px, uint32_t n)
 
 void st_fill565(uint16_t c, uint32_t n)
 {
+    volatile uint32_t *dr = &RP_REG(SPI_DR(SPI0_BASE));
     st__frame_bits(16);
+    /* the FIFO holds 8 frames: once it is empty (TFE), 8 writes need no check */
+    for (; n >= 8; n -= 8) {
+        while (!(RP_REG(SPI_SR(SPI0_BASE)) & SPI_SR_TFE)) {
+        }
+        dr[0] = c, dr[0] = c, dr[0] = c, dr[0] = c;
+        dr[0] = c, dr[0] = c, dr[0] = c, dr[0] = c;
+    }
     while (n--)
         st__byte(c);
 }
