@@ -58,6 +58,7 @@
 #define PLL_PRIM(b) ((b) + 0xcu)      /* POSTDIV1 18:16, POSTDIV2 14:12 */
 #define PLL_CS_LOCK (1u << 31)
 #define PLL_PWR_PD (1u << 0)
+#define PLL_PWR_DSMPD (1u << 2)
 #define PLL_PWR_POSTDIVPD (1u << 3)
 #define PLL_PWR_VCOPD (1u << 5)
 

@@ -170,7 +170,7 @@ static void hw_unreset(uint32_t bits)
 static void hw_pll(uint32_t base, uint32_t fbdiv, uint32_t post1, uint32_t post2)
 {
     /* datasheet 2.18.2: REFDIV 1, FBDIV, power up VCO, wait LOCK, post dividers */
-    RP_REG(PLL_PWR(base)) = 0xffffffffu;
+    RP_REG(PLL_PWR(base)) = PLL_PWR_PD | PLL_PWR_DSMPD | PLL_PWR_POSTDIVPD | PLL_PWR_VCOPD; /* reset value */
     RP_REG(PLL_FBDIV_INT(base)) = 0;
     RP_REG(PLL_CS(base)) = 1;
     RP_REG(PLL_FBDIV_INT(base)) = fbdiv;
