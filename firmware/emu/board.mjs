@@ -1,7 +1,8 @@
 // board.mjs - the patchline display board in rp2040js: boots the firmware
 // image from SRAM (no bootrom: VTOR, SP and PC from the vector table at
-// 0x20000000), wires SPI0 and the DC/CS pins to an ST7789 model, and runs the
-// CPU in bounded slices of emulated time. Used by serve.mjs, the tests and
+// 0x20000000; or, with boot 'bootrom', as the RP2040 bootrom enters a RAM
+// UF2: at its first byte, as code), wires SPI0 and the DC/CS pins to an
+// ST7789 model, and runs the CPU in bounded slices of emulated time. Used by serve.mjs, the tests and
 // bench/fw_cycles.mjs.
 import { RP2040 } from 'rp2040js';
 import { ST7789 } from './st7789.mjs';
@@ -31,7 +32,7 @@ export function readBoardDesc(image) {
 }
 
 export class Board {
-  constructor(image, { verbose = false, hz = 133e6 } = {}) {
+  constructor(image, { verbose = false, hz = 133e6, boot = 'vectors' } = {}) {
     if (image.length < 8 || image.length > 256 * 1024) throw new Error(`image of ${image.length} bytes: not an SRAM image`);
     this.desc = readBoardDesc(image);
     const mcu = new RP2040();
@@ -39,9 +40,18 @@ export class Board {
     mcu.logger = stderrLogger(verbose);
     mcu.sram.set(image);
     const v = new DataView(image.buffer, image.byteOffset, image.byteLength);
-    mcu.core.VTOR = SRAM_BASE;
-    mcu.core.SP = v.getUint32(0, true);
-    mcu.core.PC = v.getUint32(4, true) & ~1;
+    if (boot === 'bootrom') {
+      // the bootrom's state when it jumps into a RAM image: its own VTOR and stack
+      mcu.core.VTOR = 0;
+      mcu.core.SP = 0x20041f00;
+      mcu.core.PC = SRAM_BASE;
+    } else if (boot === 'vectors') {
+      mcu.core.VTOR = SRAM_BASE;
+      mcu.core.SP = v.getUint32(0, true);
+      mcu.core.PC = v.getUint32(4, true) & ~1;
+    } else {
+      throw new Error(`boot ${boot}: 'vectors' or 'bootrom'`);
+    }
     this.nsPerCycle = 1e9 / hz;
     this.fault = null;
     mcu.onBreak = (code) => { this.fault = `BKPT ${code} at pc=0x${(mcu.core.PC >>> 0).toString(16)}`; };

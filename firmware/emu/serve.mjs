@@ -21,17 +21,20 @@ import { crc32 } from './crc32.mjs';
 console.log = console.error; // stdout carries the protocol only
 
 function usage(msg) {
-  process.stderr.write(`serve.mjs: ${msg}\nusage: node serve.mjs --image <patchline-board.bin> [--budget-ms N] [--verbose]\n`);
+  process.stderr.write(`serve.mjs: ${msg}\nusage: node serve.mjs --image <patchline-board.bin> [--budget-ms N] [--boot vectors|bootrom] [--verbose]\n`);
   process.exit(2);
 }
 
 const args = process.argv.slice(2);
-let imagePath = null, budgetMs = 200, verbose = false;
+let imagePath = null, budgetMs = 200, verbose = false, boot = 'vectors';
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--image' && i + 1 < args.length) imagePath = args[++i];
   else if (args[i] === '--budget-ms' && i + 1 < args.length) {
     budgetMs = Number(args[++i]);
     if (!Number.isInteger(budgetMs) || budgetMs < 1 || budgetMs > 600000) usage(`--budget-ms: ${args[i]}: an integer 1..600000`);
+  } else if (args[i] === '--boot' && i + 1 < args.length) {
+    boot = args[++i];
+    if (boot !== 'vectors' && boot !== 'bootrom') usage(`--boot: ${boot}: vectors (the vector table at 0x20000000) or bootrom (enter at 0x20000000 as code, as the bootrom does)`);
   } else if (args[i] === '--verbose') verbose = true;
   else usage(`unknown argument ${args[i]}`);
 }
@@ -49,7 +52,7 @@ try {
 
 let board, host;
 try {
-  board = new Board(image, { verbose });
+  board = new Board(image, { verbose, boot });
   host = new UsbHost(board, { budgetNs: budgetMs * 1e6 });
 } catch (e) {
   fail(`--image ${imagePath}: ${e.message}`);

@@ -7,7 +7,9 @@
 
 #include "pl_proto.h"
 
-/* At image offset 0xC0 (after the vector table): what the image drives. */
+/* At image offset 0xC0 (after the vector table): what the image drives. Its
+ * words are executed on the bootrom's way into plb_entry (startup.c): keep
+ * every field a harmless instruction (small numbers are shifts). */
 #define PLB_BOARD_DESC_MAGIC 0x44424C50u /* "PLBD" */
 typedef struct plb_board_desc {
     uint32_t magic;

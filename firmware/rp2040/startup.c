@@ -133,6 +133,33 @@ __attribute__((section(".board_desc"), used)) const plb_board_desc_t plb_board_d
     PLB_PANEL_MADCTL, 0, 0,
 };
 
+/* The entry from the RP2040 bootrom. After a UF2 download to SRAM the bootrom
+ * jumps to the image's first byte as Thumb code (as pico-sdk's no-flash
+ * crt0 expects), while the runner and debuggers use the vector table. So the
+ * image starts with the vector table and the board descriptor, chosen so
+ * their words execute as harmless instructions:
+ *   - 0x2000 0x2004 (movs r0, #0; movs r0, #4);
+ *   - handler addresses 0x2000xxxx with xxxx < 0x4000 (shifts, movs, adds,
+ *     compares; the linker script asserts the bound);
+ *   - zero words (movs r0, r0);
+ *   - "PLBD" (an ldr from SRAM and an add r2, r8), then the panel numbers
+ *     (shifts).
+ * They slide into this stub at 0xD0. The stub vectors through the table: it
+ * sets VTOR, MSP from word 0 and jumps to word 1. */
+__asm__(".section .entry, \"ax\"\n"
+        ".global plb_entry\n"
+        ".type plb_entry, %function\n"
+        ".thumb_func\n"
+        "plb_entry:\n"
+        "    ldr r0, =plb_vectors\n"
+        "    ldr r1, =0xe000ed08\n" /* VTOR */
+        "    str r0, [r1]\n"
+        "    ldmia r0!, {r1, r2}\n"
+        "    msr msp, r1\n"
+        "    bx r2\n"
+        ".ltorg\n"
+        ".text\n");
+
 void plb_fault_handler(void)
 {
     for (;;)

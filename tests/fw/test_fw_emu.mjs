@@ -314,6 +314,18 @@ test('malformed requests get ERROR and the runner carries on', async () => {
   assert.equal(await r.ok(`CTRL ${setup(0x80, 8, 0, 0, 1)} -`), '01');
 });
 
+test('the image also boots as the RP2040 bootrom enters a RAM UF2: at its first byte, as code', async () => {
+  const x = new Runner(node, serve, image, ['--boot', 'bootrom']);
+  const line = await x.next();
+  assert.equal(line, ready, 'the same enumeration as through the vector table');
+  const f = randomFrame(13, 50, 40, FMT.RGB565, { frame: 1 });
+  assert.equal(await x.ok(`BULKOUT 1 ${Buffer.from(encodeFrame(f)).toString('hex')}`), String(encodeFrame(f).length));
+  const b = bytes(await x.ok(`CTRL ${setup(0xc1, 2, 0, 0, 52)} -`));
+  assert.equal(u32(b, 0), 1);
+  assert.equal(u32(b, 4), crc32(frameShown(f)));
+  await x.close();
+});
+
 test('the runner exits on EOF of stdin', async () => {
   const x = new Runner(node, serve, image);
   assert.match(await x.next(), /^READY /);
