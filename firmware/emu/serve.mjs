@@ -26,7 +26,7 @@ function usage(msg) {
 }
 
 const args = process.argv.slice(2);
-let imagePath = null, budgetMs = 200, verbose = false, boot = 'vectors';
+let imagePath = null, budgetMs = 2000, verbose = false, boot = 'vectors';
 for (let i = 0; i < args.length; i++) {
   if (args[i] === '--image' && i + 1 < args.length) imagePath = args[++i];
   else if (args[i] === '--budget-ms' && i + 1 < args.length) {

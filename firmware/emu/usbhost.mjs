@@ -22,7 +22,7 @@ export const unhex = (s) => {
 };
 
 export class UsbHost {
-  constructor(board, { budgetNs = 200e6 } = {}) {
+  constructor(board, { budgetNs = 2e9 } = {}) {
     this.board = board;
     this.usb = board.mcu.usbCtrl;
     this.budgetNs = budgetNs;

@@ -200,6 +200,18 @@ test('a frame of the panel size in 16 KiB transfers; status on bulk IN 0x81', as
   assert.equal(u32(last, 4), s.crc);
 });
 
+test('the largest frame the board takes (1024x1024, one span) fits the default budget', async () => {
+  // its FRAME_END makes the core CRC a million background pixels: ~49 M cycles, ~370 ms at 133 MHz
+  const f = { frame: 10, width: 1024, height: 1024, format: FMT.RGB565, background: 0x123456,
+    lines: [{ y: 512, spans: [{ x: 500, px: [0xffff, 0xf800, 0x07e0] }] }] };
+  const s0 = await status();
+  await send(encodeFrame(f));
+  const s = await status();
+  assert.equal(s.frames, s0.frames + 1);
+  assert.equal(s.crc, crc32(frameShown(f)));
+  samePanel(await panel(), expectedPanel(f, PW, PH), '1024x1024 centre');
+});
+
 test('a malformed stream is counted; the next frame is shown correctly', async () => {
   const s0 = await status();
   const junk = new Uint8Array(37).fill(0xaa);
