@@ -8,8 +8,8 @@
  *
  * Bulk OUT double buffering: exactly one of A/B is armed (AVAILABLE) at a
  * time. When it fills, the endpoint control is pointed at the other buffer,
- * which is armed at once, and only then is the full one handed to the
- * stream: the host's next packet lands while the CPU parses this one. (The
+ * which is armed at once, and only then is the full one parsed, in place:
+ * the host's next packet lands while the CPU parses this one. (The
  * controller's own DOUBLE_BUFFERED mode would arm both; rp2040js 1.4.1
  * writes double-buffered OUT data into buffer 0 only, so the ping-pong is
  * done by the driver, which works the same on silicon.)
@@ -351,27 +351,21 @@ static void usbd__ep1_out(void)
     usbd_t *u = &usbd__s;
     uint32_t full = u->out_cur ? USBD_BUF_B : USBD_BUF_A;
     uint32_t len = USBD_DPRAM32(USB_DPRAM_EP_OUT_BUF(1)) & USB_BUF_LEN_MASK;
-    uint8_t tmp[USBD_EP1_MPS];
-    uint32_t i;
 
     if (u->halted & 1u)
         return; /* a packet that raced SET_FEATURE(HALT): dropped */
-    /* arm the other buffer first, then parse this one */
+    /* arm the other buffer first, then parse this one in place: it is not
+     * armed again before the other one has filled and been handled, which
+     * happens in this same loop, after plb_feed returns */
     u->out_cur ^= 1u;
     u->out_pid ^= 1u;
     USBD_DPRAM32(USB_DPRAM_EP_OUT_CTRL(1)) = USB_EP_CTRL_ENABLE | USB_EP_CTRL_INT_PER_BUF |
                                              USB_EP_CTRL_TYPE_BULK | (u->out_cur ? USBD_BUF_B : USBD_BUF_A);
+    usbd__arm(USB_DPRAM_EP_OUT_BUF(1), USBD_EP1_MPS, u->out_pid, 0);
     if (len > USBD_EP1_MPS)
         len = USBD_EP1_MPS;
-    /* word reads from DPRAM, then the bytes leave the buffer before it is re-armed */
-    for (i = 0; i < len; i += 4) {
-        uint32_t w = USBD_DPRAM32(full + i);
-        tmp[i] = (uint8_t)w, tmp[i + 1] = (uint8_t)(w >> 8);
-        tmp[i + 2] = (uint8_t)(w >> 16), tmp[i + 3] = (uint8_t)(w >> 24);
-    }
-    usbd__arm(USB_DPRAM_EP_OUT_BUF(1), USBD_EP1_MPS, u->out_pid, 0);
     if (u->cls->rx && len)
-        u->cls->rx(tmp, len);
+        u->cls->rx((const uint8_t *)(uintptr_t)(USB_DPRAM_BASE + full), len);
 }
 
 void usbd_poll(void)
