@@ -13,7 +13,8 @@ export class Runner {
       const w = this.waiters.shift();
       if (w) w(l); else this.lines.push(l);
     });
-    this.exited = new Promise((res) => this.proc.on('exit', (code) => res(code)));
+    // 'close': the process ended and its stdout and stderr are drained
+    this.exited = new Promise((res) => this.proc.on('close', (code) => res(code)));
   }
 
   next() {

@@ -345,6 +345,15 @@ test('the runner exits on EOF of stdin', async () => {
   assert.equal(await x.exited, 0);
 });
 
+test('serve.mjs refuses bad arguments, naming the option', async () => {
+  for (const [extra, want] of [[['--budget-ms', '0'], /--budget-ms/], [['--budget-ms', 'x'], /--budget-ms/],
+    [['--boot', 'flash'], /--boot/], [['--frobnicate'], /--frobnicate/]]) {
+    const x = new Runner(node, serve, image, extra);
+    assert.equal(await x.exited, 2, extra.join(' '));
+    assert.match(x.stderr, want);
+  }
+});
+
 test('serve.mjs refuses a missing or foreign image clearly', async () => {
   const bad = join(tmp, 'not-an-image.bin');
   writeFileSync(bad, new Uint8Array(512).fill(7));
