@@ -98,7 +98,15 @@ enum plp_request {
 };
 
 /* GET_COUNTERS reply, 16 bytes: four u32 LE, in this order: bytes_received
- * (bulk OUT stream bytes), frames_begun, bus_resets, usb_errors. */
+ * (bulk OUT stream bytes), frames_begun, bus_resets, usb_errors. Cleared by
+ * RESET, like the status. The struct names the fields (the RP2040 board
+ * keeps its counters in one). */
+typedef struct plp_counters {
+    uint32_t bytes_received; /* bulk OUT stream bytes handed to the parser */
+    uint32_t frames_begun;   /* FRAME_BEGIN messages accepted */
+    uint32_t bus_resets;     /* USB bus resets seen (each restarts the parser) */
+    uint32_t usb_errors;     /* refused (stalled) SETUPs and SIE receive errors */
+} plp_counters_t;
 #define PLP_COUNTERS_BYTES 16
 
 #define PLP_INFO_MAGIC 0x31424C50u /* "PLB1" */

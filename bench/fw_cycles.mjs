@@ -1,0 +1,132 @@
+// fw_cycles.mjs - how many RP2040 CPU cycles the display-board firmware
+// spends per received byte and per frame, counted by rp2040js (the Cortex-M0+
+// model counts instruction cycles; a core sleeping in WFI counts none), and
+// whether a 133 MHz RP2040 keeps up with full-speed USB.
+//   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin [--profile <patchline-board.elf>]
+//        [--cli <builddir>/patchline]
+// (meson test -C build --benchmark fw_cycles -v). --profile also prints
+// where the cycles of the first frame go, per function (arm-none-eabi-nm).
+// --cli adds the teapot as patchline renders it (engine rtl), RGB565 spans
+// of its covered pixels on a black background: a sparse frame.
+import { readFileSync } from 'node:fs';
+import { execFileSync } from 'node:child_process';
+import { Board } from '../firmware/emu/board.mjs';
+import { UsbHost } from '../firmware/emu/usbhost.mjs';
+import { FMT, encodeFrame, rng, to565 } from '../tests/fw/plproto.mjs';
+import { decodePng, frameFromRgb } from '../tests/fw/png.mjs';
+import { mkdtempSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+
+const argv = process.argv.slice(2);
+const pi = argv.indexOf('--profile');
+const elf = pi >= 0 ? argv[pi + 1] : null;
+if (pi >= 0) argv.splice(pi, 2);
+const ci = argv.indexOf('--cli');
+const cli = ci >= 0 ? argv[ci + 1] : null;
+if (ci >= 0) argv.splice(ci, 2);
+const path = argv[0] ?? process.env.PL_FW_IMAGE;
+if (!path) {
+  console.error('usage: node bench/fw_cycles.mjs <patchline-board.bin>');
+  process.exit(2);
+}
+const HZ = 133e6;
+const FS_MAX = 19 * 64 * 1000; // bytes/s: 19 bulk packets of 64 bytes per 1 ms frame
+const FS_REAL = 1.0e6;         // what hosts deliver in practice
+const SCK = 133e6 / 4;         // the image's SPI0 clock (panel.h): 33.25 MHz
+
+const board = new Board(new Uint8Array(readFileSync(path)));
+const host = new UsbHost(board, { budgetNs: 2e9 });
+if (!host.waitEnabled(3e9) || !host.busReset()) throw new Error(`board did not come up ${board.fault ?? ''}`);
+host.enumerate();
+const { width: PW, height: PH } = board.desc;
+
+// A frame of w x h with every pixel in spans of `run` pixels (random colours).
+function frame(seed, w, h, format, run) {
+  const rnd = rng(seed);
+  const lines = [];
+  for (let y = 0; y < h; y++) {
+    const spans = [];
+    for (let x = 0; x < w; x += run) {
+      const n = Math.min(run, w - x);
+      spans.push({ x, px: Array.from({ length: n }, () => (format === FMT.RGB565 ? rnd() & 0xffff : [rnd() & 0xff, rnd() & 0xff, rnd() & 0xff])) });
+    }
+    lines.push({ y, spans });
+  }
+  return { frame: seed, width: w, height: h, format, background: 0x102030, lines };
+}
+
+// Per-function cycle counts: the PC of every executed instruction, looked up
+// in the ELF's text symbols.
+let prof = null;
+if (elf) {
+  const syms = execFileSync('arm-none-eabi-nm', ['-n', elf], { encoding: 'utf8' }).trim().split('\n')
+    .map((l) => l.split(' ')).filter((f) => f.length === 3 && /^[tT]$/.test(f[1])).map((f) => [parseInt(f[0], 16), f[2]]);
+  const core = board.mcu.core, exec = core.executeInstruction.bind(core);
+  prof = new Map();
+  core.executeInstruction = () => {
+    const pc = core.PC;
+    const c = exec();
+    let lo = 0, hi = syms.length - 1;
+    while (lo < hi) { const m = (lo + hi + 1) >> 1; if (syms[m][0] <= pc) lo = m; else hi = m - 1; }
+    prof.set(syms[lo][1], (prof.get(syms[lo][1]) ?? 0) + c);
+    return c;
+  };
+}
+
+function measure(name, f) {
+  const data = encodeFrame(f);
+  const c0 = board.cycles, w0 = board.lcd.ramwrBytes;
+  for (let o = 0; o < data.length; o += 16384) {
+    if (host.bulkOut(1, data.subarray(o, o + 16384)) < 0) throw new Error(`${name}: bulk OUT timed out`);
+  }
+  const cycles = board.cycles - c0;
+  // rp2040js completes SPI transfers at once; on silicon the panel bytes take
+  // 8 SCK each, which the CPU overlaps with its work through the 8-deep FIFO
+  const spiMs = ((board.lcd.ramwrBytes - w0) * 8 / SCK) * 1e3;
+  const perByte = cycles / data.length;
+  const bps = HZ / perByte;
+  const row = {
+    name, bytes: data.length, cycles, perByte, msPerFrame: (cycles / HZ) * 1e3,
+    mbps: bps / 1e6, keepsUp: bps >= FS_MAX ? 'yes' : bps >= FS_REAL ? 'at ~1.0 MB/s only' : 'no',
+  };
+  console.log(`${name.padEnd(34)} ${String(row.bytes).padStart(7)} B  ${String(cycles).padStart(9)} cycles  ` +
+    `${perByte.toFixed(1).padStart(6)} cycles/B  ${row.msPerFrame.toFixed(1).padStart(6)} ms/frame @133MHz  ` +
+    `${row.mbps.toFixed(2).padStart(5)} MB/s  keeps up with FS USB: ${row.keepsUp}  ` +
+    `(wire at 1.0 MB/s: ${(data.length / FS_REAL * 1e3).toFixed(1)} ms; SPI at 33.25 MHz: ${spiMs.toFixed(1)} ms)`);
+  return row;
+}
+
+console.log(`panel ${PW}x${PH}; full-speed USB bulk: ${(FS_MAX / 1e6).toFixed(3)} MB/s at most, ~${FS_REAL / 1e6} MB/s in practice`);
+const rows = [measure(`${PW}x${PH} RGB565, one span per line`, frame(1, PW, PH, FMT.RGB565, PW))];
+if (prof) {
+  const total = [...prof.values()].reduce((a, b) => a + b, 0);
+  for (const [fn, c] of [...prof].sort((a, b) => b[1] - a[1]).slice(0, 12)) {
+    console.log(`  ${fn.padEnd(24)} ${String(c).padStart(9)} cycles ${((100 * c) / total).toFixed(1).padStart(5)} %`);
+  }
+  prof = null;
+  delete board.mcu.core.executeInstruction; // back to the prototype's
+}
+rows.push(
+  measure(`${PW}x${PH} RGB565, spans of 16 px`, frame(2, PW, PH, FMT.RGB565, 16)),
+  measure(`${PW}x${PH} RGB888, one span per line`, frame(3, PW, PH, FMT.RGB888, PW)),
+  measure('256x256 RGB565 (cropped), one span', frame(4, 256, 256, FMT.RGB565, 256)),
+);
+if (cli) {
+  const dir = mkdtempSync(join(tmpdir(), 'pl-fwc-'));
+  execFileSync(cli, ['render', 'teapot', '--size', `${PW}x${PH}`, '-o', join(dir, 't.png')], { stdio: 'ignore' });
+  const f = frameFromRgb(decodePng(readFileSync(join(dir, 't.png'))), { background: 0 });
+  rmSync(dir, { recursive: true, force: true });
+  for (const l of f.lines) for (const sp of l.spans) sp.px = sp.px.map(([r, g, b]) => to565(r, g, b));
+  f.format = FMT.RGB565;
+  const row = measure(`teapot ${PW}x${PH} RGB565 (sparse)`, f);
+  const fps = HZ / row.cycles, linkFps = FS_REAL / row.bytes;
+  console.log(`  teapot: ${fps.toFixed(1)} frames/s of CPU at 133 MHz vs ${linkFps.toFixed(1)} frames/s the link carries at 1.0 MB/s: ` +
+    `${fps >= linkFps ? 'the link limits' : 'the firmware limits (per-frame work: the CRC over every pixel and the background fill)'}`);
+  rows.push(row);
+}
+const idle = board.cycles;
+host.run(() => false, 100e6);
+console.log(`idle: ${board.cycles - idle} cycles in 100 ms with no traffic (the main loop sleeps in WFI)`);
+const worst = Math.max(...rows.filter((r) => !r.name.startsWith('teapot')).map((r) => r.perByte));
+console.log(`fw_cycles: dense frames, worst ${worst.toFixed(1)} cycles/byte -> ${(HZ / worst / 1e6).toFixed(2)} MB/s at 133 MHz vs ${(FS_MAX / 1e6).toFixed(3)} MB/s full-speed: ${HZ / worst >= FS_MAX ? 'keeps up' : 'does not keep up'}`);
