@@ -59,6 +59,7 @@ core_src = files(
   'src/synth.c',
   'src/engine_raycast.c',
   'src/engine_blinn.c',
+  'src/grow.c',
   'src/engine_combined.c',
   'src/engine_whitted.c',
   'src/vertexerr.c',

@@ -45,6 +45,7 @@
 #include <time.h>
 
 #include "bezier.h"
+#include "grow.h"
 
 #define BL_STEP_PX 2.0      /* tracer's step along the curve, in pixels of X */
 #define BL_STEP_MAX (1.0 / 32.0) /* ... and at most this in parameter units */
@@ -571,20 +572,8 @@ static void scan_span(bl_work_t *W, const bl_tp_t *q, size_t n)
     }
 }
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t nc = *cap ? *cap : 256;
-    while (nc < need)
-        nc *= 2;
-    void *np = realloc(*p, nc * elem);
-    if (!np)
-        return 0;
-    *p = np;
-    *cap = nc;
-    return 1;
-}
+/* 1 on success (this file's convention), 0 out of memory */
+static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem) == PL_OK; }
 
 static void tp_at(const bl_surf_t *s, double u, double v, bl_tp_t *t)
 {

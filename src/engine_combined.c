@@ -33,6 +33,7 @@
 #include <time.h>
 
 #include "bezier.h"
+#include "grow.h"
 #include "engine_float.h"
 #include "ysort.h"
 
@@ -359,20 +360,7 @@ double comb_solve_y(const double y[4], double ta, double tb, double yc, double t
 
 /* ---- the store ---- */
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return PL_OK;
-    size_t nc = *cap ? *cap : 64;
-    while (nc < need)
-        nc *= 2;
-    void *np = realloc(*p, nc * elem);
-    if (!np)
-        return PL_ERR_NOMEM;
-    *p = np;
-    *cap = nc;
-    return PL_OK;
-}
+static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 /* The working store's size in packed 32-bit words (COMB_WORDS_*): the
  * records alive (in the store or on the work stack) and the active pieces.

@@ -25,6 +25,7 @@
 
 #include "aa_float.h"
 #include "bezier.h"
+#include "grow.h"
 #include "vis_float.h"
 #include "ysort.h"
 
@@ -95,20 +96,7 @@ typedef struct lcf {
     int oom;
 } lcf_t;
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return PL_OK;
-    size_t nc = *cap ? *cap : 64;
-    while (nc < need)
-        nc *= 2;
-    void *np = realloc(*p, nc * elem);
-    if (!np)
-        return PL_ERR_NOMEM;
-    *p = np;
-    *cap = nc;
-    return PL_OK;
-}
+static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 static int32_t piece_new(lcf_t *L)
 {

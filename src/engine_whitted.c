@@ -49,6 +49,7 @@
 #include <time.h>
 
 #include "bezier.h"
+#include "grow.h"
 #include "ysort.h"
 
 #define WH_NEWTON_MAX 8
@@ -463,20 +464,7 @@ typedef struct wh {
     int over;              /* a budget (WH_MAX_*) was reached */
 } wh_t;
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return PL_OK;
-    size_t nc = *cap ? *cap : 64;
-    while (nc < need)
-        nc *= 2;
-    void *np = realloc(*p, nc * elem);
-    if (!np)
-        return PL_ERR_NOMEM;
-    *p = np;
-    *cap = nc;
-    return PL_OK;
-}
+static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 /* The world-space normal Pu x Pv at (u, v), unit; where it vanishes (a pole, a
  * collapsed edge) the parameters move inward by 1e-6, 1e-5, ... until it does
