@@ -5,7 +5,8 @@
 //   node bench/fw_cycles.mjs <builddir>/firmware/patchline-board.bin [--profile <patchline-board.elf>]
 //        [--cli <builddir>/patchline]
 // (meson test -C build --benchmark fw_cycles -v). --profile also prints
-// where the cycles of the first frame go, per function (arm-none-eabi-nm).
+// where the cycles of the first frame and of the teapot go, per function
+// (arm-none-eabi-nm).
 // --cli adds the teapot as patchline renders it (engine rtl), RGB565 spans
 // of its covered pixels on a black background: a sparse frame.
 import { readFileSync } from 'node:fs';
@@ -59,9 +60,13 @@ function frame(seed, w, h, format, run) {
 // Per-function cycle counts: the PC of every executed instruction, looked up
 // in the ELF's text symbols.
 let prof = null;
+let syms = null;
 if (elf) {
-  const syms = execFileSync('arm-none-eabi-nm', ['-n', elf], { encoding: 'utf8' }).trim().split('\n')
+  syms = execFileSync('arm-none-eabi-nm', ['-n', elf], { encoding: 'utf8' }).trim().split('\n')
     .map((l) => l.split(' ')).filter((f) => f.length === 3 && /^[tT]$/.test(f[1])).map((f) => [parseInt(f[0], 16), f[2]]);
+}
+function profStart() {
+  if (!syms) return;
   const core = board.mcu.core, exec = core.executeInstruction.bind(core);
   prof = new Map();
   core.executeInstruction = () => {
@@ -72,6 +77,15 @@ if (elf) {
     prof.set(syms[lo][1], (prof.get(syms[lo][1]) ?? 0) + c);
     return c;
   };
+}
+function profEnd() {
+  if (!prof) return;
+  const total = [...prof.values()].reduce((a, b) => a + b, 0);
+  for (const [fn, c] of [...prof].sort((a, b) => b[1] - a[1]).slice(0, 12)) {
+    console.log(`  ${fn.padEnd(24)} ${String(c).padStart(9)} cycles ${((100 * c) / total).toFixed(1).padStart(5)} %`);
+  }
+  prof = null;
+  delete board.mcu.core.executeInstruction; // back to the prototype's
 }
 
 function measure(name, f) {
@@ -98,15 +112,9 @@ function measure(name, f) {
 }
 
 console.log(`panel ${PW}x${PH}; full-speed USB bulk: ${(FS_MAX / 1e6).toFixed(3)} MB/s at most, ~${FS_REAL / 1e6} MB/s in practice`);
+profStart();
 const rows = [measure(`${PW}x${PH} RGB565, one span per line`, frame(1, PW, PH, FMT.RGB565, PW))];
-if (prof) {
-  const total = [...prof.values()].reduce((a, b) => a + b, 0);
-  for (const [fn, c] of [...prof].sort((a, b) => b[1] - a[1]).slice(0, 12)) {
-    console.log(`  ${fn.padEnd(24)} ${String(c).padStart(9)} cycles ${((100 * c) / total).toFixed(1).padStart(5)} %`);
-  }
-  prof = null;
-  delete board.mcu.core.executeInstruction; // back to the prototype's
-}
+profEnd();
 rows.push(
   measure(`${PW}x${PH} RGB565, spans of 16 px`, frame(2, PW, PH, FMT.RGB565, 16)),
   measure(`${PW}x${PH} RGB888, one span per line`, frame(3, PW, PH, FMT.RGB888, PW)),
@@ -119,7 +127,9 @@ if (cli) {
   rmSync(dir, { recursive: true, force: true });
   for (const l of f.lines) for (const sp of l.spans) sp.px = sp.px.map(([r, g, b]) => to565(r, g, b));
   f.format = FMT.RGB565;
+  profStart();
   const row = measure(`teapot ${PW}x${PH} RGB565 (sparse)`, f);
+  profEnd();
   const fps = HZ / row.cycles, linkFps = FS_REAL / row.bytes;
   console.log(`  teapot: ${fps.toFixed(1)} frames/s of CPU at 133 MHz vs ${linkFps.toFixed(1)} frames/s the link carries at 1.0 MB/s: ` +
     `${fps >= linkFps ? 'the link limits' : 'the firmware limits (per-frame work: the CRC over every pixel and the background fill)'}`);

@@ -25,6 +25,7 @@
 #include <string.h>
 
 #include "plb.h"
+#include "plb_crc_table.h"
 #include "rld565.h"
 
 #if __STDC_HOSTED__ && !defined(PLB_NO_ASSERT)
@@ -64,21 +65,22 @@ static void plb__wr32(uint8_t *p, uint32_t v)
     plb__wr16(p + 2, v >> 16);
 }
 
-/* ---- CRC-32 (IEEE, reflected, as zlib's crc32), four bits a step ---- */
-
-static const uint32_t plb__crc_nibble[16] = {
-    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
-    0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu,
-};
+/* ---- CRC-32 (IEEE, reflected, as zlib's crc32): four bytes a step by
+ * table slicing (plb_crc_table.h, 4 KiB), then a byte a step. The board's
+ * CPU spends most of a sparse frame here (every pixel is in the CRC,
+ * background included): docs/firmware.md measures it. ---- */
 
 uint32_t plb_crc32(uint32_t crc, const uint8_t *p, size_t n)
 {
+    const uint32_t *t0 = plb__crc_t[0], *t1 = plb__crc_t[1], *t2 = plb__crc_t[2], *t3 = plb__crc_t[3];
+    const uint8_t *end4 = p + (n & ~(size_t)3), *end = p + n;
     crc = ~crc;
-    while (n--) {
-        crc ^= *p++;
-        crc = (crc >> 4) ^ plb__crc_nibble[crc & 15u];
-        crc = (crc >> 4) ^ plb__crc_nibble[crc & 15u];
+    for (; p != end4; p += 4) {
+        uint32_t c = crc ^ ((uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24);
+        crc = t3[c & 0xFFu] ^ t2[(c >> 8) & 0xFFu] ^ t1[(c >> 16) & 0xFFu] ^ t0[c >> 24];
     }
+    for (; p != end; p++)
+        crc = (crc >> 8) ^ t0[(crc ^ *p) & 0xFFu];
     return ~crc;
 }
 
@@ -115,10 +117,11 @@ static unsigned plb__bg(const plb_t *b, uint8_t out[3])
 static void plb__crc_bg(plb_t *b, uint32_t npx)
 {
     uint8_t one[3], pat[48]; /* 48: a whole number of 2- and 3-byte pixels */
-    unsigned k = plb__bg(b, one), i;
+    unsigned k = plb__bg(b, one), i, c;
     uint32_t per = (uint32_t)(sizeof pat / k);
-    for (i = 0; i < sizeof pat; i++)
-        pat[i] = one[i % k];
+    for (i = 0; i < sizeof pat; i += k) /* no division: the board's CPU has none */
+        for (c = 0; c < k; c++)
+            pat[i + c] = one[c];
     while (npx) {
         uint32_t m = npx < per ? npx : per;
         b->crc = plb_crc32(b->crc, pat, (size_t)m * k);

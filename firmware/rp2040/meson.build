@@ -6,7 +6,7 @@ project('patchline-board', 'c',
   version : '0.1.0',
   license : 'MIT',
   meson_version : '>=1.0.0',
-  default_options : ['c_std=c11', 'warning_level=3', 'buildtype=minsize', 'werror=true', 'b_staticpic=false'])
+  default_options : ['c_std=c11', 'warning_level=3', 'buildtype=release', 'werror=true', 'b_staticpic=false'])
 
 if not meson.is_cross_build()
   error('the board image is a cross build: meson setup --cross-file firmware/cross/rp2040.ini ...')
