@@ -16,6 +16,12 @@ emu_install() {
         return 0
     fi
     echo "setup: npm ci --prefix firmware/emu (rp2040js)" >&2
+    # Debian's node trusts only its built-in CAs; also trust the system's
+    # (a site CA installed with update-ca-certificates), unless set already.
+    if [ -z "${NODE_EXTRA_CA_CERTS:-}" ] && [ -r /etc/ssl/certs/ca-certificates.crt ]; then
+        NODE_EXTRA_CA_CERTS=/etc/ssl/certs/ca-certificates.crt
+        export NODE_EXTRA_CA_CERTS
+    fi
     if ! npm ci --prefix "$top/firmware/emu" --no-audit --no-fund >"$top/firmware/emu/npm-ci.log" 2>&1; then
         cat "$top/firmware/emu/npm-ci.log" >&2
         echo "setup: npm ci failed" >&2
