@@ -114,6 +114,33 @@ static void test_teapot(void **state)
     fixture_teardown(&fx);
 }
 
+/* Engine float combines the opaque modes with anti-aliasing (per-sample
+ * visibility on the N x N grid): the same frame as the z-buffer with --aa. */
+static void test_float_aa(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    fixture_setup(&fx, "teapot", 96, 72);
+    framebuffer_t f[3];
+    engine_stats_t st[3];
+    static const vis_mode_t modes[3] = {VIS_ZBUFFER, VIS_X_BEFORE_Z, VIS_Z_BEFORE_X};
+    for (int m = 0; m < 3; m++) {
+        render_opts_t o;
+        fixture_opts(&o, NULL, 0, NULL, NULL);
+        o.visibility = modes[m];
+        o.aa = 4;
+        assert_int_equal(fixture_render_opts(&fx, &engine_float, &o, &f[m], &st[m]), PL_OK);
+        assert_int_equal(st[m].aa_samples, 16);
+    }
+    assert_true(st[0].covered_pixels > 0);
+    assert_true(st[1].vis_spans > 0);
+    assert_same_frame(&f[0], &f[1]);
+    assert_same_frame(&f[0], &f[2]);
+    for (int m = 0; m < 3; m++)
+        fb_free(&f[m]);
+    fixture_teardown(&fx);
+}
+
 static void test_teacup_teaspoon(void **state)
 {
     (void)state;
@@ -568,7 +595,7 @@ static void test_cli(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_teapot),          cmocka_unit_test(test_teacup_teaspoon),
+        cmocka_unit_test(test_teapot),          cmocka_unit_test(test_teacup_teaspoon), cmocka_unit_test(test_float_aa),
         cmocka_unit_test(test_random_intersecting), cmocka_unit_test(test_two_layers),
         cmocka_unit_test(test_transparent_teapot), cmocka_unit_test(test_span_buffer_overflow),
         cmocka_unit_test(test_config_checks),   cmocka_unit_test(test_zb_resolve_cycles),
