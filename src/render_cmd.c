@@ -39,7 +39,8 @@ static void render_help(FILE *f)
           "      --hw FILE.ini       hardware description for engine rtl (see --print-hw)\n"
           "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
           "      --print-hw          print the effective hardware description as INI and exit\n"
-          "      --cull-backfaces    drop back-facing pieces (float; rtl: su.cull_backfaces=1)\n"
+          "      --cull-backfaces    drop back-facing pieces (rtl: su.cull_backfaces=1; float,\n"
+          "                          combined)\n"
           "      --shading MODEL     gouraud (default), phong or blinn (every engine; in rtl the\n"
           "                          shader variants of ZB); see docs/shading.md\n"
           "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
@@ -206,6 +207,10 @@ int cmd_render(int argc, char **argv)
 
     if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
         return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
+    /* engines raycast and blinn solve the surface per pixel and have no pieces to cull */
+    if (hw.su_cull_backfaces && (eng == &engine_raycast || eng == &engine_blinn || eng == &engine_whitted))
+        return usage_error("--cull-backfaces (su.cull_backfaces) needs engine rtl, float or combined, not",
+                           engine_name);
     if ((rc = cli_vis_check("render", &ro, eng)))
         return rc;
 

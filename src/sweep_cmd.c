@@ -1674,6 +1674,10 @@ int cmd_sweep(int argc, char **argv)
         sweep_usage("unknown engine", p->engine_name);
         goto done;
     }
+    if (p->engine != &engine_rtl) { /* the grid is of hardware keys: only engine rtl reads them */
+        sweep_usage("the grid varies hardware keys, which only engine rtl reads; not", p->engine_name);
+        goto done;
+    }
     if (!strcmp(p->against_name, "float"))
         p->against = &engine_float;
     else if (!strcmp(p->against_name, "raycast"))

@@ -796,6 +796,9 @@ static void test_cli(void **state)
     RUN(&r, "render", "--help");
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "blinn      Blinn (paper sec. 3)"));
+    /* per-pixel solving leaves no pieces to cull: refused, not silently ignored */
+    RUN(&r, "render", "teapot", "--engine", "blinn", "--size", "96x64", "--cull-backfaces", "-o", "x.png");
+    runcli_expect(&r, 2, "--cull-backfaces");
     remove(png);
     remove(js);
     rmdir(g_tmp);

@@ -378,6 +378,9 @@ static void test_bad_grid(void **state)
     runcli_expect(&r, 2, "nothing");
     RUN(&r, "sweep", "--merge", "x", "teapot");
     runcli_expect(&r, 2, "--merge");
+    /* only engine rtl reads the hardware keys a grid varies */
+    RUN(&r, "sweep", "teapot", "--grid", "su.adders=1,2", "--engine", "blinn");
+    runcli_expect(&r, 2, "only engine rtl");
     RUN(&r, "sweep", "--help");
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "--emit-jobs"));
