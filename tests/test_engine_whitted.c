@@ -873,7 +873,7 @@ static void test_cli(void **state)
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "engine whitted against raycast"));
     RUN(&r, "render", "teapot", "--engine", "whitted", "--cull-backfaces", "--size", "32x32", "-o", "w.png");
-    runcli_expect(&r, 1, "whitted engine");
+    runcli_expect(&r, 2, "not 'whitted'"); /* refused by render before the engine runs */
     RUN(&r, "render", "--help");
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "whitted"));
