@@ -572,8 +572,6 @@ static void scan_span(bl_work_t *W, const bl_tp_t *q, size_t n)
     }
 }
 
-/* 1 on success (this file's convention), 0 out of memory */
-static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem) == PL_OK; }
 
 static void tp_at(const bl_surf_t *s, double u, double v, bl_tp_t *t)
 {
@@ -653,7 +651,7 @@ static void emit_curve(bl_work_t *W, int closed)
     if (n < 2)
         return;
     /* Points with silhouettes inserted, twice over for a closed curve's wrap. */
-    if (!grow((void **)&W->sub, &W->sub_cap, 4 * n + 8, sizeof *W->sub)) {
+    if (pl_grow((void **)&W->sub, &W->sub_cap, 4 * n + 8, sizeof *W->sub)) {
         W->oom = 1;
         return;
     }
@@ -704,7 +702,7 @@ static void emit_curve(bl_work_t *W, int closed)
 /* Remember the traced curve for the loops' de-duplication. */
 static void keep_curve(bl_work_t *W)
 {
-    if (!grow((void **)&W->pl, &W->pl_cap, W->pl_n + W->tr_n + 1, sizeof *W->pl)) {
+    if (pl_grow((void **)&W->pl, &W->pl_cap, W->pl_n + W->tr_n + 1, sizeof *W->pl)) {
         W->oom = 1;
         return;
     }
@@ -1191,7 +1189,7 @@ static int bl_render(const screen_scene_t *ss, const camera_t *cam, const render
     int pstep = fb->height / 100 > 0 ? fb->height / 100 : 1;
     for (int j = 0; j < fb->height; j++) {
         while (next_in < nin && in[next_in].jfirst <= j) {
-            if (!grow((void **)&act, &act_cap, nact + 1, sizeof *act)) {
+            if (pl_grow((void **)&act, &act_cap, nact + 1, sizeof *act)) {
                 rc = PL_ERR_NOMEM;
                 goto done;
             }

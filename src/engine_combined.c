@@ -360,7 +360,6 @@ double comb_solve_y(const double y[4], double ta, double tb, double yc, double t
 
 /* ---- the store ---- */
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 /* The working store's size in packed 32-bit words (COMB_WORDS_*): the
  * records alive (in the store or on the work stack) and the active pieces.
@@ -383,7 +382,7 @@ static int32_t item_new(comb_t *C)
     } else {
         if (C->pool_n >= INT32_MAX)
             return -1;
-        if (grow((void **)&C->pool, &C->pool_cap, C->pool_n + 1, sizeof *C->pool))
+        if (pl_grow((void **)&C->pool, &C->pool_cap, C->pool_n + 1, sizeof *C->pool))
             return -1;
         id = (int32_t)C->pool_n++;
     }
@@ -394,7 +393,7 @@ static int32_t item_new(comb_t *C)
 
 static int item_free(comb_t *C, int32_t id)
 {
-    if (grow((void **)&C->free_ids, &C->free_cap, C->free_n + 1, sizeof *C->free_ids))
+    if (pl_grow((void **)&C->free_ids, &C->free_cap, C->free_n + 1, sizeof *C->free_ids))
         return PL_ERR_NOMEM;
     C->free_ids[C->free_n++] = id;
     C->live_items--;
@@ -506,7 +505,7 @@ static void report_piece(const comb_t *C, const comb_rec_t *r, const vec3 s[4][4
 static int activate(comb_t *C, const comb_item_t *it, const vec3 s[4][4], int hull, long j)
 {
     report_piece(C, &it->r, s);
-    if (grow((void **)&C->act, &C->act_cap, C->act_n + 1, sizeof *C->act))
+    if (pl_grow((void **)&C->act, &C->act_cap, C->act_n + 1, sizeof *C->act))
         return PL_ERR_NOMEM;
     comb_act_t *A = &C->act[C->act_n];
     memset(A, 0, sizeof *A);
@@ -689,7 +688,7 @@ static int process_item(comb_t *C, int32_t id, long j)
                 return rc;
             continue;
         }
-        if (grow((void **)&C->stack, &C->stack_cap, C->stack_n + 1, sizeof *C->stack))
+        if (pl_grow((void **)&C->stack, &C->stack_cap, C->stack_n + 1, sizeof *C->stack))
             return PL_ERR_NOMEM;
         C->stack[C->stack_n++] = c;
     }
@@ -906,7 +905,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     for (long j = 0; j < C.h; j++) {
         int32_t id;
         while ((id = ysort_pop(&C.ys, (int)j)) >= 0) {
-            if (grow((void **)&C.stack, &C.stack_cap, C.stack_n + 1, sizeof *C.stack))
+            if (pl_grow((void **)&C.stack, &C.stack_cap, C.stack_n + 1, sizeof *C.stack))
                 goto nomem;
             C.stack[C.stack_n++] = id;
             while (C.stack_n) {

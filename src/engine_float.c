@@ -96,7 +96,6 @@ typedef struct lcf {
     int oom;
 } lcf_t;
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 static int32_t piece_new(lcf_t *L)
 {
@@ -104,14 +103,14 @@ static int32_t piece_new(lcf_t *L)
         return L->free_ids[--L->free_n];
     if (L->pool_n >= INT32_MAX)
         return -1;
-    if (grow((void **)&L->pool, &L->pool_cap, L->pool_n + 1, sizeof *L->pool))
+    if (pl_grow((void **)&L->pool, &L->pool_cap, L->pool_n + 1, sizeof *L->pool))
         return -1;
     return (int32_t)L->pool_n++;
 }
 
 static int piece_free(lcf_t *L, int32_t id)
 {
-    if (grow((void **)&L->free_ids, &L->free_cap, L->free_n + 1, sizeof *L->free_ids))
+    if (pl_grow((void **)&L->free_ids, &L->free_cap, L->free_n + 1, sizeof *L->free_ids))
         return PL_ERR_NOMEM;
     L->free_ids[L->free_n++] = id;
     return PL_OK;
@@ -325,7 +324,7 @@ static int emit_polygon(lcf_t *L, const piece_t *pc, long jcur)
     }
     if (P.ne < 2)
         return PL_OK; /* flat, but between sample lines: nothing to draw */
-    if (grow((void **)&L->act, &L->act_cap, L->act_n + 1, sizeof *L->act))
+    if (pl_grow((void **)&L->act, &L->act_cap, L->act_n + 1, sizeof *L->act))
         return PL_ERR_NOMEM;
     L->act[L->act_n++] = P;
     L->st->polygons++;
@@ -519,7 +518,7 @@ static int process_piece(lcf_t *L, int32_t id, long j)
     int rc = piece_free(L, id);
     if (rc)
         return rc;
-    if (grow((void **)&L->stack, &L->stack_cap, L->stack_n + 2, sizeof *L->stack))
+    if (pl_grow((void **)&L->stack, &L->stack_cap, L->stack_n + 2, sizeof *L->stack))
         return PL_ERR_NOMEM;
     L->stack[L->stack_n++] = b;
     L->stack[L->stack_n++] = a;
@@ -631,7 +630,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
         /* Step 2: subdivide this line's pieces until they leave it or are flat. */
         int32_t id;
         while ((id = ysort_pop(&L.ys, (int)j)) >= 0) {
-            if (grow((void **)&L.stack, &L.stack_cap, L.stack_n + 1, sizeof *L.stack))
+            if (pl_grow((void **)&L.stack, &L.stack_cap, L.stack_n + 1, sizeof *L.stack))
                 goto nomem;
             L.stack[L.stack_n++] = id;
             while (L.stack_n) {

@@ -464,7 +464,6 @@ typedef struct wh {
     int over;              /* a budget (WH_MAX_*) was reached */
 } wh_t;
 
-static int grow(void **p, size_t *cap, size_t need, size_t elem) { return pl_grow(p, cap, need, elem); }
 
 /* The world-space normal Pu x Pv at (u, v), unit; where it vanishes (a pole, a
  * collapsed edge) the parameters move inward by 1e-6, 1e-5, ... until it does
@@ -494,8 +493,8 @@ static int edge_new(wh_t *W, const double p[3][4], const wh_path_t *path, uint32
         W->over = 1;
         return PL_ERR_NOMEM;
     }
-    if (grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
-        grow((void **)&W->path, &W->path_cap, W->nedge + 1, sizeof *W->path))
+    if (pl_grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
+        pl_grow((void **)&W->path, &W->path_cap, W->nedge + 1, sizeof *W->path))
         return PL_ERR_NOMEM;
     memcpy(W->edge[W->nedge].p, p, sizeof W->edge[W->nedge].p);
     W->path[W->nedge] = *path;
@@ -531,7 +530,7 @@ static int iso_edge(wh_t *W, const spatch_t *p, int dir, double c, uint32_t *id)
 
 static int bp_add(wh_t *W, uint32_t e, double t)
 {
-    if (grow((void **)&W->bp, &W->bp_cap, W->nbp + 1, sizeof *W->bp))
+    if (pl_grow((void **)&W->bp, &W->bp_cap, W->nbp + 1, sizeof *W->bp))
         return PL_ERR_NOMEM;
     W->bp[W->nbp].edge = e;
     W->bp[W->nbp].t = t;
@@ -543,7 +542,7 @@ static int side_add(wh_t *W, uint32_t e, double a, double b)
 {
     if (!(b > a))
         return PL_OK;
-    if (grow((void **)&W->side, &W->side_cap, W->nside + 1, sizeof *W->side))
+    if (pl_grow((void **)&W->side, &W->side_cap, W->nside + 1, sizeof *W->side))
         return PL_ERR_NOMEM;
     W->side[W->nside].edge = e;
     W->side[W->nside].a = a;
@@ -559,7 +558,7 @@ static int cell_begin(wh_t *W)
         W->over = 1;
         return PL_ERR_NOMEM;
     }
-    if (grow((void **)&W->cside, &W->cside_cap, W->ncside + 3, sizeof *W->cside))
+    if (pl_grow((void **)&W->cside, &W->cside_cap, W->ncside + 3, sizeof *W->cside))
         return PL_ERR_NOMEM;
     W->cside[W->ncside++] = (uint32_t)W->nside;
     W->cside[W->ncside++] = 0;
@@ -749,7 +748,7 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
         W->over = 1;
         return PL_ERR_NOMEM;
     }
-    if (grow((void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
+    if (pl_grow((void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
         return PL_ERR_NOMEM;
     W->piece[W->npiece++] = pc;
     W->epn[e]++;
@@ -759,7 +758,7 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
 /* Phases 3 and the cells' piece lists, for the edges [e0, nedge) of one patch. */
 static int finish_patch(wh_t *W, size_t e0)
 {
-    if (grow((void **)&W->epf, &W->ep_cap, W->nedge, sizeof *W->epf))
+    if (pl_grow((void **)&W->epf, &W->ep_cap, W->nedge, sizeof *W->epf))
         return PL_ERR_NOMEM;
     size_t cap2 = W->ep_cap;
     uint32_t *np = realloc(W->epn, cap2 * sizeof *W->epn);
@@ -805,7 +804,7 @@ static int finish_patch(wh_t *W, size_t e0)
                     W->over = 1;
                     return PL_ERR_NOMEM;
                 }
-                if (grow((void **)&W->ref, &W->ref_cap, W->nref + 1, sizeof *W->ref))
+                if (pl_grow((void **)&W->ref, &W->ref_cap, W->nref + 1, sizeof *W->ref))
                     return PL_ERR_NOMEM;
                 W->ref[W->nref++] = pi;
                 cl.count++;
@@ -818,7 +817,7 @@ static int finish_patch(wh_t *W, size_t e0)
             continue;
         }
         line_range(ylo, yhi, W->h, &cl.j0, &cl.j1);
-        if (grow((void **)&W->cell, &W->cell_cap, W->ncell + 1, sizeof *W->cell))
+        if (pl_grow((void **)&W->cell, &W->cell_cap, W->ncell + 1, sizeof *W->cell))
             return PL_ERR_NOMEM;
         W->cell[W->ncell++] = cl;
     }
@@ -895,11 +894,11 @@ static uint32_t crossing(wh_t *W, uint32_t pi, long j, double yc, uint64_t *solv
             slot = W->freeslot[--W->nfree];
         } else {
             if (W->nstate >= WH_NO_SLOT ||
-                grow((void **)&W->state, &W->state_cap, W->nstate + 1, sizeof *W->state))
+                pl_grow((void **)&W->state, &W->state_cap, W->nstate + 1, sizeof *W->state))
                 return WH_NO_SLOT;
             slot = (uint32_t)W->nstate++;
         }
-        if (grow((void **)&W->live, &W->live_cap, W->nlive + 1, sizeof *W->live))
+        if (pl_grow((void **)&W->live, &W->live_cap, W->nlive + 1, sizeof *W->live))
             return WH_NO_SLOT;
         W->live[W->nlive++] = slot;
         pc->slot = slot;
@@ -936,7 +935,7 @@ static int retire_states(wh_t *W, long j)
             continue;
         }
         pc->slot = WH_NO_SLOT;
-        if (grow((void **)&W->freeslot, &W->free_cap, W->nfree + 1, sizeof *W->freeslot))
+        if (pl_grow((void **)&W->freeslot, &W->free_cap, W->nfree + 1, sizeof *W->freeslot))
             return PL_ERR_NOMEM;
         W->freeslot[W->nfree++] = slot;
     }
@@ -957,7 +956,7 @@ static int seg_push(wh_t *W, uint32_t ls, uint32_t rs, int front)
     const wh_state_t *l = &W->state[ls], *r = &W->state[rs];
     if (!(r->x > l->x))
         return PL_OK;
-    if (grow((void **)&W->seg, &W->seg_cap, W->nseg + 1, sizeof *W->seg))
+    if (pl_grow((void **)&W->seg, &W->seg_cap, W->nseg + 1, sizeof *W->seg))
         return PL_ERR_NOMEM;
     wh_seg_t *s = &W->seg[W->nseg];
     s->xl = l->x;
@@ -1029,7 +1028,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
     for (long j = 0; j < W->h && rc == PL_OK; j++) {
         double yc = (double)j + 0.5;
         for (int32_t id; (id = ysort_pop(&ys, (int)j)) >= 0;) {
-            if ((rc = grow((void **)&W->act, &W->act_cap, W->nact + 1, sizeof *W->act)))
+            if ((rc = pl_grow((void **)&W->act, &W->act_cap, W->nact + 1, sizeof *W->act)))
                 break;
             W->act[W->nact++] = (uint32_t)id;
         }

@@ -49,3 +49,22 @@ int pl_read_file(const char *path, size_t max_bytes, char **out, size_t *len, pl
     *len = n;
     return PL_OK;
 }
+
+int pl_make_tmpdir(const char *prefix, char *dir, size_t cap)
+{
+    const char *tmp = getenv("TMPDIR");
+    if (!tmp || !*tmp)
+        tmp = "/tmp";
+    int w = snprintf(dir, cap, "%s/%s-XXXXXX", tmp, prefix);
+    if (w < 0 || (size_t)w >= cap) {
+        fprintf(stderr, "patchline: TMPDIR '%s' is too long\n", tmp);
+        dir[0] = 0;
+        return -1;
+    }
+    if (!mkdtemp(dir)) {
+        fprintf(stderr, "patchline: cannot create a temporary directory in %s: %s\n", tmp, strerror(errno));
+        dir[0] = 0;
+        return -1;
+    }
+    return 0;
+}

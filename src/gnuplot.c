@@ -13,6 +13,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "fileio.h"
+
 extern char **environ;
 
 int gp_find_on_path(const char *name, char *out, size_t cap)
@@ -58,20 +60,12 @@ void gp_put_quoted(FILE *f, const char *s, int mask_controls)
 int gp_make_tmpdir(const char *prefix, char *dir, size_t cap)
 {
     const char *tmp = getenv("TMPDIR");
-    if (!tmp || !*tmp)
-        tmp = "/tmp";
-    int w = snprintf(dir, cap, "%s/%s-XXXXXX", tmp, prefix);
-    if (w < 0 || (size_t)w >= cap || !gp_path_quotable(dir)) {
-        fprintf(stderr, "patchline: TMPDIR '%s' is too long or holds a quote, backslash or newline\n", tmp);
+    if (tmp && !gp_path_quotable(tmp)) { /* the path goes into a gnuplot script */
+        fprintf(stderr, "patchline: TMPDIR '%s' holds a quote, backslash or newline\n", tmp);
         dir[0] = 0;
         return -1;
     }
-    if (!mkdtemp(dir)) {
-        fprintf(stderr, "patchline: cannot create a temporary directory in %s: %s\n", tmp, strerror(errno));
-        dir[0] = 0;
-        return -1;
-    }
-    return 0;
+    return pl_make_tmpdir(prefix, dir, cap);
 }
 
 int gp_close_data(FILE *f)

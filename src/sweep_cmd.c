@@ -1746,13 +1746,8 @@ int cmd_sweep(int argc, char **argv)
             goto done;
         snprintf(dir, sizeof dir, "%s", out_dir);
     } else {
-        const char *tmp = getenv("TMPDIR");
-        if (!tmp || !*tmp)
-            tmp = "/tmp";
-        if (snprintf(dir, sizeof dir, "%s/patchline-sweep-XXXXXX", tmp) >= (int)sizeof dir || !mkdtemp(dir)) {
-            fprintf(stderr, "patchline: cannot create a temporary directory in %s: %s\n", tmp, strerror(errno));
+        if (pl_make_tmpdir("patchline-sweep", dir, sizeof dir))
             goto done;
-        }
     }
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);

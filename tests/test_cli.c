@@ -22,6 +22,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "fixture.h"
 #include "runcli.h"
 
 #ifndef CLI_TIMEOUT_MS
@@ -225,12 +226,8 @@ static int group_setup(void **state)
         memcpy(g_cli_abs + nc + 1, g_cli, nb + 1);
     }
     g_cli = g_cli_abs;
-    const char *base = getenv("TMPDIR");
-    if (!base || !*base)
-        base = "/tmp";
-    snprintf(g_tmp, sizeof g_tmp, "%s/test_cli.XXXXXX", base);
-    if (!mkdtemp(g_tmp)) {
-        fprintf(stderr, "test_cli: mkdtemp %s: %s\n", g_tmp, strerror(errno));
+    if (fixture_tmpdir("test_cli", g_tmp, sizeof g_tmp)) {
+        fprintf(stderr, "test_cli: temporary directory %s: %s\n", g_tmp, strerror(errno));
         return -1;
     }
     return 0;

@@ -469,9 +469,8 @@ static void rm_tmp(void)
 
 int main(void)
 {
-    snprintf(g_tmp, sizeof g_tmp, "/tmp/test_compare.XXXXXX");
-    if (!mkdtemp(g_tmp)) {
-        perror("mkdtemp");
+    if (fixture_tmpdir("test_compare", g_tmp, sizeof g_tmp)) {
+        perror("test_compare: temporary directory");
         return 1;
     }
     /* The CLI runs with g_tmp as its working directory: make PL_CLI absolute. */

@@ -20,6 +20,7 @@
 
 #include <cmocka.h>
 
+#include "fixture.h"
 #include "hwcfg.h"
 
 /* ---------------------------------------------------------------- spec */
@@ -190,8 +191,7 @@ static char tmpdir[64];
 static int make_tmpdir(void **state)
 {
     (void)state;
-    snprintf(tmpdir, sizeof tmpdir, "/tmp/test_hwcfg.XXXXXX");
-    return mkdtemp(tmpdir) ? 0 : -1;
+    return fixture_tmpdir("test_hwcfg", tmpdir, sizeof tmpdir);
 }
 
 static int remove_tmpdir(void **state)

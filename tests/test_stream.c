@@ -20,6 +20,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "fixture.h"
 #include "cli_common.h"
 #include "engine.h"
 #include "image.h"
@@ -746,9 +747,7 @@ static int setup(void **state)
             snprintf(g_cli, sizeof g_cli, "%s/%s", cwd, cli);
         }
     }
-    const char *base = getenv("TMPDIR");
-    snprintf(g_tmp, sizeof g_tmp, "%s/test_stream.XXXXXX", base && base[0] ? base : "/tmp");
-    return mkdtemp(g_tmp) ? 0 : -1;
+    return fixture_tmpdir("test_stream", g_tmp, sizeof g_tmp);
 }
 
 static int teardown(void **state)
