@@ -1,6 +1,6 @@
 /* fuzz_bpt.c - libFuzzer target for scene_parse_bpt on raw bytes.
- * Build: clang -fsanitize=fuzzer,address,undefined -Isrc fuzz/fuzz_bpt.c src/scene.c \
- *        src/scene_obj.c src/teaset_data.c src/pl_error.c -lm
+ * Build: clang -fsanitize=fuzzer,address,undefined -Isrc -Isrc/scene -Isrc/io -Isrc/cli fuzz/fuzz_bpt.c src/scene/scene.c \
+ *        src/scene/scene_obj.c src/scene/teaset_data.c src/pl_error.c -lm
  * The parser gets the bytes as they are (not NUL-terminated); on success the
  * scene must hold count > 0 finite, bounded points; on failure it must be empty
  * and the diagnostic filled. */

@@ -1,8 +1,8 @@
 /* fuzz_csv.c - libFuzzer target for the per-line CSV reader of `patchline
  * plot per-line` (plot_read_csv and its per-line plot_parse_row, static in
- * src/plot_cmd.c, included here). Checked: a file taken has 1..PLOT_MAX_ROWS
+ * src/cli/plot_cmd.c, included here). Checked: a file taken has 1..PLOT_MAX_ROWS
  * rows; a refusal names the file. */
-#include "../src/plot_cmd.c"
+#include "../src/cli/plot_cmd.c"
 
 #include "fuzz_util.h"
 

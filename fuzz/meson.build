@@ -2,15 +2,15 @@
 # The parser sources are compiled into each target with the fuzzer's coverage
 # instrumentation rather than linked from the uninstrumented core library.
 fuzz_args = ['-fsanitize=fuzzer,address,undefined', '-fno-sanitize-recover=all']
-parser_src = files('../src/fileio.c', '../src/scene.c', '../src/scene_obj.c', '../src/synth.c', '../src/teaset_data.c', '../src/pl_error.c')
+parser_src = files('../src/io/fileio.c', '../src/scene/scene.c', '../src/scene/scene_obj.c', '../src/scene/synth.c', '../src/scene/teaset_data.c', '../src/pl_error.c')
 foreach t : ['bpt', 'obj', 'opt']
-  executable('fuzz_' + t, 'fuzz_' + t + '.c', parser_src, files('../src/parse_opt.c'),
+  executable('fuzz_' + t, 'fuzz_' + t + '.c', parser_src, files('../src/cli/parse_opt.c'),
     include_directories : [core_inc, config_inc],
     dependencies : [m_dep],
     c_args : fuzz_args, link_args : fuzz_args)
 endforeach
 executable('fuzz_ini', 'fuzz_ini.c',
-  files('../src/hwcfg.c', '../src/fileio.c', '../src/parse_opt.c', '../src/pl_error.c', '../rtl_model/rtl_config.c'),
+  files('../src/rtl_host/hwcfg.c', '../src/io/fileio.c', '../src/cli/parse_opt.c', '../src/pl_error.c', '../rtl_model/rtl_config.c'),
   include_directories : [core_inc, config_inc, rtl_inc],
   dependencies : [m_dep, inih_dep], c_args : fuzz_args, link_args : fuzz_args)
 executable('fuzz_board', 'fuzz_board.c',

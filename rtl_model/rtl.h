@@ -128,7 +128,7 @@ typedef enum rtl_kind { K_ITEM = 0, K_EOL = 1 } rtl_kind_t;
  * the piece's source patch in the host's object-space scene and its dyadic
  * parameter box u in [u0, u0 + 1] / 2^ul, v in [v0, v0 + 1] / 2^vl, which the
  * host sets and SU's split updates (su.h). It is carried with the data for
- * measuring exact vertex errors (src/vertexerr.h) and is not part of the
+ * measuring exact vertex errors (src/prof/vertexerr.h) and is not part of the
  * design: no block decides anything by it, and it is not counted in
  * rtl_piece_bytes or any memory traffic. Exact while ul, vl <= 32 (then
  * u0, v0 wrap modulo 2^32). */

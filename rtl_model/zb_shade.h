@@ -1,6 +1,6 @@
 /* zb_shade.h - the shader variants of ZB: per-pixel Phong and Blinn shading
  * in fixed point (the paper's 2.2.2 and 2.2.3; the float models are in
- * src/shading.c and docs/shading.md).
+ * src/engines/shading.c and docs/shading.md).
  *
  *   span (nl, nr: corner normals interpolated by SG) --> [ set-up: dn, d(i0) ]
  *   pixel: n += dn, d += dd --> normalise N, E --> N.L, H, N.H --> phong | blinn --> I

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""Regenerate src/teaset_data.c from the Newell tea-set files in ../shared/data.
+"""Regenerate src/scene/teaset_data.c from the Newell tea-set files in ../shared/data.
 
 Usage (from the project root):
-    python3 scripts/gen_teaset.py [DATA_DIR] > src/teaset_data.c
+    python3 scripts/gen_teaset.py [DATA_DIR] > src/scene/teaset_data.c
 
 DATA_DIR defaults to ../shared/data. Input format (see DATA_DIR/README.md):
 line 1 a title; line 2 "#vertices #objects #patches #patches-in-first-object";
@@ -67,7 +67,7 @@ def main():
     w(" * domain), bicubic Bezier patches in vertex + patch-index form. Numbers from")
     w(" * ../shared/data: %s." % ", ".join(f for _, f in MODELS))
     w(" * Regenerate from the project root with:")
-    w(" *     python3 scripts/gen_teaset.py ../shared/data > src/teaset_data.c")
+    w(" *     python3 scripts/gen_teaset.py ../shared/data > src/scene/teaset_data.c")
     w(" * Patch indices are 0-based; point k of a patch is p[k / 4][k % 4] (.bpt order).")
     w(" */")
     w("#include <stddef.h>")

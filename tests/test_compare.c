@@ -1,4 +1,4 @@
-/* test_compare.c - the comparison (src/compare.h): each metric's definition
+/* test_compare.c - the comparison (src/prof/compare.h): each metric's definition
  * on two hand-made frames, rtl against float on the teapot, an engine against
  * itself, degraded hardware, the JSON, the heat map, and `patchline compare`. */
 #include <math.h>

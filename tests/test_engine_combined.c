@@ -564,7 +564,7 @@ static void check_raycast(const char *name, double max_share)
     assert_true(r.depth_err_mean < 2e-5);
     /* The pieces' corners, re-expanded procedurally from the screen patches,
      * are the object-space patches' projected approximation at the corners'
-     * parameters (src/vertexerr.c evaluates it independently). */
+     * parameters (src/prof/vertexerr.c evaluates it independently). */
     assert_true(r.pieces > 0);
     assert_true(r.quant_err_max_px < 1e-9);
     scene_free(&s);

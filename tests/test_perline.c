@@ -1,4 +1,4 @@
-/* test_perline.c - the per-line profile of engine rtl (src/perline.c): render
+/* test_perline.c - the per-line profile of engine rtl (src/prof/perline.c): render
  * the teapot and the teacup with the profile observer, read the CSV back and
  * check the header, one row per scan line, that every column sums exactly to
  * the frame's counter, that the rows where the teapot is cost the z-buffer

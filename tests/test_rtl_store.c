@@ -3,7 +3,7 @@
  *  - narrow slot records (rtl_model/ps.h) against wide ones, at randomised
  *    configurations, and a scene that starts narrow and has to widen on the
  *    way (values beyond 2^30);
- *  - a streamed screen scene (src/sstream.h, projected a chunk at a time, as
+ *  - a streamed screen scene (src/scene/sstream.h, projected a chunk at a time, as
  *    `patchline render` gives engine rtl) against the projected one, with
  *    several chunks and near-plane splits;
  *  - the slot record round trip itself, and fb_covered. */

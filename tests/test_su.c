@@ -1274,7 +1274,7 @@ static void test_exact_flat_piece(void **state)
 }
 
 /* The flatness test on the rational piece against the float twin's
- * (lcf_flat_exact, src/engine_float.c) on the same numbers: random curved
+ * (lcf_flat_exact, src/engines/engine_float.c) on the same numbers: random curved
  * homogeneous pieces, the same decision and split direction. */
 static void test_exact_flat_twin(void **state)
 {

@@ -1,4 +1,4 @@
-/* test_trace.c - the Chrome trace of engine rtl (src/trace.c): render the
+/* test_trace.c - the Chrome trace of engine rtl (src/prof/trace.c): render the
  * teapot with the trace observer, parse the file with json-c and check its
  * structure and that it agrees with the frame's counters: per unit, slices in
  * order that tile [0, frame end] and whose busy cycles sum to the unit's busy

@@ -1,4 +1,4 @@
-/* test_vertexerr.c - exact vertex errors (src/vertexerr.h) and the flat-piece
+/* test_vertexerr.c - exact vertex errors (src/prof/vertexerr.h) and the flat-piece
  * records the engines emit (render_opts_t.on_piece):
  *  1. engine rtl's corners against the projected-control-point surface never
  *     exceed vertex_err_bound_px/_z at their level, over the tea set and random

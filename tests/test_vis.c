@@ -1,5 +1,5 @@
 /* test_vis.c - the visibility modes and transparency (docs/visibility.md,
- * rtl_model/zb_vis.h, src/vis_float.h), in engines float and rtl:
+ * rtl_model/zb_vis.h, src/engines/vis_float.h), in engines float and rtl:
  *  - x-before-z and z-before-x give the z-buffer's opaque frame bit for bit
  *    (colour, coverage, depth) on the tea set, on random overlapping and
  *    intersecting patches and on the sphere, in both engines;

@@ -1,7 +1,7 @@
 /* test_zb_shade.c - ZB's Phong and Blinn shader variants (rtl_model/zb_shade.h):
  * the 1/sqrt table plus one Newton step and the log2/exp2 power against libm
  * within bounds derived from the table spacing; one span through a real ZB and
- * LO against the float models of src/shading.c; the teapot against engine
+ * LO against the float models of src/engines/shading.c; the teapot against engine
  * float with the same shading (PSNR); and the costs (ZB and SG busy cycles,
  * the counters) against what the cycle rules say. */
 #include <math.h>
@@ -169,7 +169,7 @@ static void test_pow(void **state)
     assert_int_equal(zbs_pow(&g_s, ZBS_ONE, 40 << ZBS_N_F), ZBS_ONE);
 }
 
-/* ---- one pixel: the fixed-point shader against src/shading.c ----
+/* ---- one pixel: the fixed-point shader against src/engines/shading.c ----
  * Random normals and eye directions, with the light fixed. The unit vectors
  * are rounded to 16 fraction bits and each dot product is floored, so a
  * cosine errs by less than 4 * 2^-16. The power's slope n x^(n-1) reaches n
@@ -301,7 +301,7 @@ static void bench_run(bench_t *b, const rtl_span_t *sp, int n, uint64_t lines)
 /* A span on line 2 whose normals swing through the halfway vector, so the
  * highlight's peak and flanks are inside it. The float twin interpolates the
  * same quantised end normals in double at each pixel centre, takes E from the
- * camera's ray there, and evaluates src/shading.c; ZB's colour must be within
+ * camera's ray there, and evaluates src/engines/shading.c; ZB's colour must be within
  * 1 level: the pixel bound above (0.6 levels at g = 1, n = 30) plus the
  * rounding to fmt.attr_bits (2^-13, 0.03 levels) before the same 8-bit
  * rounding as the float engine's. */

@@ -56,7 +56,7 @@ vec3 camera_eye_to_screen(const camera_t *c, vec3 e);
 /* A screen-space patch: projected control points plus the world-space control
  * points, which the engines subdivide in step so that shading can use true normals.
  * pid, u0, v0, ul, vl: where the piece lies in the object-space scene, for
- * validation only (src/vertexerr.h): patch pid, parameters u in [u0, u0 + 1] / 2^ul,
+ * validation only (src/prof/vertexerr.h): patch pid, parameters u in [u0, u0 + 1] / 2^ul,
  * v in [v0, v0 + 1] / 2^vl. Every split (near plane, guard band, the engines')
  * updates them with spatch_split_range; exact while ul, vl <= 32. */
 typedef struct spatch {
@@ -95,7 +95,7 @@ typedef struct screen_scene {
     size_t count;
     spatch_t *patches;   /* owned */
     const scene_t *src;  /* NULL; or, with patches NULL: not projected yet, a
-                            streamed scene (src/sstream.h) that engine rtl
+                            streamed scene (src/scene/sstream.h) that engine rtl
                             projects a chunk at a time */
     size_t near_splits;  /* host splits made to resolve near-plane crossings */
     size_t near_culled;  /* pieces dropped wholly behind the near plane */

@@ -1,5 +1,5 @@
 /* compare_cmd.c - `patchline compare`: one engine's frame against the float
- * engine or the ray-cast ground truth (src/compare.h). Options, validation and
+ * engine or the ray-cast ground truth (src/prof/compare.h). Options, validation and
  * messages follow `patchline render`. */
 #include <getopt.h>
 #include <stdio.h>

@@ -45,7 +45,7 @@ int scene_priv_push(scene_t *s, size_t *cap, const patch_t *p);
 void scene_priv_set_name(scene_t *s, const char *fname);
 void scene_priv_printable(char *dst, size_t dstlen, const char *src, size_t n);
 
-/* Internal interface of the generated src/teaset_data.c (declared there too). */
+/* Internal interface of the generated src/scene/teaset_data.c (declared there too). */
 int pl_teaset_model(const char *name, const double (**verts)[3], size_t *nverts,
                     const unsigned short (**patches)[16], size_t *npatches);
 

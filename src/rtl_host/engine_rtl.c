@@ -12,7 +12,7 @@
  * Memory: each screen-space piece is quantised straight into its patch-memory
  * slot, in the narrow slot records of rtl_model/ps.h when every value fits
  * (about 420 bytes a patch instead of 800), and a streamed screen scene
- * (src/sstream.h) is projected a chunk at a time, so the host never holds
+ * (src/scene/sstream.h) is projected a chunk at a time, so the host never holds
  * all projected patches and their quantised copies at once.
  */
 #include <math.h>

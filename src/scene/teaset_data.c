@@ -4,7 +4,7 @@
  * domain), bicubic Bezier patches in vertex + patch-index form. Numbers from
  * ../shared/data: newell_teapot32.txt, newell_teacup.txt, newell_teaspoon.txt.
  * Regenerate from the project root with:
- *     python3 scripts/gen_teaset.py ../shared/data > src/teaset_data.c
+ *     python3 scripts/gen_teaset.py ../shared/data > src/scene/teaset_data.c
  * Patch indices are 0-based; point k of a patch is p[k / 4][k % 4] (.bpt order).
  */
 #include <stddef.h>

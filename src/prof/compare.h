@@ -33,7 +33,7 @@ typedef struct compare_result {
     double depth_err_max, depth_err_mean; /* |zs engine - zs ref| on pixels both cover */
     double psnr_db;              /* RGB over pixels both cover; +inf (written as 999) when identical */
     int max_abs_diff;            /* largest channel difference on pixels both cover */
-    /* vertex errors of the engine's flat pieces (src/vertexerr.h) */
+    /* vertex errors of the engine's flat pieces (src/prof/vertexerr.h) */
     uint64_t pieces;
     double vertex_err_max_px, vertex_err_mean_px, vertex_err_p99_px;       /* against the true image */
     double quant_err_max_px, quant_err_mean_px, quant_err_p99_px;          /* against the approximation */

@@ -13,9 +13,9 @@ int cmd_render(int argc, char **argv);
 int cmd_compare(int argc, char **argv);
 /* patchline plot per-line FILE.csv -o FILE.png (gnuplot) */
 int cmd_plot(int argc, char **argv);
-/* patchline sweep SCENE... --grid KEY=SPEC ... (compare over a grid; src/sweep_cmd.c) */
+/* patchline sweep SCENE... --grid KEY=SPEC ... (compare over a grid; src/cli/sweep_cmd.c) */
 int cmd_sweep(int argc, char **argv);
-/* patchline stream SCENE --device DEV ...: stream lines to a display board (src/stream_cmd.c) */
+/* patchline stream SCENE --device DEV ...: stream lines to a display board (src/cli/stream_cmd.c) */
 int cmd_stream(int argc, char **argv);
 /* Before anything runs: a standard stream the caller closed (`>&-`) is
  * opened on /dev/null, stdout and stdin read-only, so that no file opened

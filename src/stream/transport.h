@@ -1,8 +1,8 @@
 /* transport.h - how the host reaches a display board: a small core over one
  * backend table per kind of link, as libusb's core over its OS backends.
  *
- *   "VID:PID", "usb:BUS:ADDR"  -> plt_backend_usb  (src/transport_libusb.c, PL_HAVE_USB)
- *   "virtual", "virtual:F.png" -> plt_backend_virtual (src/transport_virtual.c): the
+ *   "VID:PID", "usb:BUS:ADDR"  -> plt_backend_usb  (src/stream/transport_libusb.c, PL_HAVE_USB)
+ *   "virtual", "virtual:F.png" -> plt_backend_virtual (src/stream/transport_virtual.c): the
  *                                  board core (firmware/core/plb.h) in process
  *
  * Every call returns 0 (or a byte count) or a negative enum plt_err, with a
@@ -12,7 +12,7 @@
  * bounded clean-up of a timed-out transfer).
  *
  * The core functions (plt_parse_spec, plt_open, plt_strerror) live in
- * src/transport_virtual.c, the one backend always built.
+ * src/stream/transport_virtual.c, the one backend always built.
  */
 #ifndef PL_TRANSPORT_H
 #define PL_TRANSPORT_H

@@ -1,7 +1,7 @@
 /* stream.h - the host side of span streaming (firmware/include/pl_proto.h):
- * the message encoder (src/stream_enc.c) and the streaming driver that renders
+ * the message encoder (src/stream/stream_enc.c) and the streaming driver that renders
  * a frame through engine rtl and sends each line as LO writes it
- * (src/stream_cmd.c, also `patchline stream`).
+ * (src/cli/stream_cmd.c, also `patchline stream`).
  *
  * Encoder: a frame is pls_enc_begin, pls_enc_line for rows in increasing y
  * (rows skipped show the background), pls_enc_end. Each call appends
@@ -98,7 +98,7 @@ int pls_status_decode(const uint8_t *p, int n, plp_status_t *st);
 /* The name of an enum plp_error ("crc", "span", ...). */
 const char *pls_board_error_name(unsigned e);
 
-/* ---- the streaming driver (src/stream_cmd.c) ---- */
+/* ---- the streaming driver (src/cli/stream_cmd.c) ---- */
 
 /* What one streamed frame cost and what the board said. */
 typedef struct pls_result {

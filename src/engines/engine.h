@@ -56,7 +56,7 @@ typedef struct rtl_observer {
 /* Progress callback: lines done out of total. Engines call it at most ~100 times a frame. */
 typedef void (*progress_fn)(void *ctx, int done, int total);
 
-/* A flat piece as an engine drew it, for exact vertex errors (src/vertexerr.h).
+/* A flat piece as an engine drew it, for exact vertex errors (src/prof/vertexerr.h).
  * Its parameter range in source patch `pid` (the index in the object-space
  * scene) is the dyadic box u in [u0, u0 + 1] / 2^ul, v in [v0, v0 + 1] / 2^vl;
  * corners k = 0..3 are at parameters (u_lo, v_lo), (u_hi, v_lo), (u_hi, v_hi),
@@ -160,14 +160,14 @@ typedef struct engine {
 
 extern const engine_t engine_float;
 extern const engine_t engine_rtl;
-/* Ground truth: per-pixel ray casting against the object-space patches (src/engine_raycast.c). */
+/* Ground truth: per-pixel ray casting against the object-space patches (src/engines/engine_raycast.c). */
 extern const engine_t engine_raycast;
-/* Blinn's algorithm (paper sec. 3): Newton iteration per scan line (src/engine_blinn.c). */
+/* Blinn's algorithm (paper sec. 3): Newton iteration per scan line (src/engines/engine_blinn.c). */
 extern const engine_t engine_blinn;
 /* The paper's proposed algorithm (sec. 6): curved-edge active pieces, procedural inactive records
- * (src/engine_combined.c, docs/engine-combined.md). */
+ * (src/engines/engine_combined.c, docs/engine-combined.md). */
 extern const engine_t engine_combined;
-/* Whitted's algorithm (paper sec. 4): cubic edges and silhouettes (src/engine_whitted.c). */
+/* Whitted's algorithm (paper sec. 4): cubic edges and silhouettes (src/engines/engine_whitted.c). */
 extern const engine_t engine_whitted;
 /* NULL-terminated. */
 extern const engine_t *const engine_list[];

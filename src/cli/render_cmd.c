@@ -236,7 +236,7 @@ int cmd_render(int argc, char **argv)
     screen_scene_t ss;
     framebuffer_t fb;
     /* Engine rtl reads each piece once, so it projects the scene itself, a
-     * chunk at a time (src/sstream.h); the others get it projected whole. */
+     * chunk at a time (src/scene/sstream.h); the others get it projected whole. */
     if (eng == &engine_rtl)
         sstream_lazy(&ss, &scene);
     else if ((rc = camera_project_scene(&cam, &scene, &ss, &d))) {

@@ -45,7 +45,7 @@ int scene_builtin(const char *name, scene_t *out);
 /* NULL-terminated list of built-in names. */
 extern const char *const scene_builtin_names[];
 
-/* A built-in name, "random:N" or "random:N:SEED" (src/synth.h), else a file path. */
+/* A built-in name, "random:N" or "random:N:SEED" (src/scene/synth.h), else a file path. */
 int scene_load(const char *name_or_path, scene_t *out, pl_diag_t *diag);
 
 void scene_free(scene_t *s);
