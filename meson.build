@@ -29,6 +29,9 @@ conf.set_quoted('PL_VERSION', meson.project_version())
 conf.set_quoted('PL_SHARED_DATA_DIR', meson.project_source_root() / '..' / 'shared' / 'data')
 configure_file(output : 'pl_config.h', configuration : conf)
 config_inc = include_directories('.')
+# The wire protocol, include/pl_proto.h: one header for the host streamer,
+# the board (firmware/), the link model (rtl_model/link.c) and the tests.
+proto_inc = include_directories('include')
 
 subdir('rtl_model')
 subdir('hdl')
@@ -84,7 +87,8 @@ if usb_dep.found()
 endif
 core_inc = include_directories('src', 'src/scene', 'src/engines', 'src/rtl_host', 'src/prof',
   'src/stream', 'src/cli', 'src/io')
-fw_inc = include_directories('firmware/include', 'firmware/core')
+# The board's portable core, with the wire protocol.
+fw_inc = include_directories('include', 'firmware/core')
 core_lib = static_library('patchline_core', core_src,
   include_directories : [core_inc, config_inc, fw_inc],
   dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, hdl_dep, usb_dep])

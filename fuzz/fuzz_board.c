@@ -1,6 +1,6 @@
 /* fuzz_board.c - libFuzzer target for the board core's stream parser
  * (firmware/core/plb.c, with RLD565 from firmware/core/rld565.c).
- * Build: clang -fsanitize=fuzzer,address,undefined -Ifirmware/include -Ifirmware/core \
+ * Build: clang -fsanitize=fuzzer,address,undefined -Iinclude -Ifirmware/core \
  *        fuzz/fuzz_board.c firmware/core/plb.c firmware/core/rld565.c
  *
  * Input: byte 0 chooses where to split the stream, byte 1 the board

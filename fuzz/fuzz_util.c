@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "engine.h"
+#include "fileio.h"
 
 static char g_dir[4096];
 
@@ -36,9 +37,7 @@ void fuzz_init(void)
     if (done)
         return;
     done = 1;
-    const char *tmp = getenv("TMPDIR");
-    snprintf(g_dir, sizeof g_dir, "%s/pl-fuzz-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-    if (!mkdtemp(g_dir) || chdir(g_dir) != 0)
+    if (pl_make_tmpdir("pl-fuzz", g_dir, sizeof g_dir) || chdir(g_dir) != 0)
         abort();
     atexit(fuzz_cleanup);
     int nul = open("/dev/null", O_RDWR);

@@ -5,7 +5,7 @@
  *  LO --(a line's protocol bytes, pl_proto.h)--> [ FIFO, link.buffer_bytes ] --wire--> host/board
  *
  * Bytes. Each line LO hands over is sent as the streaming protocol's messages
- * (firmware/include/pl_proto.h): a LINE message (PLP_HDR_BYTES +
+ * (include/pl_proto.h): a LINE message (PLP_HDR_BYTES +
  * PLP_LINE_BYTES) and one SPAN message (PLP_HDR_BYTES + PLP_SPAN_BYTES +
  * pixels * bytes per pixel) per maximal run of covered pixels in the line's
  * coverage row; the first line of a frame also carries FRAME_BEGIN

@@ -77,12 +77,3 @@ void fixture_render(const fixture_t *fx, const engine_t *eng, const rtl_config_t
     fixture_opts(&o, hw, tick_each_cycle, o0, o1);
     assert_int_equal(fixture_render_opts(fx, eng, &o, fb, st), PL_OK);
 }
-
-int fixture_tmpdir(const char *name, char *dir, size_t cap)
-{
-    const char *tmp = getenv("TMPDIR");
-    int n = snprintf(dir, cap, "%s/%s-XXXXXX", tmp && *tmp ? tmp : "/tmp", name);
-    if (n < 0 || (size_t)n >= cap)
-        return -1;
-    return mkdtemp(dir) ? 0 : -1;
-}

@@ -7,6 +7,7 @@
 
 #include "camera.h"
 #include "engine.h"
+#include "fileio.h" /* pl_make_tmpdir, pl_make_tmpfile: the tests' temporary files */
 #include "scene.h"
 
 typedef struct {
@@ -29,10 +30,6 @@ void fixture_setup(fixture_t *fx, const char *scene, int w, int h);
 void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3 *light, const view_t *over);
 
 void fixture_teardown(fixture_t *fx);
-
-/* A private directory $TMPDIR/NAME-XXXXXX (TMPDIR unset or empty: /tmp) into
- * dir. Returns 0, or -1 when the path does not fit or mkdtemp fails. */
-int fixture_tmpdir(const char *name, char *dir, size_t cap);
 
 /* render_opts_default's options with hw (NULL: engine rtl's defaults; when
  * given, its flatness is also flat_tol, as the CLI does), rtl_tick_each_cycle

@@ -36,6 +36,10 @@ foreach t : ['scene', 'camera', 'bezier', 'engine_float', 'cli', 'hwcfg',
              'engine_blinn', 'engine_combined', 'robust']
   exe = executable('test_' + t, 'test_' + t + '.c', link_with : ref_lib, dependencies : [core_dep, cmocka_dep])
   test(t, exe, env : test_env, timeout : 900, depends : [patchline_exe])
+  if t == 'scene'
+    # the comparisons with ../shared/data: SKIP (exit 77) when it is absent
+    test('scene_shared', exe, args : ['--shared'], env : test_env)
+  endif
 endforeach
 
 # Engine whitted (docs/engine-whitted.md).
@@ -54,8 +58,11 @@ test('stream', executable('test_stream', 'test_stream.c', link_with : ref_lib,
 # serves the device; patchline and a deliberately broken host run preloaded.
 umockdev_dep = dependency('umockdev-1.0', required : get_option('usb'))
 if usb_dep.found() and umockdev_dep.found()
-  broken_host = executable('usb_broken_host', 'usb_broken_host.c', dependencies : [usb_dep],
-    include_directories : fw_inc)
+  # The small libusb hosts share usb_testhost.c (open, send, protocol messages).
+  testhost_lib = static_library('usb_testhost', 'usb_testhost.c', dependencies : [usb_dep],
+    include_directories : proto_inc)
+  broken_host = executable('usb_broken_host', 'usb_broken_host.c', link_with : testhost_lib,
+    dependencies : [usb_dep], include_directories : proto_inc)
   usb_env = environment()
   usb_env.set('PL_CLI', patchline_exe.full_path())
   usb_env.set('PL_BROKEN_HOST', broken_host.full_path())
@@ -65,13 +72,14 @@ if usb_dep.found() and umockdev_dep.found()
   # End to end to a board in another process, over the runner's line protocol
   # (docs/firmware-e2e.md): the native plb_linedev, and the firmware image in
   # rp2040js when the firmware and firmware/emu/node_modules are there.
-  reset_host = executable('usb_reset_host', 'usb_reset_host.c', dependencies : [usb_dep],
-    include_directories : fw_inc)
-  info_host = executable('usb_info_host', 'usb_info_host.c', dependencies : [usb_dep],
-    include_directories : fw_inc)
+  reset_host = executable('usb_reset_host', 'usb_reset_host.c', link_with : testhost_lib,
+    dependencies : [usb_dep], include_directories : proto_inc)
+  info_host = executable('usb_info_host', 'usb_info_host.c', link_with : testhost_lib,
+    dependencies : [usb_dep], include_directories : proto_inc)
   plb_linedev = executable('plb_linedev', 'plb_linedev.c', '../firmware/core/plb.c', '../firmware/core/rld565.c',
     '../firmware/core/panel.c', include_directories : fw_inc)
-  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [umockdev_dep])
+  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', include_directories : core_inc,
+    dependencies : [umockdev_dep])
   test_usb_emu = executable('test_usb_emu', 'test_usb_emu.c', link_with : usb_bridge_lib,
     dependencies : [core_dep, cmocka_dep, umockdev_dep, zlib_dep])
   fw_emu_serve = meson.project_source_root() / 'firmware' / 'emu' / 'serve.mjs'

@@ -98,14 +98,6 @@ static const plb_display_t disp = {d_begin, d_pixels, NULL, NULL};
 
 /* ------------------------------------------------------------------ EP0 */
 
-static void put32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)v;
-    p[1] = (uint8_t)(v >> 8);
-    p[2] = (uint8_t)(v >> 16);
-    p[3] = (uint8_t)(v >> 24);
-}
-
 /* A control request: returns the IN length (0 for OUT) or -1 to stall. */
 static int control(linedev_t *d, const uint8_t s[8], uint8_t *in, uint16_t cap)
 {
@@ -178,10 +170,10 @@ static int control(linedev_t *d, const uint8_t s[8], uint8_t *in, uint16_t cap)
     if (type == PLP_REQ_TYPE_IN && index == 0) {
         if (req == PLP_REQ_GET_COUNTERS && !d->no_counters) {
             uint8_t c[PLP_COUNTERS_BYTES];
-            put32(c, d->bytes_received);
-            put32(c + 4, d->frames_begun);
-            put32(c + 8, d->bus_resets);
-            put32(c + 12, d->usb_errors);
+            plp_put32(c, d->bytes_received);
+            plp_put32(c + 4, d->frames_begun);
+            plp_put32(c + 8, d->bus_resets);
+            plp_put32(c + 12, d->usb_errors);
             n = len < PLP_COUNTERS_BYTES ? len : PLP_COUNTERS_BYTES;
             memcpy(in, c, (size_t)n);
             return n;

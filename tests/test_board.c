@@ -4,7 +4,7 @@
  * over the expected frame, every split of the stream giving the same result,
  * each malformed class refused and counted, the control requests' byte
  * layouts, and RLD565 round trips and sizes (a teapot scan line included).
- * Build: gcc -std=c11 ... -Ifirmware/include -Ifirmware/core tests/test_board.c
+ * Build: gcc -std=c11 ... -Iinclude -Ifirmware/core tests/test_board.c
  *        firmware/core/plb.c firmware/core/rld565.c -lcmocka -lz
  */
 #include <setjmp.h>
@@ -981,11 +981,6 @@ static void test_rld_bad_delta(void **state)
 
 /* ---- control requests ---- */
 
-static uint32_t le32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 static void test_get_info(void **state)
 {
     (void)state;
@@ -1041,14 +1036,14 @@ static void test_get_status(void **state)
     memset(out, 0xEE, sizeof out);
     assert_int_equal(PLP_STATUS_BYTES, 52);
     assert_int_equal(plb_control(&x->b, PLP_REQ_GET_STATUS, out, sizeof out), PLP_STATUS_BYTES);
-    assert_int_equal(le32(out + 0), 1);   /* frames_shown */
-    assert_int_equal(le32(out + 4), crc); /* last_crc */
-    assert_int_equal(le32(out + 8 + 4 * 0), 2 + 1 + 4);
-    assert_int_equal(le32(out + 8 + 4 * PLP_E_MAGIC), 1);
-    assert_int_equal(le32(out + 8 + 4 * PLP_E_TYPE), 1);
-    assert_int_equal(le32(out + 8 + 4 * PLP_E_LENGTH), 0);
-    assert_int_equal(le32(out + 8 + 4 * PLP_E_NO_BEGIN), 1);
-    assert_int_equal(le32(out + 8 + 4 * PLP_E_CRC), 0);
+    assert_int_equal(plp_get32(out + 0), 1);   /* frames_shown */
+    assert_int_equal(plp_get32(out + 4), crc); /* last_crc */
+    assert_int_equal(plp_get32(out + 8 + 4 * 0), 2 + 1 + 4);
+    assert_int_equal(plp_get32(out + 8 + 4 * PLP_E_MAGIC), 1);
+    assert_int_equal(plp_get32(out + 8 + 4 * PLP_E_TYPE), 1);
+    assert_int_equal(plp_get32(out + 8 + 4 * PLP_E_LENGTH), 0);
+    assert_int_equal(plp_get32(out + 8 + 4 * PLP_E_NO_BEGIN), 1);
+    assert_int_equal(plp_get32(out + 8 + 4 * PLP_E_CRC), 0);
     assert_int_equal(out[48] | out[49] << 8, PLP_E_NO_BEGIN); /* last_error */
     assert_int_equal(out[48 - 4], 0);                          /* errors[PLP_E_COUNT - 1] */
     assert_int_equal(out[50] | out[51] << 8, 0);               /* reserved */

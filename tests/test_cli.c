@@ -226,7 +226,7 @@ static int group_setup(void **state)
         memcpy(g_cli_abs + nc + 1, g_cli, nb + 1);
     }
     g_cli = g_cli_abs;
-    if (fixture_tmpdir("test_cli", g_tmp, sizeof g_tmp)) {
+    if (pl_make_tmpdir("test_cli", g_tmp, sizeof g_tmp)) {
         fprintf(stderr, "test_cli: temporary directory %s: %s\n", g_tmp, strerror(errno));
         return -1;
     }

@@ -469,7 +469,7 @@ static void rm_tmp(void)
 
 int main(void)
 {
-    if (fixture_tmpdir("test_compare", g_tmp, sizeof g_tmp)) {
+    if (pl_make_tmpdir("test_compare", g_tmp, sizeof g_tmp)) {
         perror("test_compare: temporary directory");
         return 1;
     }

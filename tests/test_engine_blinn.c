@@ -764,7 +764,7 @@ static void test_cli(void **state)
 {
     (void)state;
     if (runcli_find_cli("test_engine_blinn", g_cli, sizeof g_cli) ||
-        fixture_tmpdir("test_engine_blinn", g_tmp, sizeof g_tmp))
+        pl_make_tmpdir("test_engine_blinn", g_tmp, sizeof g_tmp))
         fail();
     static runcli_result_t r;
     char png[4200], js[4200];

@@ -677,7 +677,7 @@ static void test_cli(void **state)
     (void)state;
     char cli[4096], dir[256], png[512];
     assert_int_equal(runcli_find_cli("test_engine_combined", cli, sizeof cli), 0);
-    assert_int_equal(fixture_tmpdir("pl-combined", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("pl-combined", dir, sizeof dir), 0);
     runcli_path(png, sizeof png, dir, "t.png");
     runcli_result_t *r = malloc(sizeof *r);
     assert_non_null(r);

@@ -885,7 +885,7 @@ static int group_setup(void **state)
 {
     (void)state;
     if (runcli_find_cli("test_engine_whitted", g_cli, sizeof g_cli) ||
-        fixture_tmpdir("test_engine_whitted", g_tmp, sizeof g_tmp))
+        pl_make_tmpdir("test_engine_whitted", g_tmp, sizeof g_tmp))
         return -1;
     return 0;
 }

@@ -114,7 +114,7 @@ static void cli(void **state)
     const char *prog = getenv("PL_CLI");
     assert_non_null(prog);
     char dir[512], a[600], b[600];
-    assert_int_equal(fixture_tmpdir("hdl_cosim", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("hdl_cosim", dir, sizeof dir), 0);
     snprintf(a, sizeof a, "%s/c.png", dir);
     snprintf(b, sizeof b, "%s/v.png", dir);
     static runcli_result_t r;

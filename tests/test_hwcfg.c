@@ -197,7 +197,7 @@ static char tmpdir[64];
 static int make_tmpdir(void **state)
 {
     (void)state;
-    return fixture_tmpdir("test_hwcfg", tmpdir, sizeof tmpdir);
+    return pl_make_tmpdir("test_hwcfg", tmpdir, sizeof tmpdir);
 }
 
 static int remove_tmpdir(void **state)

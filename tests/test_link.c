@@ -15,8 +15,9 @@
 
 #include <json-c/json.h>
 
-#include "../firmware/include/pl_proto.h"
+#include "pl_proto.h"
 #include "fixture.h"
+#include "goldens.h"
 #include "hwcfg.h"
 #include "link.h"
 #include "stats.h"
@@ -65,10 +66,8 @@ static uint64_t expected_bytes(const framebuffer_t *fb, int bpp, uint64_t *spans
 /* The rtl part of the --stats JSON of st, parsed. */
 static json_object *stats_json(const fixture_t *fx, const engine_stats_t *st)
 {
-    const char *tmp = getenv("TMPDIR");
     char path[4096];
-    snprintf(path, sizeof path, "%s/test_link-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-    int fd = mkstemp(path);
+    int fd = pl_make_tmpfile("test_link", path, sizeof path);
     assert_true(fd >= 0);
     close(fd);
     run_info_t ri = {.scene = "teapot", .engine = "rtl", .cam = &fx->cam, .flat_tol = 0.5};
@@ -301,8 +300,8 @@ static void test_teapot_320x240(void **state)
     fixture_teardown(&fx);
 }
 
-/* link.speed = none is the design without a link: the golden count of
- * tests/test_rtl.c, even with the other link keys changed. */
+/* link.speed = none is the design without a link: the golden count
+ * (tests/goldens.h, the paper's mode), even with the other link keys changed. */
 static void test_none_is_golden(void **state)
 {
     (void)state;
@@ -310,9 +309,11 @@ static void test_none_is_golden(void **state)
     fixture_setup(&fx, "teapot", 256, 256);
     static const char *const none[] = {"link.speed=none", "link.format=rgb888", "link.buffer_bytes=1",
                                        "link.efficiency=0.01"};
+    const pl_golden_t *gold = pl_golden("teapot", RTL_PROJ_AFFINE);
+    assert_non_null(gold);
     run_t r;
     run_teapot(&fx, none, 4, &r);
-    assert_int_equal(r.st.hw.cycles_total, 296806u);
+    assert_int_equal(r.st.hw.cycles_total, gold->cycles);
     assert_int_equal(r.st.hw.link.busy + r.st.hw.link.idle + r.st.hw.link.bytes + r.st.hw.link_stall, 0);
     fb_free(&r.fb);
     fixture_teardown(&fx);

@@ -248,7 +248,7 @@ static void test_perline_write_error(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    return fixture_tmpdir("test_perline", g_tmp, sizeof g_tmp);
+    return pl_make_tmpdir("test_perline", g_tmp, sizeof g_tmp);
 }
 
 static int group_teardown(void **state)

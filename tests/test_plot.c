@@ -267,7 +267,7 @@ static int remove_all(void)
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_plot", g_cli, sizeof g_cli) || fixture_tmpdir("test_plot", g_tmp, sizeof g_tmp))
+    if (runcli_find_cli("test_plot", g_cli, sizeof g_cli) || pl_make_tmpdir("test_plot", g_tmp, sizeof g_tmp))
         return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
     return 0;

@@ -32,6 +32,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "fileio.h"
 #include "runcli.h"
 
 #define RB_MAX_ARGS 40
@@ -602,9 +603,7 @@ static int rb_setup(void **state)
     (void)state;
     if (runcli_find_cli("test_robust", g_cli, sizeof g_cli))
         return -1;
-    const char *tmp = getenv("TMPDIR");
-    snprintf(g_tmp, sizeof g_tmp, "%s/pl-robust-XXXXXX", tmp && *tmp ? tmp : "/tmp");
-    return mkdtemp(g_tmp) ? 0 : -1;
+    return pl_make_tmpdir("pl-robust", g_tmp, sizeof g_tmp);
 }
 
 static int rb_teardown(void **state)

@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include "fixture.h"
+#include "goldens.h"
 #include "refimage.h"
 
 static void render(fixture_t *fx, const engine_t *eng, const rtl_config_t *hw, framebuffer_t *fb, engine_stats_t *st)
@@ -150,44 +151,28 @@ static uint32_t fnv1a(const uint8_t *p, size_t n)
     return h;
 }
 
-/* Golden values of the design, in both projection modes: su.projection =
- * affine is the paper's (these values are the model's before exact mode was
- * added, unchanged), exact the default. A change of any is a deliberate change
- * of the model and must be explained in the commit message. */
-static const struct {
-    const char *scene;
-    rtl_projection_t proj;
-    uint32_t checksum;
-    uint64_t cycles;
-} golden[] = {
-    {"teapot", RTL_PROJ_AFFINE, 0xac911894u, 296806u},
-    {"teacup", RTL_PROJ_AFFINE, 0x1b1ac4d6u, 292938u},
-    {"teaspoon", RTL_PROJ_AFFINE, 0xcd8557a2u, 104178u},
-    {"teapot", RTL_PROJ_EXACT, 0xfdf6fe93u, 390363u},
-    {"teacup", RTL_PROJ_EXACT, 0xbdf8e08au, 370633u},
-    {"teaspoon", RTL_PROJ_EXACT, 0x24298438u, 121830u},
-};
-
+/* The golden frames (tests/goldens.h), both projection modes. */
 static void test_golden(void **state)
 {
     (void)state;
     int regen = getenv("PL_GOLDEN_PRINT") != NULL;
-    for (size_t g = 0; g < sizeof golden / sizeof golden[0]; g++) {
+    for (size_t g = 0; g < PL_GOLDEN_COUNT; g++) {
+        const pl_golden_t *gold = &pl_goldens[g];
         fixture_t fx;
-        fixture_setup(&fx, golden[g].scene, 256, 256);
+        fixture_setup(&fx, gold->scene, 256, 256);
         framebuffer_t fb;
         engine_stats_t st;
         rtl_config_t hw;
         rtl_config_default(&hw);
-        hw.su_projection = golden[g].proj;
+        hw.su_projection = gold->proj;
         render(&fx, &engine_rtl, &hw, &fb, &st);
         uint32_t sum = fnv1a(fb.rgb, (size_t)256 * 256 * 3);
         printf("# golden %s %s 256x256: checksum 0x%08x, cycles %llu (PL_GOLDEN_PRINT=1 prints without checking)\n",
-               golden[g].scene, golden[g].proj == RTL_PROJ_EXACT ? "exact" : "affine", sum,
+               gold->scene, gold->proj == RTL_PROJ_EXACT ? "exact" : "affine", sum,
                (unsigned long long)st.hw.cycles_total);
         if (!regen) {
-            assert_int_equal(sum, golden[g].checksum);
-            assert_int_equal(st.hw.cycles_total, golden[g].cycles);
+            assert_int_equal(sum, gold->checksum);
+            assert_int_equal(st.hw.cycles_total, gold->cycles);
         }
         fb_free(&fb);
         fixture_teardown(&fx);

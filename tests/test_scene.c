@@ -1,7 +1,8 @@
 /* test_scene.c - scene loading: .bpt and OBJ parsers, files, built-in tea set.
  *
- * Environment: PL_SHARED_DATA (../shared/data, the reference .bpt files; tests
- * that need it skip when it is absent) and PL_TEST_DATA (tests/data).
+ * Environment: PL_SHARED_DATA (../shared/data, the reference .bpt files; the
+ * tests that need it run as `test_scene --shared`, meson test scene_shared,
+ * which exits 77 when it is absent) and PL_TEST_DATA (tests/data).
  */
 #include <errno.h>
 #include <setjmp.h>
@@ -19,6 +20,7 @@
 
 #include <cmocka.h>
 
+#include "fileio.h"
 #include "scene.h"
 
 /* ---------------------------------------------------------------- helpers */
@@ -35,7 +37,7 @@ static const char *shared_dir(void)
     const char *d = getenv("PL_SHARED_DATA");
     struct stat st;
     if (!d || !*d || stat(d, &st) != 0 || !S_ISDIR(st.st_mode)) {
-        print_message("PL_SHARED_DATA (%s) is not a directory; skipping comparison with ../shared/data\n",
+        print_message("SKIP: PL_SHARED_DATA (%s) is not a directory: no comparison with ../shared/data\n",
                       d ? d : "unset");
         return NULL;
     }
@@ -278,12 +280,7 @@ static void test_builtin_first_patch(void **state)
 
 static void test_builtin_equals_shared_bpt(void **state)
 {
-    (void)state;
-    const char *dir = shared_dir();
-    if (!dir) {
-        skip();
-        return;
-    }
+    const char *dir = *state;
     static const char *const files[][2] = {
         {"teapot", "teapot.bpt"}, {"teapot28", "teapot28.bpt"}, {"teacup", "teacup.bpt"}, {"teaspoon", "teaspoon.bpt"}};
     for (int i = 0; i < 4; i++) {
@@ -709,10 +706,12 @@ static void test_obj_roundtrip(void **state)
         scene_free(&c);
         free(t);
     }
-    /* and from the .bpt file itself, when present */
-    const char *dir = shared_dir();
-    if (!dir)
-        return;
+}
+
+/* The round trip from the .bpt file of ../shared/data itself. */
+static void test_obj_roundtrip_shared_bpt(void **state)
+{
+    const char *dir = *state;
     char path[1024];
     path_join(path, sizeof path, dir, "teapot.bpt");
     scene_t a, c;
@@ -956,8 +955,8 @@ static void test_load_file_errors(void **state)
     assert_int_equal(scene_load("teapot33", &s, &d), PL_ERR_IO);
     assert_string_equal(d.file, "teapot33");
     /* an unreadable file (not testable as root) */
-    char tmpl[] = "/tmp/test_scene_XXXXXX";
-    int fd = mkstemp(tmpl);
+    char tmpl[4096];
+    int fd = pl_make_tmpfile("test_scene", tmpl, sizeof tmpl);
     assert_true(fd >= 0);
     assert_true(write(fd, "1\n", 2) == 2);
     close(fd);
@@ -968,8 +967,8 @@ static void test_load_file_errors(void **state)
         print_message("running with read access to mode-0 files (root?): unreadable-file case skipped\n");
     unlink(tmpl);
     /* a parse error through a file keeps file name and line */
-    char tmpl2[] = "/tmp/test_scene_XXXXXX";
-    fd = mkstemp(tmpl2);
+    char tmpl2[4096];
+    fd = pl_make_tmpfile("test_scene", tmpl2, sizeof tmpl2);
     assert_true(fd >= 0);
     assert_true(write(fd, "1\n3 2\n", 6) == 6);
     close(fd);
@@ -979,8 +978,8 @@ static void test_load_file_errors(void **state)
     assert_int_equal(d.line, 2);
     unlink(tmpl2);
     /* an extension-less file with OBJ content that is broken goes to the OBJ parser */
-    char tmpl3[] = "/tmp/test_scene_XXXXXX";
-    fd = mkstemp(tmpl3);
+    char tmpl3[4096];
+    fd = pl_make_tmpfile("test_scene", tmpl3, sizeof tmpl3);
     assert_true(fd >= 0);
     assert_true(write(fd, "# c\nf 1 2 3\n", 12) == 12);
     close(fd);
@@ -990,12 +989,24 @@ static void test_load_file_errors(void **state)
     unlink(tmpl3);
 }
 
-int main(void)
+/* test_scene runs the tests that need nothing but the build; test_scene
+ * --shared (meson test scene_shared) those that compare with ../shared/data,
+ * and exits 77 (meson: SKIP) when it is absent. */
+int main(int argc, char **argv)
 {
+    if (argc > 1 && strcmp(argv[1], "--shared") == 0) {
+        const char *dir = shared_dir();
+        if (!dir)
+            return 77;
+        const struct CMUnitTest shared[] = {
+            cmocka_unit_test_prestate(test_builtin_equals_shared_bpt, (void *)(uintptr_t)dir),
+            cmocka_unit_test_prestate(test_obj_roundtrip_shared_bpt, (void *)(uintptr_t)dir),
+        };
+        return cmocka_run_group_tests_name("scene_shared", shared, NULL, NULL);
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_builtin_counts),
         cmocka_unit_test(test_builtin_first_patch),
-        cmocka_unit_test(test_builtin_equals_shared_bpt),
         cmocka_unit_test(test_bounds),
         cmocka_unit_test(test_bpt_good),
         cmocka_unit_test(test_bpt_bad_count),

@@ -32,9 +32,6 @@
 
 /* ------------------------------------------------------------ helpers */
 
-static uint16_t le16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
-static uint32_t le32(const uint8_t *p) { return (uint32_t)le16(p) | (uint32_t)le16(p + 2) << 16; }
-
 /* RGB565 as pl_proto.h defines it, written out here rather than taken from
  * pls_rgb565: top 5, 6, 5 bits. */
 static uint16_t to565(const uint8_t *rgb)
@@ -153,14 +150,14 @@ static void test_message_bytes(void **state)
     assert_int_equal(pls_enc_line(&e, 0, rgb, zero, &b), 0);
     assert_int_equal(b.len, 12);
     assert_memory_equal(b.data, k_hdr_line, 8);
-    assert_int_equal(le16(b.data + 8), 0);
-    assert_int_equal(le16(b.data + 10), 0);
+    assert_int_equal(plp_get16(b.data + 8), 0);
+    assert_int_equal(plp_get16(b.data + 10), 0);
     pls_buf_clear(&b);
     assert_int_equal(pls_enc_line(&e, 1, rgb, cov, &b), 0);
     assert_int_equal(b.len, 12 + 8 + 4 + 6 + 8 + 4 + 3);
-    assert_int_equal(le32(b.data + 16), 4 + 6);
+    assert_int_equal(plp_get32(b.data + 16), 4 + 6);
     assert_memory_equal(b.data + 24, rgb, 6);
-    assert_int_equal(le32(b.data + 30 + 4), 4 + 3);
+    assert_int_equal(plp_get32(b.data + 30 + 4), 4 + 3);
     assert_memory_equal(b.data + 30 + 12, rgb + 9, 3);
 
     /* settings refused */
@@ -747,7 +744,7 @@ static int setup(void **state)
             snprintf(g_cli, sizeof g_cli, "%s/%s", cwd, cli);
         }
     }
-    return fixture_tmpdir("test_stream", g_tmp, sizeof g_tmp);
+    return pl_make_tmpdir("test_stream", g_tmp, sizeof g_tmp);
 }
 
 static int teardown(void **state)

@@ -469,7 +469,7 @@ static void rm_rf(const char *dir)
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_sweep", g_cli, sizeof g_cli) || fixture_tmpdir("test_sweep", g_tmp, sizeof g_tmp))
+    if (runcli_find_cli("test_sweep", g_cli, sizeof g_cli) || pl_make_tmpdir("test_sweep", g_tmp, sizeof g_tmp))
         return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
     g_have_parallel = runcli_on_path("parallel");

@@ -172,7 +172,7 @@ static void boot2crc_tool(void **state)
         skip();
         return;
     }
-    assert_int_equal(fixture_tmpdir("boot2", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("boot2", dir, sizeof dir), 0);
     for (int i = 0; i < 253; i++)
         code[i] = (uint8_t)(i * 7 + 1);
     runcli_path(path, sizeof path, dir, "big.bin");
@@ -230,7 +230,7 @@ static void cli_refuses_bad_input(void **state)
     (void)state;
     assert_non_null(r);
     assert_non_null(tool);
-    assert_int_equal(fixture_tmpdir("uf2", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("uf2", dir, sizeof dir), 0);
     runcli_path(out, sizeof out, dir, "o.uf2");
     {
         const char *a[] = {"missing.bin", "o.uf2", NULL};

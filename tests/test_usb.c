@@ -26,6 +26,7 @@
 #include <linux/usbdevice_fs.h>
 #include <umockdev.h>
 
+#include "fileio.h"
 #include "image.h"
 #include "plb.h"
 
@@ -319,8 +320,8 @@ static void mock_down(mock_t *m)
  * exit status (or 128 + signal), with stderr captured into err. */
 static int run_preloaded(const char *const *argv, char *err, size_t errcap)
 {
-    char errpath[] = "/tmp/test_usb_errXXXXXX";
-    int efd = mkstemp(errpath);
+    char errpath[4096];
+    int efd = pl_make_tmpfile("test_usb_err", errpath, sizeof errpath);
     if (efd < 0)
         return -1;
     pid_t pid = fork();
@@ -375,13 +376,14 @@ int main(void)
 {
     const char *cli = getenv("PL_CLI");
     const char *broken = getenv("PL_BROKEN_HOST");
-    const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     if (!cli || !broken) {
         fprintf(stderr, "test_usb: PL_CLI and PL_BROKEN_HOST must be set\n");
         return 1;
     }
-    char err[8192], ref[512];
-    snprintf(ref, sizeof ref, "%s/test_usb_ref_%d.png", tmp, (int)getpid());
+    char err[8192], tmp[4096], ref[4200];
+    if (pl_make_tmpdir("test_usb", tmp, sizeof tmp))
+        return 1;
+    snprintf(ref, sizeof ref, "%s/ref.png", tmp);
 
     /* 1. The teapot streamed through libusb equals the rtl render bit for bit. */
     {
@@ -488,6 +490,7 @@ int main(void)
         printf("# broken host: the board counted %u errors, then showed the next stream\n", (unsigned)bad);
         mock_down(&g_mock);
     }
+    rmdir(tmp);
     printf("%s\n", failures ? "FAILED" : "all USB cases passed");
     return failures ? 1 : 0;
 }

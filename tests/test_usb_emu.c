@@ -30,6 +30,7 @@
 #include <cmocka.h>
 #include <zlib.h>
 
+#include "fileio.h"
 #include "image.h"
 #include "pl_proto.h"
 #include "usb_bridge.h"
@@ -63,8 +64,6 @@ static char out[65536], err[65536];
     } while (0)
 
 /* ------------------------------------------------------------- helpers */
-
-static uint32_t get32(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24; }
 
 /* The rtl framebuffer of the teapot at w x h, as RGB888 (malloc'ed). */
 static uint8_t *rtl_frame(int w, int h)
@@ -206,11 +205,11 @@ static void get_status(plp_status_t *st)
     size_t n = 0;
     assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_STATUS, b, sizeof b, &n), UB_OK);
     assert_int_equal(n, PLP_STATUS_BYTES);
-    st->frames_shown = get32(b);
-    st->last_crc = get32(b + 4);
+    st->frames_shown = plp_get32(b);
+    st->last_crc = plp_get32(b + 4);
     for (int e = 0; e < PLP_E_COUNT; e++)
-        st->errors[e] = get32(b + 8 + 4 * e);
-    st->last_error = (uint16_t)(b[8 + 4 * PLP_E_COUNT] | b[9 + 4 * PLP_E_COUNT] << 8);
+        st->errors[e] = plp_get32(b + 8 + 4 * e);
+    st->last_error = plp_get16(b + 8 + 4 * PLP_E_COUNT);
 }
 
 /* Stream the teapot at w x h with extra options; the panel must equal the
@@ -231,7 +230,7 @@ static void stream_and_check(int w, int h, const char *const *extra, int rgb888)
         uint8_t c[PLP_COUNTERS_BYTES];
         size_t n = 0;
         assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        rx0 = get32(c);
+        rx0 = plp_get32(c);
     }
     assert_int_equal(stream(size, extra), 0);
     uint64_t sent = g.br.bulk_out_bytes - bytes0;
@@ -272,8 +271,6 @@ static int group_setup(void **state)
     g.cli = getenv("PL_CLI");
     g.broken = getenv("PL_BROKEN_HOST");
     g.reset_host = getenv("PL_RESET_HOST");
-    const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
-    snprintf(g.tmp, sizeof g.tmp, "%s/test_usb_emu_%d", tmp, (int)getpid());
     if (!which || !g.cli || !g.broken || !g.reset_host) {
         fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE, PL_CLI, PL_BROKEN_HOST and PL_RESET_HOST must be set\n");
         return -1;
@@ -309,10 +306,8 @@ static int group_setup(void **state)
         fprintf(stderr, "test_usb_emu: PL_E2E_DEVICE is emu or linedev, not '%s'\n", which);
         return -1;
     }
-    if (mkdir(g.tmp, 0700)) {
-        perror(g.tmp);
+    if (pl_make_tmpdir("test_usb_emu", g.tmp, sizeof g.tmp))
         return -1;
-    }
     if (ub_dev_spawn(&g.dev, argv)) {
         fprintf(stderr, "test_usb_emu: %s\n", g.dev.msg);
         return -1;
@@ -396,10 +391,10 @@ static void test_enumeration(void **state)
     size_t n = 0;
     assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_INFO, info, sizeof info, &n), UB_OK);
     assert_int_equal(n, PLP_INFO_BYTES);
-    assert_int_equal(get32(info), PLP_INFO_MAGIC);
-    assert_int_equal(info[4] | info[5] << 8, PLP_VERSION);
-    assert_int_equal(info[6] | info[7] << 8, 1024); /* the largest frame taken, CONTRACT 3 */
-    assert_int_equal(info[8] | info[9] << 8, 1024);
+    assert_int_equal(plp_get32(info), PLP_INFO_MAGIC);
+    assert_int_equal(plp_get16(info + 4), PLP_VERSION);
+    assert_int_equal(plp_get16(info + 6), 1024); /* the largest frame taken, CONTRACT 3 */
+    assert_int_equal(plp_get16(info + 8), 1024);
     assert_int_equal(info[10] & 3, 3);            /* RGB565 and RGB888 */
     assert_true(info[11] & PLP_FEAT_RLD565);
     /* an unknown vendor request is refused (a stall; rp2040js shows silence) */
@@ -532,7 +527,7 @@ static void test_bus_reset_mid_frame(void **state)
     uint32_t resets0 = 0;
     if (g.have_counters) {
         assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        resets0 = get32(c + 8);
+        resets0 = plp_get32(c + 8);
     }
     /* first a different picture on the same (black) background: a board
      * that redraws only what changed would otherwise leave the previous
@@ -554,7 +549,7 @@ static void test_bus_reset_mid_frame(void **state)
     assert_non_null(strstr(err, "bulk OUT"));
     if (g.have_counters) {
         assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        assert_int_equal(get32(c + 8), resets0 + 1);
+        assert_int_equal(plp_get32(c + 8), resets0 + 1);
     }
     /* partly drawn: not the whole frame */
     uint16_t *got = device_panel();
@@ -642,7 +637,7 @@ static void test_libusb_reset_device(void **state)
     uint32_t resets0 = 0;
     if (g.have_counters) {
         assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        resets0 = get32(c + 8);
+        resets0 = plp_get32(c + 8);
     }
     uint64_t r0 = g.br.resets;
     const char *argv[] = {g.reset_host, NULL};
@@ -653,7 +648,7 @@ static void test_libusb_reset_device(void **state)
     assert_int_equal(g.br.resets, r0 + 1);
     if (g.have_counters) {
         assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        assert_int_equal(get32(c + 8), resets0 + 1);
+        assert_int_equal(plp_get32(c + 8), resets0 + 1);
     }
     /* the 240x240 frame's span: white at (50..65, 100), on a black panel,
      * placed per CONTRACT 3 on this panel */

@@ -28,9 +28,25 @@ static void render(fixture_t *fx, const rtl_observer_t *o0, const rtl_observer_t
     fb_free(&fb);
 }
 
+/* The group's temporary directory (pl_make_tmpdir in vcd_setup). */
+static char g_tmp[4096];
+
 static void tmp_path(char *buf, size_t n, const char *tag)
 {
-    snprintf(buf, n, "/tmp/test_vcd_%ld_%s.vcd", (long)getpid(), tag);
+    int w = snprintf(buf, n, "%s/%s.vcd", g_tmp, tag);
+    assert_true(w > 0 && (size_t)w < n);
+}
+
+static int vcd_setup(void **state)
+{
+    (void)state;
+    return pl_make_tmpdir("test_vcd", g_tmp, sizeof g_tmp);
+}
+
+static int vcd_teardown(void **state)
+{
+    (void)state;
+    return rmdir(g_tmp);
 }
 
 /* ---- counting observer: the counters at the window's start and end ---- */
@@ -596,7 +612,7 @@ static void test_cycles_window(void **state)
     free(scout.st_a);
     free(scout.st_n);
 
-    char path[128], path2[128], text[64];
+    char path[4200], path2[4200], text[64];
     tmp_path(path, sizeof path, "cycles");
     tmp_path(path2, sizeof path2, "cycles_tick");
     snprintf(text, sizeof text, "%llu:%llu", (unsigned long long)c0, (unsigned long long)c1);
@@ -657,7 +673,7 @@ static void test_lines_window(void **state)
     (void)state;
     fixture_t fx;
     fixture_setup(&fx, "teapot", SIZE, SIZE);
-    char path[128];
+    char path[4200];
     tmp_path(path, sizeof path, "lines");
     const char *wins[] = {"60:63", "0:0", "120:"};
     for (size_t q = 0; q < sizeof wins / sizeof wins[0]; q++) {
@@ -678,7 +694,7 @@ static void test_empty_window(void **state)
     (void)state;
     fixture_t fx;
     fixture_setup(&fx, "teapot", SIZE, SIZE);
-    char path[128];
+    char path[4200];
     tmp_path(path, sizeof path, "empty");
     const char *wins[] = {"200:210", "1000000000:"};
     for (int by_lines = 1; by_lines >= 0; by_lines--) {
@@ -755,7 +771,9 @@ static void test_unwritable(void **state)
     assert_string_equal(d.file, bad);
     assert_non_null(strstr(d.msg, strerror(ENOENT)));
     vcd_window_t badw = {0, 10, 5};
-    assert_int_equal(vcd_open(&v, "/tmp/never-written.vcd", &badw, &d), PL_ERR_RANGE);
+    char never[4200];
+    tmp_path(never, sizeof never, "never-written");
+    assert_int_equal(vcd_open(&v, never, &badw, &d), PL_ERR_RANGE);
 
     /* A full disk: the error surfaces at close, with the path. */
     FILE *probe = fopen("/dev/full", "w");
@@ -791,5 +809,5 @@ int main(void)
         cmocka_unit_test(test_cycles_window),
         cmocka_unit_test(test_lines_window),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, vcd_setup, vcd_teardown);
 }

@@ -551,7 +551,7 @@ static void test_cli(void **state)
     char cli[4096], dir[4096], png[4200];
     if (runcli_find_cli("test_vis", cli, sizeof cli))
         fail();
-    assert_int_equal(fixture_tmpdir("test_vis", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("test_vis", dir, sizeof dir), 0);
     runcli_result_t *r = malloc(sizeof *r);
     assert_non_null(r);
     const struct {

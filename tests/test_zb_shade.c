@@ -665,7 +665,7 @@ static int group_setup(void **state)
 {
     (void)state;
     return runcli_find_cli("test_zb_shade", g_cli, sizeof g_cli) ||
-                   fixture_tmpdir("test_zb_shade", g_tmp, sizeof g_tmp)
+                   pl_make_tmpdir("test_zb_shade", g_tmp, sizeof g_tmp)
                ? -1
                : 0;
 }

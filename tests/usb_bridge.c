@@ -18,6 +18,8 @@
 #include <linux/usbdevice_fs.h>
 #include <umockdev.h>
 
+#include "fileio.h"
+
 #define UB_SYSFS "/sys/devices/usb1/1-1"
 #define UB_DEVNODE "/dev/bus/usb/001/002"
 
@@ -638,8 +640,8 @@ int ub_run_preloaded(ub_bridge_t *b, const char *const *argv, char *out, size_t 
                      int watchdog_s)
 {
     (void)b;
-    char opath[] = "/tmp/ub_outXXXXXX", epath[] = "/tmp/ub_errXXXXXX";
-    int ofd = mkstemp(opath), efd = mkstemp(epath);
+    char opath[4096], epath[4096];
+    int ofd = pl_make_tmpfile("ub_out", opath, sizeof opath), efd = pl_make_tmpfile("ub_err", epath, sizeof epath);
     if (ofd < 0 || efd < 0) {
         if (ofd >= 0)
             close(ofd), unlink(opath);

@@ -3,21 +3,16 @@
  * three strings, fetched with control transfers (GET_DESCRIPTOR, string).
  * Prints "manufacturer=...", "product=...", "serial=..." lines; exit 0 when
  * all were read, 1 otherwise. */
-#include <libusb-1.0/libusb.h>
 #include <stdio.h>
 
-#include "pl_proto.h"
+#include "usb_testhost.h"
 
 int main(void)
 {
     libusb_context *ctx;
-    if (libusb_init(&ctx))
+    libusb_device_handle *h = th_open(&ctx, "info host", 0);
+    if (!h)
         return 1;
-    libusb_device_handle *h = libusb_open_device_with_vid_pid(ctx, PLP_DEFAULT_VID, PLP_DEFAULT_PID);
-    if (!h) {
-        fprintf(stderr, "info host: cannot open %04x:%04x\n", PLP_DEFAULT_VID, PLP_DEFAULT_PID);
-        return 1;
-    }
     struct libusb_device_descriptor dd;
     int bad = libusb_get_device_descriptor(libusb_get_device(h), &dd) != 0;
     const struct {
@@ -34,7 +29,6 @@ int main(void)
             printf("%s=%.*s\n", s[k].name, n, (const char *)buf);
         }
     }
-    libusb_close(h);
-    libusb_exit(ctx);
+    th_close(ctx, h, 0);
     return bad;
 }

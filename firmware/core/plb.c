@@ -41,30 +41,6 @@
 #define PLB__MAGIC0 0x50u /* 'P', the first byte of PLP_MAGIC on the wire */
 #define PLB__MAGIC1 0x4Cu /* 'L' */
 
-/* ---- little-endian fields ---- */
-
-static uint16_t plb__rd16(const uint8_t *p)
-{
-    return (uint16_t)(p[0] | (unsigned)p[1] << 8);
-}
-
-static uint32_t plb__rd32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-static void plb__wr16(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)(v & 0xFFu);
-    p[1] = (uint8_t)((v >> 8) & 0xFFu);
-}
-
-static void plb__wr32(uint8_t *p, uint32_t v)
-{
-    plb__wr16(p, v & 0xFFFFu);
-    plb__wr16(p + 2, v >> 16);
-}
-
 /* ---- CRC-32 (IEEE, reflected, as zlib's crc32): four bytes a step by
  * table slicing (plb_crc_table.h, 4 KiB), then a byte a step. The board's
  * CPU spends most of a sparse frame here (every pixel is in the CRC,
@@ -109,7 +85,7 @@ static unsigned plb__bg(const plb_t *b, uint8_t out[3])
         out[2] = (uint8_t)bl;
         return 3;
     }
-    plb__wr16(out, (r >> 3) << 11 | (g >> 2) << 5 | (bl >> 3));
+    plp_put16(out, (r >> 3) << 11 | (g >> 2) << 5 | (bl >> 3));
     return 2;
 }
 
@@ -201,13 +177,13 @@ static void plb__on_frame_begin(plb_t *b)
 {
     const uint8_t *f = b->fixed;
     plp_frame_begin_t fb;
-    fb.frame = plb__rd32(f);
-    fb.width = plb__rd16(f + 4);
-    fb.height = plb__rd16(f + 6);
+    fb.frame = plp_get32(f);
+    fb.width = plp_get16(f + 4);
+    fb.height = plp_get16(f + 6);
     fb.format = f[8];
     fb.compression = f[9];
-    fb.reserved = plb__rd16(f + 10);
-    fb.background = plb__rd32(f + 12) & 0xFFFFFFu;
+    fb.reserved = plp_get16(f + 10);
+    fb.background = plp_get32(f + 12) & 0xFFFFFFu;
     if (fb.width == 0 || fb.height == 0 || fb.width > b->cfg.width || fb.height > b->cfg.height ||
         fb.format > PLP_FMT_RGB888 || !(b->cfg.formats & (1u << fb.format)) ||
         (fb.compression != PLP_COMP_NONE &&
@@ -230,7 +206,7 @@ static void plb__on_frame_begin(plb_t *b)
 
 static void plb__on_line(plb_t *b)
 {
-    uint16_t y = plb__rd16(b->fixed), count = plb__rd16(b->fixed + 2);
+    uint16_t y = plp_get16(b->fixed), count = plp_get16(b->fixed + 2);
     /* spans still due, y not after the last line or off the frame, or more
      * spans than non-empty, non-overlapping ones could fit */
     if (b->spans_left || (int32_t)y <= b->line_y || y >= b->fb.height || count > b->fb.width) {
@@ -247,7 +223,7 @@ static void plb__on_line(plb_t *b)
 
 static void plb__on_frame_end(plb_t *b)
 {
-    uint32_t host = plb__rd32(b->fixed);
+    uint32_t host = plp_get32(b->fixed);
     if (b->spans_left) {
         plb__fail(b, PLP_E_LINE);
         return;
@@ -267,7 +243,7 @@ static void plb__on_frame_end(plb_t *b)
 /* The 4 fixed bytes of a SPAN are in: check them and set up its pixels. */
 static int plb__on_span(plb_t *b)
 {
-    uint16_t x = plb__rd16(b->fixed), len = plb__rd16(b->fixed + 2);
+    uint16_t x = plp_get16(b->fixed), len = plp_get16(b->fixed + 2);
     if (b->fb.compression == PLP_COMP_NONE && b->cur.length != PLP_SPAN_BYTES + (uint32_t)len * plb__bpp(b)) {
         plb__fail(b, PLP_E_LENGTH);
         return -1;
@@ -290,7 +266,7 @@ static int plb__on_span(plb_t *b)
 
 static void plb__emit565(plb_t *b, uint16_t v)
 {
-    plb__wr16(b->pix + b->pix_n, v);
+    plp_put16(b->pix + b->pix_n, v);
     b->pix_n += 2;
     b->span_done++;
     if (b->pix_n == sizeof b->pix)
@@ -322,7 +298,7 @@ static int plb__rld_byte(plb_t *b, uint8_t c)
         if (b->lit_n < 2)
             return 0;
         b->lit_n = 0;
-        v = plb__rd16(b->lit);
+        v = plp_get16(b->lit);
     } else if (rld565_delta_apply((uint16_t)b->prev565, c, &v) != RLD565_OK) {
         plb__fail(b, PLP_E_SPAN);
         return -1;
@@ -344,7 +320,7 @@ static void plb__msg_begin(plb_t *b)
     h->magic = PLP_MAGIC;
     h->type = b->hdr[2];
     h->flags = b->hdr[3]; /* reserved: ignored */
-    h->length = plb__rd32(b->hdr + 4);
+    h->length = plp_get32(b->hdr + 4);
     b->got = 0;
     b->fixed_n = 0;
     switch (h->type) {
@@ -551,23 +527,23 @@ int plb_control(plb_t *b, uint8_t request, uint8_t *out, uint16_t cap)
     size_t n, i;
     switch (request) {
     case PLP_REQ_GET_INFO:
-        plb__wr32(buf, PLP_INFO_MAGIC);
-        plb__wr16(buf + 4, PLP_VERSION);
-        plb__wr16(buf + 6, b->cfg.width);
-        plb__wr16(buf + 8, b->cfg.height);
+        plp_put32(buf, PLP_INFO_MAGIC);
+        plp_put16(buf + 4, PLP_VERSION);
+        plp_put16(buf + 6, b->cfg.width);
+        plp_put16(buf + 8, b->cfg.height);
         buf[10] = b->cfg.formats;
         buf[11] = b->cfg.features;
-        plb__wr32(buf + 12, b->cfg.max_transfer);
-        plb__wr32(buf + 16, 0);
+        plp_put32(buf + 12, b->cfg.max_transfer);
+        plp_put32(buf + 16, 0);
         n = PLP_INFO_BYTES;
         break;
     case PLP_REQ_GET_STATUS:
-        plb__wr32(buf, b->st.frames_shown);
-        plb__wr32(buf + 4, b->st.last_crc);
+        plp_put32(buf, b->st.frames_shown);
+        plp_put32(buf + 4, b->st.last_crc);
         for (i = 0; i < PLP_E_COUNT; i++)
-            plb__wr32(buf + 8 + 4 * i, b->st.errors[i]);
-        plb__wr16(buf + 8 + 4 * PLP_E_COUNT, b->st.last_error);
-        plb__wr16(buf + 10 + 4 * PLP_E_COUNT, 0);
+            plp_put32(buf + 8 + 4 * i, b->st.errors[i]);
+        plp_put16(buf + 8 + 4 * PLP_E_COUNT, b->st.last_error);
+        plp_put16(buf + 10 + 4 * PLP_E_COUNT, 0);
         n = PLP_STATUS_BYTES;
         break;
     case PLP_REQ_RESET:

@@ -171,11 +171,6 @@ static const plb_display_t board__disp = {
     board__frame_begin, board__pixels, 0, board__frame_end,
 };
 
-static void board__wr32(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)v, p[1] = (uint8_t)(v >> 8), p[2] = (uint8_t)(v >> 16), p[3] = (uint8_t)(v >> 24);
-}
-
 static int board__vendor(const usbd_setup_t *s, uint8_t *in, uint16_t cap)
 {
     board_t *b = &board__b;
@@ -186,10 +181,10 @@ static int board__vendor(const usbd_setup_t *s, uint8_t *in, uint16_t cap)
     if (s->bRequest == PLP_REQ_GET_COUNTERS) {
         if (!(s->bmRequestType & 0x80u))
             return -1;
-        board__wr32(tmp, b->cnt.bytes_received);
-        board__wr32(tmp + 4, b->cnt.frames_begun);
-        board__wr32(tmp + 8, b->cnt.bus_resets);
-        board__wr32(tmp + 12, b->cnt.usb_errors);
+        plp_put32(tmp, b->cnt.bytes_received);
+        plp_put32(tmp + 4, b->cnt.frames_begun);
+        plp_put32(tmp + 8, b->cnt.bus_resets);
+        plp_put32(tmp + 12, b->cnt.usb_errors);
         r = cap < sizeof tmp ? cap : (int)sizeof tmp;
         memcpy(in, tmp, (size_t)r);
         return r;

@@ -21,7 +21,7 @@ add_project_arguments(cc.get_supported_arguments([
 panel = get_option('panel').split('x')
 srcs = ['startup.c', 'board.c', 'usbd.c', 'st7789.c', 'serial.c',
   '../core/plb.c', '../core/rld565.c', '../core/panel.c']
-incs = include_directories('../include', '../core')
+incs = include_directories('../../include', '../core')
 cargs = ['-DPLB_PANEL_W=' + panel[0], '-DPLB_PANEL_H=' + panel[1]]
 objcopy = find_program('arm-none-eabi-objcopy')
 

@@ -206,21 +206,44 @@ int pl_out_close(FILE *f, const char *path, const char *what, pl_diag_t *d)
     return PL_OK;
 }
 
-int pl_make_tmpdir(const char *prefix, char *dir, size_t cap)
+/* $TMPDIR/PREFIX-XXXXXX into out; the temporary root, or NULL after a message
+ * when it does not fit. */
+static const char *tmp_template(const char *prefix, char *out, size_t cap)
 {
     const char *tmp = getenv("TMPDIR");
     if (!tmp || !*tmp)
         tmp = "/tmp";
-    int w = snprintf(dir, cap, "%s/%s-XXXXXX", tmp, prefix);
+    int w = snprintf(out, cap, "%s/%s-XXXXXX", tmp, prefix);
     if (w < 0 || (size_t)w >= cap) {
         fprintf(stderr, "patchline: TMPDIR '%s' is too long\n", tmp);
-        dir[0] = 0;
-        return -1;
+        out[0] = 0;
+        return NULL;
     }
+    return tmp;
+}
+
+int pl_make_tmpdir(const char *prefix, char *dir, size_t cap)
+{
+    const char *tmp = tmp_template(prefix, dir, cap);
+    if (!tmp)
+        return -1;
     if (!mkdtemp(dir)) {
         fprintf(stderr, "patchline: cannot create a temporary directory in %s: %s\n", tmp, strerror(errno));
         dir[0] = 0;
         return -1;
     }
     return 0;
+}
+
+int pl_make_tmpfile(const char *prefix, char *path, size_t cap)
+{
+    const char *tmp = tmp_template(prefix, path, cap);
+    if (!tmp)
+        return -1;
+    int fd = mkstemp(path);
+    if (fd < 0) {
+        fprintf(stderr, "patchline: cannot create a temporary file in %s: %s\n", tmp, strerror(errno));
+        path[0] = 0;
+    }
+    return fd;
 }

@@ -41,4 +41,9 @@ int pl_out_close(FILE *f, const char *path, const char *what, pl_diag_t *d);
  * (path too long, mkdtemp failed) with dir empty. */
 int pl_make_tmpdir(const char *prefix, char *dir, size_t cap);
 
+/* As pl_make_tmpdir for a file: creates $TMPDIR/PREFIX-XXXXXX with mkstemp,
+ * its path in path. The open descriptor, or -1 after a message on stderr with
+ * path empty. */
+int pl_make_tmpfile(const char *prefix, char *path, size_t cap);
+
 #endif

@@ -1,4 +1,4 @@
-/* stream.h - the host side of span streaming (firmware/include/pl_proto.h):
+/* stream.h - the host side of span streaming (include/pl_proto.h):
  * the message encoder (src/stream/stream_enc.c) and the streaming driver that renders
  * a frame through engine rtl and sends each line as LO writes it
  * (src/cli/stream_cmd.c, also `patchline stream`).

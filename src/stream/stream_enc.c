@@ -31,29 +31,14 @@ static int buf_reserve(pls_buf_t *b, size_t n)
     return PL_OK;
 }
 
-static void put16(uint8_t *p, uint32_t v)
-{
-    p[0] = (uint8_t)v;
-    p[1] = (uint8_t)(v >> 8);
-}
-
-static void put32(uint8_t *p, uint32_t v)
-{
-    put16(p, v);
-    put16(p + 2, v >> 16);
-}
-
-static uint16_t get16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
-static uint32_t get32(const uint8_t *p) { return (uint32_t)get16(p) | (uint32_t)get16(p + 2) << 16; }
-
 /* Appends a header; the caller has reserved PLP_HDR_BYTES + length. */
 static uint8_t *put_hdr(pls_buf_t *b, uint8_t type, uint32_t length)
 {
     uint8_t *p = b->data + b->len;
-    put16(p, PLP_MAGIC);
+    plp_put16(p, PLP_MAGIC);
     p[2] = type;
     p[3] = 0;
-    put32(p + 4, length);
+    plp_put32(p + 4, length);
     b->len += PLP_HDR_BYTES + length;
     return p + PLP_HDR_BYTES;
 }
@@ -109,7 +94,7 @@ static uint16_t wire_px(uint8_t format, uint8_t r, uint8_t g, uint8_t b, uint8_t
 {
     uint16_t v = pls_rgb565(r, g, b);
     if (format == PLP_FMT_RGB565) {
-        put16(p, v);
+        plp_put16(p, v);
     } else {
         p[0] = r;
         p[1] = g;
@@ -175,13 +160,13 @@ int pls_enc_begin(pls_enc_t *e, const pls_frame_t *f, pls_buf_t *out)
     if (buf_reserve(out, PLP_HDR_BYTES + PLP_FRAME_BEGIN_BYTES))
         return PL_ERR_NOMEM;
     uint8_t *p = put_hdr(out, PLP_FRAME_BEGIN, PLP_FRAME_BEGIN_BYTES);
-    put32(p, f->frame);
-    put16(p + 4, f->width);
-    put16(p + 6, f->height);
+    plp_put32(p, f->frame);
+    plp_put16(p + 4, f->width);
+    plp_put16(p + 6, f->height);
     p[8] = f->format;
     p[9] = f->compression;
-    put16(p + 10, 0);
-    put32(p + 12, f->background);
+    plp_put16(p + 10, 0);
+    plp_put32(p + 12, f->background);
     return PL_OK;
 }
 
@@ -209,8 +194,8 @@ static int put_span(pls_enc_t *e, int x, int len, pls_buf_t *out, uint16_t *coun
     if (buf_reserve(out, PLP_HDR_BYTES + PLP_SPAN_BYTES + plen))
         return PL_ERR_NOMEM;
     uint8_t *p = put_hdr(out, PLP_SPAN, (uint32_t)(PLP_SPAN_BYTES + plen));
-    put16(p, (uint32_t)x);
-    put16(p + 2, (uint32_t)len);
+    plp_put16(p, (uint32_t)x);
+    plp_put16(p + 2, (uint32_t)len);
     memcpy(p + PLP_SPAN_BYTES, payload, plen);
     (*count)++;
     e->spans++;
@@ -246,8 +231,8 @@ int pls_enc_line(pls_enc_t *e, int y, const uint8_t *rgb, const uint8_t *cov, pl
     /* The count is known once the spans are out (a split adds spans); at
      * most width / 2 + 1 maximal runs, each split at most a few times. */
     uint8_t *lp = out->data + line_at + PLP_HDR_BYTES;
-    put16(lp, (uint32_t)y);
-    put16(lp + 2, count);
+    plp_put16(lp, (uint32_t)y);
+    plp_put16(lp + 2, count);
     return PL_OK;
 }
 
@@ -258,7 +243,7 @@ int pls_enc_end(pls_enc_t *e, pls_buf_t *out, uint32_t *crc)
     crc_rows_to(e, e->f.height);
     if (buf_reserve(out, PLP_HDR_BYTES + PLP_FRAME_END_BYTES))
         return PL_ERR_NOMEM;
-    put32(put_hdr(out, PLP_FRAME_END, PLP_FRAME_END_BYTES), e->crc);
+    plp_put32(put_hdr(out, PLP_FRAME_END, PLP_FRAME_END_BYTES), e->crc);
     e->open = 0;
     if (crc)
         *crc = e->crc;
@@ -294,14 +279,14 @@ int pls_info_decode(const uint8_t *p, int n, plp_info_t *info)
 {
     if (n < (int)PLP_INFO_BYTES)
         return PLT_E_PROTOCOL;
-    info->magic = get32(p);
-    info->version = get16(p + 4);
-    info->width = get16(p + 6);
-    info->height = get16(p + 8);
+    info->magic = plp_get32(p);
+    info->version = plp_get16(p + 4);
+    info->width = plp_get16(p + 6);
+    info->height = plp_get16(p + 8);
     info->formats = p[10];
     info->features = p[11];
-    info->max_transfer = get32(p + 12);
-    info->reserved = get32(p + 16);
+    info->max_transfer = plp_get32(p + 12);
+    info->reserved = plp_get32(p + 16);
     if (info->magic != PLP_INFO_MAGIC || info->version != PLP_VERSION || !info->width || !info->height ||
         !info->max_transfer || !info->formats)
         return PLT_E_PROTOCOL;
@@ -312,12 +297,12 @@ int pls_status_decode(const uint8_t *p, int n, plp_status_t *st)
 {
     if (n < (int)PLP_STATUS_BYTES)
         return PLT_E_PROTOCOL;
-    st->frames_shown = get32(p);
-    st->last_crc = get32(p + 4);
+    st->frames_shown = plp_get32(p);
+    st->last_crc = plp_get32(p + 4);
     for (int k = 0; k < PLP_E_COUNT; k++)
-        st->errors[k] = get32(p + 8 + 4 * k);
-    st->last_error = get16(p + 8 + 4 * PLP_E_COUNT);
-    st->reserved = get16(p + 10 + 4 * PLP_E_COUNT);
+        st->errors[k] = plp_get32(p + 8 + 4 * k);
+    st->last_error = plp_get16(p + 8 + 4 * PLP_E_COUNT);
+    st->reserved = plp_get16(p + 10 + 4 * PLP_E_COUNT);
     return PLT_OK;
 }
 

@@ -139,11 +139,6 @@ int plt_get_status(plt_t *t, plp_status_t *st)
     return PLT_OK;
 }
 
-static uint32_t get32(const uint8_t *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
 int plt_get_counters(plt_t *t, plt_counters_t *c)
 {
     uint8_t buf[PLP_COUNTERS_BYTES];
@@ -156,10 +151,10 @@ int plt_get_counters(plt_t *t, plt_counters_t *c)
                  (unsigned)PLP_COUNTERS_BYTES);
         return PLT_E_PROTOCOL;
     }
-    c->bytes_received = get32(buf);
-    c->frames_begun = get32(buf + 4);
-    c->bus_resets = get32(buf + 8);
-    c->usb_errors = get32(buf + 12);
+    c->bytes_received = plp_get32(buf);
+    c->frames_begun = plp_get32(buf + 4);
+    c->bus_resets = plp_get32(buf + 8);
+    c->usb_errors = plp_get32(buf + 12);
     return PLT_OK;
 }
 
@@ -275,10 +270,8 @@ static int vb_control_in(plt_t *t, uint8_t request, uint8_t *buf, uint16_t len)
     vboard_t *v = (vboard_t *)t;
     if (request == PLP_REQ_GET_COUNTERS) { /* the board's own counters, not the core's */
         uint8_t c[PLP_COUNTERS_BYTES] = {0};
-        for (int k = 0; k < 4; k++) {
-            c[k] = (uint8_t)(v->bytes_received >> 8 * k);
-            c[4 + k] = (uint8_t)(v->frames_begun >> 8 * k);
-        }
+        plp_put32(c, v->bytes_received);
+        plp_put32(c + 4, v->frames_begun);
         int n = len < PLP_COUNTERS_BYTES ? len : PLP_COUNTERS_BYTES;
         memcpy(buf, c, (size_t)n);
         return n;

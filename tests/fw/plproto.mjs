@@ -1,5 +1,5 @@
 // plproto.mjs - a small, independent encoder of the span protocol for the
-// firmware tests, written from firmware/include/pl_proto.h (not from the
+// firmware tests, written from include/pl_proto.h (not from the
 // host's encoder), and the model of what the panel must show (the board's
 // crop/centre rule from docs/firmware.md).
 import { crc32 } from '../../firmware/emu/crc32.mjs';

@@ -14,6 +14,7 @@ import { FMT, encodeFrame, expectedPanel, frameShown, msg, rng, bg565 } from './
 import { crc32 } from '../../firmware/emu/crc32.mjs';
 import { readBoardDesc } from '../../firmware/emu/board.mjs';
 import { decodePng, frameFromRgb } from './png.mjs';
+import { golden } from './goldens.mjs';
 import { execFileSync } from 'node:child_process';
 
 const { PL_FW_IMAGE: image, PL_EMU_SERVE: serve, PL_NODE: node } = process.env;
@@ -260,12 +261,12 @@ test('a bus reset mid-frame: re-enumerated, partial frame dropped, next frame co
 test('the golden rtl teapot (256x256) shows bit for bit, cropped to the panel', async (t) => {
   if (!process.env.PL_CLI) return t.skip('PL_CLI not set');
   const png = join(tmp, 'teapot.png');
-  // the view and light of tests/test_rtl.c's golden frame
+  // the view and light of the golden frames (tests/goldens.h)
   execFileSync(process.env.PL_CLI, ['render', 'teapot', '--size', '256x256', '--light', '-0.5,-1,1', '--projection', 'affine', '-o', png], { stdio: 'ignore' });
   const img = decodePng(readFileSync(png));
   let fnv = 0x811c9dc5;
   for (const b of img.rgb) fnv = Math.imul(fnv ^ b, 16777619) >>> 0;
-  assert.equal(fnv, 0xac911894, 'the PNG is the golden framebuffer (tests/test_rtl.c)');
+  assert.equal(fnv, golden('teapot', 'affine').checksum, 'the PNG is the golden framebuffer (tests/goldens.h)');
   const f = frameFromRgb(img, { frame: 8 });
   const s0 = await status();
   await send(encodeFrame(f));

@@ -1,7 +1,11 @@
 /* pl_proto.h - the patchline span-streaming protocol: ONE header shared by the
- * host streamer (src/), the in-process virtual board and the RP2040 firmware
- * (firmware/). Pure C99, fixed-width, little-endian on the wire. See
- * docs/protocol.md for the prose and the comparison with Linux GUD.
+ * host streamer (src/stream/), the in-process virtual board, the link model
+ * (rtl_model/link.c) and the RP2040 firmware (firmware/); it lives in the
+ * top-level include/ because it belongs to none of them. Pure C99 (the
+ * board's core is freestanding C99), fixed-width, little-endian on the wire,
+ * with the one set of little-endian field helpers (plp_get16 ... plp_put32)
+ * all of them use. See docs/protocol.md for the prose and the comparison
+ * with Linux GUD.
  *
  * Transport: a vendor-class interface (bInterfaceClass 0xFF) with one bulk OUT
  * endpoint (the stream) and one bulk IN endpoint (reserved; status travels on
@@ -149,5 +153,64 @@ typedef struct plp_status {
     uint16_t reserved;
 } plp_status_t;
 #define PLP_STATUS_BYTES (8u + 4u * PLP_E_COUNT + 4u)
+
+/* ---- little-endian fields: the only copy (host, board, link model, tests) ---- */
+static inline uint16_t plp_get16(const uint8_t *p) { return (uint16_t)(p[0] | (unsigned)p[1] << 8); }
+static inline uint32_t plp_get32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static inline void plp_put16(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)((v >> 8) & 0xFFu);
+}
+static inline void plp_put32(uint8_t *p, uint32_t v)
+{
+    plp_put16(p, v & 0xFFFFu);
+    plp_put16(p + 2, v >> 16);
+}
+
+/* ---- compile-time size checks: each *_BYTES is the sum of its message's
+ * fields (the wire has no padding; the structs name the fields in wire
+ * order). _Static_assert from C11; the C99 build (the board's core) gets the
+ * same check as an array whose size is negative when it fails. ---- */
+#define PLP__FIELD(t, f) sizeof(((t *)0)->f)
+#if defined(__STDC_VERSION__) && __STDC_VERSION__ >= 201112L
+#define PLP__STATIC_ASSERT(c, what) _Static_assert(c, what)
+#else
+#define PLP__STATIC_ASSERT2(c, line) typedef char plp__static_assert_##line[(c) ? 1 : -1]
+#define PLP__STATIC_ASSERT1(c, line) PLP__STATIC_ASSERT2(c, line)
+#define PLP__STATIC_ASSERT(c, what) PLP__STATIC_ASSERT1(c, __LINE__)
+#endif
+PLP__STATIC_ASSERT(PLP_HDR_BYTES == PLP__FIELD(plp_hdr_t, magic) + PLP__FIELD(plp_hdr_t, type) +
+                                        PLP__FIELD(plp_hdr_t, flags) + PLP__FIELD(plp_hdr_t, length),
+                   "PLP_HDR_BYTES: magic, type, flags, length");
+PLP__STATIC_ASSERT(PLP_FRAME_BEGIN_BYTES ==
+                       PLP__FIELD(plp_frame_begin_t, frame) + PLP__FIELD(plp_frame_begin_t, width) +
+                           PLP__FIELD(plp_frame_begin_t, height) + PLP__FIELD(plp_frame_begin_t, format) +
+                           PLP__FIELD(plp_frame_begin_t, compression) + PLP__FIELD(plp_frame_begin_t, reserved) +
+                           PLP__FIELD(plp_frame_begin_t, background),
+                   "PLP_FRAME_BEGIN_BYTES: frame, width, height, format, compression, reserved, background");
+PLP__STATIC_ASSERT(PLP_LINE_BYTES == PLP__FIELD(plp_line_t, y) + PLP__FIELD(plp_line_t, span_count),
+                   "PLP_LINE_BYTES: y, span_count");
+PLP__STATIC_ASSERT(PLP_SPAN_BYTES == PLP__FIELD(plp_span_t, x) + PLP__FIELD(plp_span_t, length),
+                   "PLP_SPAN_BYTES: x, length");
+PLP__STATIC_ASSERT(PLP_FRAME_END_BYTES == sizeof(uint32_t), "PLP_FRAME_END_BYTES: the CRC-32");
+PLP__STATIC_ASSERT(PLP_COUNTERS_BYTES ==
+                       PLP__FIELD(plp_counters_t, bytes_received) + PLP__FIELD(plp_counters_t, frames_begun) +
+                           PLP__FIELD(plp_counters_t, bus_resets) + PLP__FIELD(plp_counters_t, usb_errors),
+                   "PLP_COUNTERS_BYTES: bytes_received, frames_begun, bus_resets, usb_errors");
+PLP__STATIC_ASSERT(PLP_INFO_BYTES == PLP__FIELD(plp_info_t, magic) + PLP__FIELD(plp_info_t, version) +
+                                         PLP__FIELD(plp_info_t, width) + PLP__FIELD(plp_info_t, height) +
+                                         PLP__FIELD(plp_info_t, formats) + PLP__FIELD(plp_info_t, features) +
+                                         PLP__FIELD(plp_info_t, max_transfer) + PLP__FIELD(plp_info_t, reserved),
+                   "PLP_INFO_BYTES: magic, version, width, height, formats, features, max_transfer, reserved");
+PLP__STATIC_ASSERT(PLP_STATUS_BYTES ==
+                       PLP__FIELD(plp_status_t, frames_shown) + PLP__FIELD(plp_status_t, last_crc) +
+                           PLP__FIELD(plp_status_t, errors) + PLP__FIELD(plp_status_t, last_error) +
+                           PLP__FIELD(plp_status_t, reserved),
+                   "PLP_STATUS_BYTES: frames_shown, last_crc, errors[PLP_E_COUNT], last_error, reserved");
+
 
 #endif
