@@ -14,45 +14,18 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "camera.h"
-#include "engine.h"
-#include "scene.h"
+#include "bench_util.h"
 
 #define BLINN_GOAL_S 10.0
 
-static int cmp_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median_ms(uint64_t *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_u64);
-    return (double)v[n / 2] * 1e-6;
-}
+static double median_ms(uint64_t *v, int n) { return (double)bench_median_u64(v, n) * 1e-6; }
 
 /* One scene at one size; returns blinn's median in ms, or -1 on an error. */
 static double run(const char *name, int size, int reps)
 {
-    scene_t s;
-    if (scene_builtin(name, &s))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_blinn", name, size, size))
         return -1.0;
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    framebuffer_t fb;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL)) {
-        scene_free(&s);
-        return -1.0;
-    }
-    if (fb_alloc(&fb, size, size)) {
-        screen_scene_free(&ss);
-        scene_free(&s);
-        return -1.0;
-    }
     render_opts_t o;
     render_opts_default(&o);
     uint64_t tb[64], tr[64], tf[64];
@@ -61,14 +34,14 @@ static double run(const char *name, int size, int reps)
     for (int r = 0; r < reps && !bad; r++) {
         engine_stats_t st;
         memset(&sb, 0, sizeof sb);
-        bad |= engine_blinn.render(&ss, &cam, &o, &fb, &sb, NULL) != PL_OK;
+        bad |= engine_blinn.render(&f.ss, &f.cam, &o, &f.fb, &sb, NULL) != PL_OK;
         tb[r] = sb.time_ns;
         memset(&st, 0, sizeof st);
-        bad |= engine_float.render(&ss, &cam, &o, &fb, &st, NULL) != PL_OK;
+        bad |= engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) != PL_OK;
         tf[r] = st.time_ns;
         if (with_rc) {
             memset(&st, 0, sizeof st);
-            bad |= engine_raycast.render(&ss, &cam, &o, &fb, &st, NULL) != PL_OK;
+            bad |= engine_raycast.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) != PL_OK;
             tr[r] = st.time_ns;
         }
     }
@@ -85,9 +58,7 @@ static double run(const char *name, int size, int reps)
                (unsigned long long)sb.newton_failures, (unsigned long long)sb.fallbacks,
                (unsigned long long)sb.peak_bytes);
     }
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return mb;
 }
 

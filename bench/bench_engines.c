@@ -36,9 +36,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "camera.h"
+#include "bench_util.h"
 #include "compare.h"
-#include "engine.h"
 #include "hwcfg.h"
 #include "image.h"
 #include "scene.h"
@@ -115,12 +114,7 @@ static int parse_list(const char *opt, char *s, be_list_t *l)
     return 0;
 }
 
-static double now_ms(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return 1e3 * (double)t.tv_sec + 1e-6 * (double)t.tv_nsec;
-}
+static double now_ms(void) { return 1e3 * bench_now_s(); }
 
 static long rss_now_kib(void)
 {
@@ -132,12 +126,6 @@ static long rss_now_kib(void)
         res = 0;
     fclose(f);
     return res * (sysconf(_SC_PAGESIZE) / 1024);
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
 }
 
 /* A scene seen at size x size from its default view, projected. */
@@ -198,8 +186,7 @@ static void child_run(const engine_t *e, const screen_scene_t *ss, const camera_
         }
         t[k] = now_ms() - t0;
     }
-    qsort(t, (size_t)runs, sizeof t[0], cmp_double);
-    r->median_ms = runs % 2 ? t[runs / 2] : 0.5 * (t[runs / 2 - 1] + t[runs / 2]);
+    r->median_ms = bench_median_d(t, runs); /* sorts t */
     r->min_ms = t[0];
     compare_frames(&fb, ref, &r->cmp);
     r->ok = 1;

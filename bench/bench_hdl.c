@@ -14,11 +14,9 @@
 #include <string.h>
 #include <time.h>
 
-#include "camera.h"
-#include "engine.h"
+#include "bench_util.h"
 #include "lockstep.h"
 #include "pipeline.h"
-#include "scene.h"
 #include "su_hdl.h"
 
 typedef struct cap {
@@ -58,19 +56,6 @@ static void cap_step(void *ctx, const rtl_pipe_t *p, uint64_t cycles)
     memcpy(&c->v[c->n++], f->buf + (size_t)((f->head + f->count - 1) % f->depth) * f->elem, sizeof(rtl_piece_t));
 }
 
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 5;
@@ -84,18 +69,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "bench_hdl: this build has no Verilated SU\n");
         return 1;
     }
-    scene_t s;
-    if (scene_builtin(name, &s)) {
-        fprintf(stderr, "bench_hdl: no scene %s\n", name);
-        return 1;
-    }
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    framebuffer_t fb;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL) || fb_alloc(&fb, size, size))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_hdl", name, size, size))
         return 1;
     cap_t c;
     memset(&c, 0, sizeof c);
@@ -110,7 +85,7 @@ int main(int argc, char **argv)
     o.observers[0] = &ob;
     engine_stats_t st;
     memset(&st, 0, sizeof st);
-    if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL) || c.bad) {
+    if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) || c.bad) {
         fprintf(stderr, "bench_hdl: the capture render failed\n");
         return 1;
     }
@@ -124,11 +99,11 @@ int main(int argc, char **argv)
     double tc[64], th[64];
     uint64_t cyc_c = 0, cyc_h = 0;
     for (int r = 0; r < reps; r++) {
-        double t0 = now_s();
+        double t0 = bench_now_s();
         cyc_c = ls_run_one(0, m, &c.cfg, &c.k, c.v, c.n, &lo);
-        double t1 = now_s();
+        double t1 = bench_now_s();
         cyc_h = ls_run_one(1, m, &c.cfg, &c.k, c.v, c.n, &lo);
-        double t2 = now_s();
+        double t2 = bench_now_s();
         tc[r] = t1 - t0;
         th[r] = t2 - t1;
     }
@@ -137,16 +112,14 @@ int main(int argc, char **argv)
                 (unsigned long long)cyc_c, (unsigned long long)cyc_h);
         return 1;
     }
-    qsort(tc, (size_t)reps, sizeof *tc, cmp_d);
-    qsort(th, (size_t)reps, sizeof *th, cmp_d);
+    bench_sort_d(tc, reps);
+    bench_sort_d(th, reps);
     double mc = tc[reps / 2], mh = th[reps / 2];
     printf("%s %d: %zu pieces in, %llu SU cycles; C model %.3f s (%.2f M cycles/s), Verilated RTL (model %s) %.3f s "
            "(%.3f M cycles/s); RTL / C time ratio %.1f\n",
            name, size, c.n, (unsigned long long)cyc_c, mc, (double)cyc_c / mc / 1e6, m->name, mh,
            (double)cyc_h / mh / 1e6, mh / mc);
     free(c.v);
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return 0;
 }

@@ -12,36 +12,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "camera.h"
-#include "engine.h"
-#include "scene.h"
-
-static int cmp_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-static uint64_t median(uint64_t *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_u64);
-    return v[n / 2];
-}
+#include "bench_util.h"
 
 static int run(const char *name, int size, int reps)
 {
-    scene_t s;
-    if (scene_builtin(name, &s))
-        return 1;
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL))
-        return 1;
-    framebuffer_t fb;
-    if (fb_alloc(&fb, size, size))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_rtl", name, size, size))
         return 1;
     render_opts_t o;
     render_opts_default(&o);
@@ -49,21 +25,19 @@ static int run(const char *name, int size, int reps)
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
         memset(&st, 0, sizeof st);
-        if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL))
+        if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
             return 1;
         t_rtl[r] = st.time_ns;
         cycles = st.hw.cycles_total;
         memset(&st, 0, sizeof st);
-        if (engine_float.render(&ss, &cam, &o, &fb, &st, NULL))
+        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
             return 1;
         t_flt[r] = st.time_ns;
     }
-    uint64_t mr = median(t_rtl, reps), mf = median(t_flt, reps);
+    uint64_t mr = bench_median_u64(t_rtl, reps), mf = bench_median_u64(t_flt, reps);
     printf("%-9s %5d  rtl %8.2f ms  float %7.2f ms  ratio %6.1f  cycles %9llu  %6.2f M cycles/s\n", name, size,
            mr / 1e6, mf / 1e6, (double)mr / (double)mf, (unsigned long long)cycles, cycles / (mr / 1e9) / 1e6);
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return 0;
 }
 

@@ -35,46 +35,17 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "camera.h"
-#include "engine.h"
+#include "bench_util.h"
 #include "gnuplot.h"
-#include "scene.h"
 
 extern char **environ;
-
-static double now_s(void)
-{
-    struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
-    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
-}
-
-static int cmp_d(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_d);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /* ---- a) in-process engine times ---- */
 
 static int speed_row(FILE *csv, const char *name, int size, int reps, double *ratio_out)
 {
-    scene_t s;
-    if (scene_builtin(name, &s))
-        return -1;
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    framebuffer_t fb;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL) || fb_alloc(&fb, size, size))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_scale", name, size, size))
         return -1;
     render_opts_t o;
     render_opts_default(&o);
@@ -83,25 +54,23 @@ static int speed_row(FILE *csv, const char *name, int size, int reps, double *ra
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
         memset(&st, 0, sizeof st);
-        if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL))
+        if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
             return -1;
         tr[r] = (double)st.time_ns * 1e-9;
         cycles = st.hw.cycles_total;
         memset(&st, 0, sizeof st);
-        if (engine_float.render(&ss, &cam, &o, &fb, &st, NULL))
+        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
             return -1;
         tf[r] = (double)st.time_ns * 1e-9;
         rat[r] = tr[r] / tf[r];
     }
-    double mr = median(tr, reps), mf = median(tf, reps), mq = median(rat, reps);
+    double mr = bench_median_d(tr, reps), mf = bench_median_d(tf, reps), mq = bench_median_d(rat, reps);
     printf("  %-9s %5d  rtl %8.2f ms  float %8.2f ms  rtl/float %5.2f  %9llu cycles  %6.2f Mcycles/s\n", name,
            size, mr * 1e3, mf * 1e3, mq, (unsigned long long)cycles, (double)cycles / mr / 1e6);
     fprintf(csv, "%s,%d,%.6f,%.6f,%.4f,%llu,%.4f\n", name, size, mr, mf, mq, (unsigned long long)cycles,
             (double)cycles / mr / 1e6);
     *ratio_out = mq;
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return 0;
 }
 
@@ -124,7 +93,7 @@ static int run_render(const char *cli, const char *outdir, const char *scene, in
     snprintf(a_cli, sizeof a_cli, "%s", cli);
     snprintf(a_scene, sizeof a_scene, "%s", scene);
     char *argv[] = {a_cli, a_render, a_scene, a_size, sz, a_o, png, a_stats, json, a_q, NULL};
-    double t0 = now_s();
+    double t0 = bench_now_s();
     pid_t pid;
     int err = posix_spawn(&pid, cli, NULL, NULL, argv, environ);
     if (err) {
@@ -137,7 +106,7 @@ static int run_render(const char *cli, const char *outdir, const char *scene, in
         fprintf(stderr, "bench_scale: %s render %s failed\n", cli, scene);
         return -1;
     }
-    r->wall_s = now_s() - t0;
+    r->wall_s = bench_now_s() - t0;
     r->maxrss_kb = ru.ru_maxrss;
     r->cpu_s = (double)ru.ru_utime.tv_sec + (double)ru.ru_utime.tv_usec * 1e-6 + (double)ru.ru_stime.tv_sec +
                (double)ru.ru_stime.tv_usec * 1e-6;
@@ -258,7 +227,8 @@ int main(int argc, char **argv)
             cpu[r] = rr.cpu_s;
             rss = rr.maxrss_kb;
         }
-        double mw = median(wall, reps), me = median(eng, reps), ms = median(share, reps), mc = median(cpu, reps);
+        double mw = bench_median_d(wall, reps), me = bench_median_d(eng, reps);
+        double ms = bench_median_d(share, reps), mc = bench_median_d(cpu, reps);
         printf("  %4dx%-4d  wall %7.1f ms  engine %7.1f ms  outside the engine %4.1f%%  (process CPU %7.1f ms)  "
                "peak RSS %ld KB\n",
                split_sizes[si], split_sizes[si], mw * 1e3, me * 1e3, ms * 100.0, mc * 1e3, rss);

@@ -29,9 +29,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "camera.h"
-#include "engine.h"
-#include "scene.h"
+#include "bench_util.h"
 #include "synth.h"
 
 extern char **environ;
@@ -89,17 +87,6 @@ static void out(const char *fmt, ...)
     va_end(ap);
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
-static double median(double *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 /* ---- measuring ---- */
 
@@ -182,9 +169,9 @@ static int measure(const scene_t *s, const char *label, int size, int reps, cons
         }
     }
     if (!rc) {
-        r->rtl_ms = median(t_rtl, reps);
+        r->rtl_ms = bench_median_d(t_rtl, reps);
         if (with_float)
-            r->flt_ms = median(t_flt, reps);
+            r->flt_ms = bench_median_d(t_flt, reps);
     }
     fb_free(&fb);
     screen_scene_free(&ss);

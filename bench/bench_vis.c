@@ -10,21 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "camera.h"
-#include "engine.h"
-#include "scene.h"
-
-static int cmp_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-static uint64_t median(uint64_t *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_u64);
-    return v[n / 2];
-}
+#include "bench_util.h"
 
 static int run(int size, int reps)
 {
@@ -34,16 +20,8 @@ static int run(int size, int reps)
         double alpha;
     } modes[] = {{"zbuffer", VIS_ZBUFFER, 1.0}, {"x-before-z", VIS_X_BEFORE_Z, 1.0},
                  {"z-before-x", VIS_Z_BEFORE_X, 1.0}, {"z-before-x a=0.6", VIS_Z_BEFORE_X, 0.6}};
-    scene_t s;
-    if (scene_builtin("teapot", &s))
-        return 1;
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    framebuffer_t fb;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL) || fb_alloc(&fb, size, size))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_vis", "teapot", size, size))
         return 1;
     printf("teapot %dx%d\n%-17s %9s %8s %8s %8s %8s %8s %8s %8s %9s %9s\n", size, size, "mode", "cycles", "zb_busy",
            "resolve", "written", "sortcmp", "tests", "zcmp", "buf_B", "rtl_ms", "float_ms");
@@ -57,7 +35,8 @@ static int run(int size, int reps)
         for (int r = 0; r < reps; r++) {
             memset(&st, 0, sizeof st);
             memset(&sf, 0, sizeof sf);
-            if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL) || engine_float.render(&ss, &cam, &o, &fb, &sf, NULL))
+            if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) ||
+                engine_float.render(&f.ss, &f.cam, &o, &f.fb, &sf, NULL))
                 return 1;
             tr[r] = st.time_ns;
             tf[r] = sf.time_ns;
@@ -68,11 +47,9 @@ static int run(int size, int reps)
                (unsigned long long)z->resolve_cycles, (unsigned long long)st.pixels_written,
                (unsigned long long)st.vis_sort_compares, (unsigned long long)z->isect_tests,
                (unsigned long long)(modes[m].vis == VIS_ZBUFFER ? st.span_pixels : z->depth_compares),
-               (unsigned long long)z->span_buffer_bytes, median(tr, reps) / 1e6, median(tf, reps) / 1e6);
+               (unsigned long long)z->span_buffer_bytes, bench_median_u64(tr, reps) / 1e6, bench_median_u64(tf, reps) / 1e6);
     }
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return 0;
 }
 

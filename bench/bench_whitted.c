@@ -14,38 +14,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "camera.h"
-#include "engine.h"
+#include "bench_util.h"
 #include "engine_whitted.h"
 #include "image.h"
-#include "scene.h"
-
-static int cmp_u64(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
-static uint64_t median(uint64_t *v, int n)
-{
-    qsort(v, (size_t)n, sizeof *v, cmp_u64);
-    return v[n / 2];
-}
 
 static int run(const char *name, int size, int reps, double tol, const char *outdir)
 {
-    scene_t s;
-    if (scene_builtin(name, &s))
-        return 1;
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    if (camera_init(&cam, &v, NULL) || camera_project_scene(&cam, &s, &ss, NULL))
-        return 1;
-    framebuffer_t fb;
-    if (fb_alloc(&fb, size, size))
+    bench_frame_t f;
+    if (bench_frame_open(&f, "bench_whitted", name, size, size))
         return 1;
     render_opts_t o;
     render_opts_default(&o);
@@ -55,16 +31,16 @@ static int run(const char *name, int size, int reps, double tol, const char *out
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
         memset(&st, 0, sizeof st);
-        if (engine_float.render(&ss, &cam, &o, &fb, &st, NULL))
+        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
             return 1;
         t_fl[r] = st.time_ns;
         memset(&sw, 0, sizeof sw);
-        if (engine_whitted.render(&ss, &cam, &o, &fb, &sw, NULL))
+        if (engine_whitted.render(&f.ss, &f.cam, &o, &f.fb, &sw, NULL))
             return 1;
         t_wh[r] = sw.time_ns;
     }
-    uint64_t mw = median(t_wh, reps), mf = median(t_fl, reps);
-    double np = ss.count ? (double)ss.count : 1.0;
+    uint64_t mw = bench_median_u64(t_wh, reps), mf = bench_median_u64(t_fl, reps);
+    double np = f.ss.count ? (double)f.ss.count : 1.0;
     printf("%-9s %5d %5.1f %9.2f %9.2f %6.2f %8.1f %6llu %9.0f %8llu %6llu\n", name, size, tol, mw / 1e6, mf / 1e6,
            (double)mw / (double)(mf ? mf : 1), (double)sw.edges / np, (unsigned long long)sw.words_per_element,
            (double)sw.peak_bytes / np, (unsigned long long)sw.newton_iters, (unsigned long long)sw.fallbacks);
@@ -72,14 +48,12 @@ static int run(const char *name, int size, int reps, double tol, const char *out
         char path[4096];
         snprintf(path, sizeof path, "%s/whitted_edges_%s.png", outdir, name);
         pl_diag_t d;
-        if (wh_edge_overlay(&ss, &cam, &o, &fb) || image_write_rgb(path, &fb, &d)) {
+        if (wh_edge_overlay(&f.ss, &f.cam, &o, &f.fb) || image_write_rgb(path, &f.fb, &d)) {
             fprintf(stderr, "bench_whitted: cannot write %s\n", path);
             return 1;
         }
     }
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+    bench_frame_close(&f);
     return 0;
 }
 

@@ -12,11 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "camera.h"
-#include "engine.h"
+#include "bench_util.h"
 #include "engine_blinn.h"
 #include "image.h"
-#include "scene.h"
 
 typedef struct ectx {
     framebuffer_t *fb;
@@ -66,43 +64,29 @@ int main(int argc, char **argv)
         fprintf(stderr, "blinn_edges: SIZE must be 16..4096, not %s\n", argv[3]);
         return 2;
     }
-    scene_t s;
+    bench_frame_t f;
+    if (bench_frame_open(&f, "blinn_edges", argv[1], size, size))
+        return 1;
     pl_diag_t d = {0};
-    if (scene_load(argv[1], &s, &d)) {
-        fprintf(stderr, "blinn_edges: %s\n", d.msg);
-        return 1;
-    }
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    camera_t cam;
-    screen_scene_t ss;
-    framebuffer_t fb;
-    if (camera_init(&cam, &v, &d) || camera_project_scene(&cam, &s, &ss, &d)) {
-        fprintf(stderr, "blinn_edges: %s\n", d.msg);
-        return 1;
-    }
-    if (fb_alloc(&fb, size, size))
-        return 1;
     render_opts_t o;
     render_opts_default(&o);
     engine_stats_t st = {0};
-    if (engine_blinn.render(&ss, &cam, &o, &fb, &st, &d)) {
+    if (engine_blinn.render(&f.ss, &f.cam, &o, &f.fb, &st, &d)) {
         fprintf(stderr, "blinn_edges: %s\n", d.msg);
         return 1;
     }
     for (size_t k = 0; k < (size_t)size * (size_t)size * 3; k++)
-        fb.rgb[k] = (uint8_t)(fb.rgb[k] / 3);
+        f.fb.rgb[k] = (uint8_t)(f.fb.rgb[k] / 3);
     bl_work_t *w;
     if (bl_work_new(&w))
         return 1;
-    ectx_t e = {&fb, 0, 0, 0};
+    ectx_t e = {&f.fb, 0, 0, 0};
     bl_work_set_edge_fn(w, on_edge, &e);
     bl_count_t c = {0};
-    for (size_t p = 0; p < ss.count; p++) {
+    for (size_t p = 0; p < f.ss.count; p++) {
         bl_surf_t sf;
         bl_track_t t;
-        bl_surf_persp(&sf, &cam, (const vec3(*)[4])ss.patches[p].w);
+        bl_surf_persp(&sf, &f.cam, (const vec3(*)[4])f.ss.patches[p].w);
         bl_track_init(&t, &sf, &c);
         for (int j = 0; j < size; j++) {
             e.j = j;
@@ -111,14 +95,12 @@ int main(int argc, char **argv)
         }
     }
     bl_work_free(w);
-    if (image_write_rgb(argv[2], &fb, &d)) {
+    if (image_write_rgb(argv[2], &f.fb, &d)) {
         fprintf(stderr, "blinn_edges: %s\n", d.msg);
         return 1;
     }
     printf("%s: %llu boundary and %llu silhouette points on %d lines, %llu patches\n", argv[2],
-           (unsigned long long)e.boundary, (unsigned long long)e.silhouette, size, (unsigned long long)ss.count);
-    fb_free(&fb);
-    screen_scene_free(&ss);
-    scene_free(&s);
+           (unsigned long long)e.boundary, (unsigned long long)e.silhouette, size, (unsigned long long)f.ss.count);
+    bench_frame_close(&f);
     return 0;
 }

@@ -1,13 +1,15 @@
 # Benchmarks: `meson test -C build --benchmark -v` runs both; each also runs
 # directly (build/bench/bench_rtl, build/bench/bench_suite [OUTDIR]).
-bench_rtl = executable('bench_rtl', 'bench_rtl.c', dependencies : [core_dep])
+# bench_util.c: the frame set-up, medians and clock they share.
+bench_util = static_library('bench_util', 'bench_util.c', dependencies : [core_dep])
+bench_rtl = executable('bench_rtl', 'bench_rtl.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('rtl_vs_float', bench_rtl, args : ['5', '512'], timeout : 1800)
 # Engine whitted against float; with OUTDIR also pictures of its edges.
-bench_whitted = executable('bench_whitted', 'bench_whitted.c', dependencies : [core_dep])
+bench_whitted = executable('bench_whitted', 'bench_whitted.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('whitted_vs_float', bench_whitted, args : ['5', '512'], timeout : 1800)
 
 # The profiling suite: tables on stdout, CSV and PNG files in build/bench-out.
-bench_suite = executable('bench_suite', 'bench_suite.c', dependencies : [core_dep])
+bench_suite = executable('bench_suite', 'bench_suite.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('suite', bench_suite, args : [meson.project_build_root() / 'bench-out'], timeout : 1800)
 bench_stream = executable('bench_stream', 'bench_stream.c', dependencies : [core_dep])
 benchmark('stream', bench_stream, timeout : 600)
@@ -40,18 +42,18 @@ if is_variable('plb_linedev') and is_variable('usb_bridge_lib')
     depends : [patchline_exe, plb_linedev])
 endif
 # The visibility modes' cost per mode (docs/visibility.md).
-bench_vis = executable('bench_vis', 'bench_vis.c', dependencies : [core_dep])
+bench_vis = executable('bench_vis', 'bench_vis.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('vis', bench_vis, args : ['3', '256', '512'], timeout : 1800)
 # Engine blinn against raycast and float on the tea set; fails when the 512x512
 # teapot takes more than 10 s (the issue's "seconds, not minutes").
-bench_blinn = executable('bench_blinn', 'bench_blinn.c', dependencies : [core_dep])
+bench_blinn = executable('bench_blinn', 'bench_blinn.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)
 # Not a benchmark: the figure of docs/engine-blinn.md (engine blinn's edge points).
-executable('blinn_edges', 'blinn_edges.c', dependencies : [core_dep])
+executable('blinn_edges', 'blinn_edges.c', link_with : bench_util, dependencies : [core_dep])
 # The engines' results: every engine in engine_list on the tea set against the
 # ray-cast ground truth (time, memory, coverage); `--figure FILE.png` draws
 # the side-by-side figure instead (bench/README.md).
-bench_engines = executable('bench_engines', 'bench_engines.c', dependencies : [core_dep])
+bench_engines = executable('bench_engines', 'bench_engines.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('engines', bench_engines,
   args : ['--runs', '3', '--csv', meson.project_build_root() / 'bench-out' / 'engines.csv',
           '--json', meson.project_build_root() / 'bench-out' / 'engines.json'],
@@ -60,7 +62,8 @@ benchmark('engines', bench_engines,
 # rtl/float on the tea set, the time split of `patchline render`, peak memory
 # and time of random:N from 10 to 10^6 patches; --plot draws
 # docs/speed_scale.png's four panels.
-bench_scale = executable('bench_scale', 'bench_scale.c', dependencies : [core_dep, json_dep])
+bench_scale = executable('bench_scale', 'bench_scale.c', link_with : bench_util,
+  dependencies : [core_dep, json_dep])
 benchmark('scale', bench_scale, args : [patchline_exe.full_path(), meson.project_build_root() / 'bench-out' / 'scale',
     '--plot', meson.project_build_root() / 'bench-out' / 'scale' / 'speed_scale.png'],
   depends : [patchline_exe], timeout : 1800)
@@ -68,6 +71,7 @@ benchmark('scale', bench_scale, args : [patchline_exe.full_path(), meson.project
 # The Verilated SU against the C model, simulated SU cycles per second on the
 # same piece stream (docs/hdl.md).
 if have_verilator
-  bench_hdl = executable('bench_hdl', 'bench_hdl.c', '../hdl/lockstep.c', dependencies : [core_dep])
+  bench_hdl = executable('bench_hdl', 'bench_hdl.c', '../hdl/lockstep.c', link_with : bench_util,
+    dependencies : [core_dep])
   benchmark('hdl_vs_c', bench_hdl, args : ['5', 'teapot', '512'], timeout : 1800)
 endif

@@ -78,8 +78,7 @@ if usb_dep.found() and umockdev_dep.found()
     dependencies : [usb_dep], include_directories : proto_inc)
   plb_linedev = executable('plb_linedev', 'plb_linedev.c', '../firmware/core/plb.c', '../firmware/core/rld565.c',
     '../firmware/core/panel.c', include_directories : fw_inc)
-  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', include_directories : core_inc,
-    dependencies : [umockdev_dep])
+  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [core_dep, umockdev_dep])
   test_usb_emu = executable('test_usb_emu', 'test_usb_emu.c', link_with : usb_bridge_lib,
     dependencies : [core_dep, cmocka_dep, umockdev_dep, zlib_dep])
   fw_emu_serve = meson.project_source_root() / 'firmware' / 'emu' / 'serve.mjs'

@@ -1,5 +1,6 @@
 /* runcli.c - a child process with redirections and a watchdog for the CLI
  * tests (see runcli.h). */
+#define _GNU_SOURCE /* nftw's FTW_DEPTH, FTW_PHYS */
 #include "runcli.h"
 
 #include <setjmp.h>
@@ -10,6 +11,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <ftw.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,6 +20,8 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "fileio.h"
 
 static void sleep_ms(long ms)
 {
@@ -159,6 +163,23 @@ int runcli_find_cli(const char *test, char *out, size_t cap)
         return -1;
     }
     return 0;
+}
+
+int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, size_t tmpcap)
+{
+    return runcli_find_cli(test, cli, clicap) || pl_make_tmpdir(test, tmp, tmpcap) ? -1 : 0;
+}
+
+static int rmtree_entry(const char *path, const struct stat *st, int flag, struct FTW *f)
+{
+    (void)st;
+    (void)f;
+    return (flag == FTW_DP ? rmdir(path) : unlink(path)) != 0;
+}
+
+int runcli_rmtree(const char *dir)
+{
+    return dir[0] && nftw(dir, rmtree_entry, 16, FTW_DEPTH | FTW_PHYS) != 0 ? -1 : 0;
 }
 
 int runcli_on_path(const char *name)

@@ -49,6 +49,15 @@ void runcli_expect(const runcli_result_t *r, int status, const char *needle);
  * PL_CLI)" on stderr. */
 int runcli_find_cli(const char *test, char *out, size_t cap);
 
+/* The usual group set-up of a CLI test: runcli_find_cli into cli, then a
+ * private temporary directory $TMPDIR/TEST-XXXXXX (pl_make_tmpdir) into tmp.
+ * 0, or -1 after a message on stderr. */
+int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, size_t tmpcap);
+
+/* Removes dir and everything below it (links are removed, not followed).
+ * 0, or -1 when something could not be removed. */
+int runcli_rmtree(const char *dir);
+
 /* 1 when an executable `name` is on PATH (default /usr/bin:/bin; an empty
  * entry is the current directory), else 0. */
 int runcli_on_path(const char *name);

@@ -1,0 +1,72 @@
+/* bench_util.c - the benchmarks' shared set-up and statistics (bench_util.h). */
+#include "bench_util.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w, int h)
+{
+    memset(f, 0, sizeof *f);
+    pl_diag_t d = {0};
+    if (scene_load(scene, &f->s, &d)) {
+        fprintf(stderr, "%s: %s\n", who, d.msg);
+        return -1;
+    }
+    f->v.width = w;
+    f->v.height = h;
+    camera_default_view(&f->s, &f->v);
+    if (camera_init(&f->cam, &f->v, &d) || camera_project_scene(&f->cam, &f->s, &f->ss, &d)) {
+        fprintf(stderr, "%s: %s: %s\n", who, scene, d.msg);
+        scene_free(&f->s);
+        return -1;
+    }
+    if (fb_alloc(&f->fb, w, h)) {
+        fprintf(stderr, "%s: %s: out of memory for the %dx%d framebuffer\n", who, scene, w, h);
+        screen_scene_free(&f->ss);
+        scene_free(&f->s);
+        return -1;
+    }
+    return 0;
+}
+
+void bench_frame_close(bench_frame_t *f)
+{
+    fb_free(&f->fb);
+    screen_scene_free(&f->ss);
+    scene_free(&f->s);
+}
+
+static int bench__cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int bench__cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+uint64_t bench_median_u64(uint64_t *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, bench__cmp_u64);
+    return v[n / 2];
+}
+
+void bench_sort_d(double *v, int n) { qsort(v, (size_t)n, sizeof *v, bench__cmp_d); }
+
+double bench_median_d(double *v, int n)
+{
+    bench_sort_d(v, n);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+double bench_now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}

@@ -1,0 +1,37 @@
+/* bench_util.h - what the benchmarks share: a scene seen from its default
+ * view and projected, with a framebuffer to render it into; medians; a
+ * monotonic clock. Timing goals live in bench/, never in tests/. */
+#ifndef PL_BENCH_UTIL_H
+#define PL_BENCH_UTIL_H
+
+#include <stdint.h>
+
+#include "camera.h"
+#include "engine.h"
+#include "scene.h"
+
+typedef struct {
+    scene_t s;
+    view_t v;           /* camera_default_view at the size asked for */
+    camera_t cam;
+    screen_scene_t ss;  /* s projected through cam */
+    framebuffer_t fb;   /* v.width x v.height */
+} bench_frame_t;
+
+/* Loads scene (scene_load: a built-in name, random:N, or a file), sees it at
+ * w x h from camera_default_view, projects it and allocates the framebuffer.
+ * 0, or -1 after a message on stderr led by who (nothing is left to free). */
+int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w, int h);
+void bench_frame_close(bench_frame_t *f);
+
+/* Sorts v[0..n) and returns its upper median, v[n / 2]. */
+uint64_t bench_median_u64(uint64_t *v, int n);
+/* Sorts v[0..n) and returns its median (the mean of the middle two when n is even). */
+double bench_median_d(double *v, int n);
+/* Sorts v[0..n) ascending. */
+void bench_sort_d(double *v, int n);
+
+/* CLOCK_MONOTONIC in seconds. */
+double bench_now_s(void);
+
+#endif
