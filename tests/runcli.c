@@ -1,6 +1,5 @@
 /* runcli.c - a child process with redirections and a watchdog for the CLI
  * tests (see runcli.h). */
-#define _GNU_SOURCE /* nftw's FTW_DEPTH, FTW_PHYS */
 #include "runcli.h"
 
 #include <setjmp.h>
@@ -11,11 +10,12 @@
 
 #include <errno.h>
 #include <fcntl.h>
-#include <ftw.h>
+#include <dirent.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -170,16 +170,34 @@ int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, si
     return runcli_find_cli(test, cli, clicap) || pl_make_tmpdir(test, tmp, tmpcap) ? -1 : 0;
 }
 
-static int rmtree_entry(const char *path, const struct stat *st, int flag, struct FTW *f)
+int runcli_rmtree(const char *path)
 {
-    (void)st;
-    (void)f;
-    return (flag == FTW_DP ? rmdir(path) : unlink(path)) != 0;
-}
-
-int runcli_rmtree(const char *dir)
-{
-    return dir[0] && nftw(dir, rmtree_entry, 16, FTW_DEPTH | FTW_PHYS) != 0 ? -1 : 0;
+    struct stat st;
+    if (!path[0] || lstat(path, &st) != 0)
+        return !path[0] || errno == ENOENT ? 0 : -1;
+    if (!S_ISDIR(st.st_mode))
+        return unlink(path);
+    chmod(path, 0700); /* a test may have taken the permissions away */
+    DIR *d = opendir(path);
+    if (!d)
+        return -1;
+    int bad = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL) {
+        if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+            continue;
+        size_t n = strlen(path) + 1 + strlen(e->d_name) + 1;
+        char *sub = malloc(n);
+        if (!sub) {
+            bad = 1;
+            break;
+        }
+        snprintf(sub, n, "%s/%s", path, e->d_name);
+        bad |= runcli_rmtree(sub) != 0;
+        free(sub);
+    }
+    closedir(d);
+    return rmdir(path) || bad ? -1 : 0;
 }
 
 int runcli_on_path(const char *name)

@@ -54,9 +54,11 @@ int runcli_find_cli(const char *test, char *out, size_t cap);
  * 0, or -1 after a message on stderr. */
 int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, size_t tmpcap);
 
-/* Removes dir and everything below it (links are removed, not followed).
- * 0, or -1 when something could not be removed. */
-int runcli_rmtree(const char *dir);
+/* Removes path and, when it is a directory, everything below it (links are
+ * removed, not followed; directories made unreadable by a test are made
+ * readable first). 0 (also when path is empty or absent), or -1 when
+ * something could not be removed. */
+int runcli_rmtree(const char *path);
 
 /* 1 when an executable `name` is on PATH (default /usr/bin:/bin; an empty
  * entry is the current directory), else 0. */

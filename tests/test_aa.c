@@ -624,7 +624,7 @@ static void test_cli(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_aa", g_cli, sizeof g_cli) || pl_make_tmpdir("test_aa", g_tmp, sizeof g_tmp))
+    if (runcli_group_setup("test_aa", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
         return -1;
     fixture_setup(&g_fx, "teapot", 128, 128);
     return 0;
@@ -634,8 +634,7 @@ static int group_teardown(void **state)
 {
     (void)state;
     fixture_teardown(&g_fx);
-    remove(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

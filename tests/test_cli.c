@@ -171,72 +171,20 @@ static void expect_empty(const char *what, const char *s, size_t len)
 
 /* ------------------------------------------------------------ fixtures */
 
-static int remove_tree(const char *path)
-{
-    struct stat st;
-    if (lstat(path, &st) != 0)
-        return errno == ENOENT ? 0 : -1;
-    if (S_ISDIR(st.st_mode)) {
-        chmod(path, 0700);
-        DIR *d = opendir(path);
-        if (!d)
-            return -1;
-        struct dirent *e;
-        while ((e = readdir(d)) != NULL) {
-            if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
-                continue;
-            size_t n = strlen(path) + 1 + strlen(e->d_name) + 1;
-            char *sub = malloc(n);
-            if (!sub) {
-                closedir(d);
-                return -1;
-            }
-            snprintf(sub, n, "%s/%s", path, e->d_name);
-            remove_tree(sub);
-            free(sub);
-        }
-        closedir(d);
-        return rmdir(path);
-    }
-    return unlink(path);
-}
-
 static int group_setup(void **state)
 {
     (void)state;
-    g_cli = getenv("PL_CLI");
-    if (!g_cli || !*g_cli)
-        g_cli = "./patchline";
-    if (access(g_cli, X_OK) != 0) {
-        fprintf(stderr, "test_cli: CLI '%s' is not executable: %s\n", g_cli, strerror(errno));
+    /* some runs chdir into the temp dir: runcli_find_cli makes PL_CLI absolute */
+    if (runcli_group_setup("test_cli", g_cli_abs, sizeof g_cli_abs, g_tmp, sizeof g_tmp))
         return -1;
-    }
-    /* some runs chdir into the temp dir: a relative PL_CLI must still resolve */
-    if (g_cli[0] == '/') {
-        snprintf(g_cli_abs, sizeof g_cli_abs, "%s", g_cli);
-    } else {
-        char cwd[2048];
-        if (!getcwd(cwd, sizeof cwd) || strlen(cwd) + 1 + strlen(g_cli) >= sizeof g_cli_abs) {
-            fprintf(stderr, "test_cli: cannot make '%s' absolute\n", g_cli);
-            return -1;
-        }
-        size_t nc = strlen(cwd), nb = strlen(g_cli);
-        memcpy(g_cli_abs, cwd, nc);
-        g_cli_abs[nc] = '/';
-        memcpy(g_cli_abs + nc + 1, g_cli, nb + 1);
-    }
     g_cli = g_cli_abs;
-    if (pl_make_tmpdir("test_cli", g_tmp, sizeof g_tmp)) {
-        fprintf(stderr, "test_cli: temporary directory %s: %s\n", g_tmp, strerror(errno));
-        return -1;
-    }
     return 0;
 }
 
 static int group_teardown(void **state)
 {
     (void)state;
-    if (g_tmp[0] && remove_tree(g_tmp) != 0) {
+    if (runcli_rmtree(g_tmp) != 0) {
         fprintf(stderr, "test_cli: cannot remove %s: %s\n", g_tmp, strerror(errno));
         return -1;
     }

@@ -23,7 +23,7 @@
 
 static char g_tmp[64];
 
-static void tmp_path(char *buf, size_t n, const char *name) { snprintf(buf, n, "%s/%s", g_tmp, name); }
+static void tmp_path(char *buf, size_t n, const char *name) { runcli_path(buf, n, g_tmp, name); }
 
 static void run(const char *scene, int size, const engine_t *eng, const engine_t *ref, const rtl_config_t *hw,
                 compare_result_t *r, const char *heat)
@@ -104,7 +104,7 @@ static void heat_px(const uint8_t *px, int w, int x, int y, int r, int g, int b)
 static void test_metric_definitions(void **state)
 {
     (void)state;
-    char heat[128];
+    char heat[4200];
     tmp_path(heat, sizeof heat, "fake_heat.png");
     compare_result_t r;
     run("teapot", 64, &fake_engine, &fake_reference, NULL, &r, heat);
@@ -214,7 +214,7 @@ static void test_teapot_512_defaults(void **state)
 static void test_self(void **state)
 {
     (void)state;
-    char heat[128], json[128];
+    char heat[4200], json[4200];
     tmp_path(heat, sizeof heat, "self_heat.png");
     tmp_path(json, sizeof json, "self.json");
     compare_result_t r;
@@ -351,7 +351,7 @@ static void check_json_keys(const char *path, const char *engine, const char *ag
 static void test_json_and_csv(void **state)
 {
     (void)state;
-    char json[128], heat[128], csv[128];
+    char json[4200], heat[4200], csv[4200];
     tmp_path(json, sizeof json, "rtl.json");
     tmp_path(heat, sizeof heat, "rtl_heat.png");
     tmp_path(csv, sizeof csv, "rtl.csv");
@@ -392,7 +392,7 @@ static void test_json_and_csv(void **state)
     assert_non_null(strstr(line[0], "bytes"));
 
     /* The text summary names the legend and prints inf only for +inf. */
-    char txt[128];
+    char txt[4200];
     tmp_path(txt, sizeof txt, "summary.txt");
     f = fopen(txt, "w+");
     assert_non_null(f);
@@ -413,7 +413,7 @@ static const char *g_cli;
 static int cli(const char *const *args, const char *out)
 {
     runcli_spec_t sp = {g_tmp, NULL, out, NULL, 120000};
-    char err[128];
+    char err[4200];
     tmp_path(err, sizeof err, "cli.err");
     sp.err_path = err;
     int to;
@@ -428,7 +428,7 @@ static void test_cli(void **state)
     (void)state;
     if (!g_cli)
         skip();
-    char out[128], json[128];
+    char out[4200], json[4200];
     tmp_path(out, sizeof out, "cli.out");
     tmp_path(json, sizeof json, "x.json");
     unlink(json);
@@ -441,7 +441,7 @@ static void test_cli(void **state)
                                                "--against", "raycast", "--heatmap", "h.png", "-q", NULL},
                          out),
                      0);
-    char heat[128];
+    char heat[4200];
     tmp_path(heat, sizeof heat, "h.png");
     assert_int_equal(access(heat, F_OK), 0);
     assert_int_equal(cli((const char *const[]){"compare", "teapot", "--bogus", NULL}, out), 2);
@@ -455,17 +455,7 @@ static void test_cli(void **state)
     assert_int_equal(cli((const char *const[]){"compare", "--help", NULL}, out), 0);
 }
 
-static void rm_tmp(void)
-{
-    static const char *const names[] = {"fake_heat.png", "self_heat.png", "self.json", "rtl.json", "rtl_heat.png",
-                                        "rtl.csv", "summary.txt", "cli.out", "cli.err", "x.json", "h.png", NULL};
-    char p[128];
-    for (int k = 0; names[k]; k++) {
-        tmp_path(p, sizeof p, names[k]);
-        unlink(p);
-    }
-    rmdir(g_tmp);
-}
+static void rm_tmp(void) { runcli_rmtree(g_tmp); }
 
 int main(void)
 {

@@ -799,9 +799,7 @@ static void test_cli(void **state)
     /* per-pixel solving leaves no pieces to cull: refused, not silently ignored */
     RUN(&r, "render", "teapot", "--engine", "blinn", "--size", "96x64", "--cull-backfaces", "-o", "x.png");
     runcli_expect(&r, 2, "--cull-backfaces");
-    remove(png);
-    remove(js);
-    rmdir(g_tmp);
+    assert_int_equal(runcli_rmtree(g_tmp), 0);
 }
 
 int main(void)

@@ -884,17 +884,13 @@ static void test_cli(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_engine_whitted", g_cli, sizeof g_cli) ||
-        pl_make_tmpdir("test_engine_whitted", g_tmp, sizeof g_tmp))
-        return -1;
-    return 0;
+    return runcli_group_setup("test_engine_whitted", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
 }
 
 static int group_teardown(void **state)
 {
     (void)state;
-    remove(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

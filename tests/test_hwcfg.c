@@ -21,6 +21,7 @@
 #include <cmocka.h>
 
 #include "fixture.h"
+#include "runcli.h"
 #include "hwcfg.h"
 
 /* ---------------------------------------------------------------- spec */
@@ -203,9 +204,7 @@ static int make_tmpdir(void **state)
 static int remove_tmpdir(void **state)
 {
     (void)state;
-    char cmd[128];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
-    return system(cmd) == 0 ? 0 : -1;
+    return runcli_rmtree(tmpdir);
 }
 
 static void write_file(const char *path, const char *text, size_t len)

@@ -246,28 +246,10 @@ static void test_usage(void **state)
 
 /* ---------------------------------------------------------------- fixture */
 
-static int remove_all(void)
-{
-    /* the files this test made in its own mkdtemp directory */
-    static const char *const names[] = {"good.csv", "one.csv", "many.csv", "large.csv", "out.png", "out2.png",
-                                        "it's.png", "one.png"};
-    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
-        char p[4200];
-        tmp_path(p, sizeof p, names[k]);
-        unlink(p);
-    }
-    for (size_t k = 0; k < sizeof bad_cases / sizeof bad_cases[0]; k++) {
-        char p[4200];
-        tmp_path(p, sizeof p, bad_cases[k].name);
-        unlink(p);
-    }
-    return rmdir(g_tmp);
-}
-
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_plot", g_cli, sizeof g_cli) || pl_make_tmpdir("test_plot", g_tmp, sizeof g_tmp))
+    if (runcli_group_setup("test_plot", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
         return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
     return 0;
@@ -276,7 +258,7 @@ static int group_setup(void **state)
 static int group_teardown(void **state)
 {
     (void)state;
-    return remove_all();
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

@@ -601,17 +601,13 @@ static void test_raycast_no_depth_warning(void **state)
 static int rb_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_robust", g_cli, sizeof g_cli))
-        return -1;
-    return pl_make_tmpdir("pl-robust", g_tmp, sizeof g_tmp);
+    return runcli_group_setup("pl-robust", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
 }
 
 static int rb_teardown(void **state)
 {
     (void)state;
-    char cmd[4300];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", g_tmp);
-    return system(cmd) == 0 ? 0 : -1;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

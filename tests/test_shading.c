@@ -321,7 +321,7 @@ static void test_cli(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_shading", g_cli, sizeof g_cli) || pl_make_tmpdir("test_shading", g_tmp, sizeof g_tmp))
+    if (runcli_group_setup("test_shading", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
         return -1;
     fixture_setup(&g_fx, "teapot", 256, 256);
     return 0;
@@ -331,11 +331,7 @@ static int group_teardown(void **state)
 {
     (void)state;
     fixture_teardown(&g_fx);
-    char p[4200];
-    runcli_path(p, sizeof p, g_tmp, "x.png");
-    remove(p);
-    remove(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

@@ -750,14 +750,7 @@ static int setup(void **state)
 static int teardown(void **state)
 {
     (void)state;
-    const char *names[] = {"s.png", "r.png", "out.txt", "err.txt"};
-    char p[4200];
-    for (size_t k = 0; k < sizeof names / sizeof names[0]; k++) {
-        snprintf(p, sizeof p, "%s/%s", g_tmp, names[k]);
-        unlink(p);
-    }
-    rmdir(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

@@ -455,21 +455,10 @@ static void test_plot(void **state)
 
 /* ------------------------------------------------------------ set-up */
 
-static void rm_rf(const char *dir)
-{
-    pid_t pid = fork();
-    if (pid == 0) {
-        execlp("rm", "rm", "-rf", dir, (char *)NULL);
-        _exit(127);
-    }
-    if (pid > 0)
-        waitpid(pid, NULL, 0);
-}
-
 static int group_setup(void **state)
 {
     (void)state;
-    if (runcli_find_cli("test_sweep", g_cli, sizeof g_cli) || pl_make_tmpdir("test_sweep", g_tmp, sizeof g_tmp))
+    if (runcli_group_setup("test_sweep", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
         return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
     g_have_parallel = runcli_on_path("parallel");
@@ -479,8 +468,7 @@ static int group_setup(void **state)
 static int group_teardown(void **state)
 {
     (void)state;
-    rm_rf(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)

@@ -664,17 +664,13 @@ static void test_cli(void **state)
 static int group_setup(void **state)
 {
     (void)state;
-    return runcli_find_cli("test_zb_shade", g_cli, sizeof g_cli) ||
-                   pl_make_tmpdir("test_zb_shade", g_tmp, sizeof g_tmp)
-               ? -1
-               : 0;
+    return runcli_group_setup("test_zb_shade", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
 }
 
 static int group_teardown(void **state)
 {
     (void)state;
-    remove(g_tmp);
-    return 0;
+    return runcli_rmtree(g_tmp);
 }
 
 int main(void)
