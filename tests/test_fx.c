@@ -14,18 +14,12 @@
 #include <cmocka.h>
 
 #include "fx.h"
+#include "testrng.h"
 
 __extension__ typedef __int128 i128;
 
-/* xorshift64*: deterministic, independent of the C library's rand(). */
 static uint64_t rng_state = 0x9E3779B97F4A7C15ull;
-static uint64_t rnd64(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 0x2545F4914F6CDD1Dull;
-}
+static uint64_t rnd64(void) { return test_rng64(&rng_state); }
 
 /* A random value with |v| < 2^bits, either sign. */
 static int64_t rnd_signed(unsigned bits)

@@ -28,19 +28,14 @@
 #include "lockstep.h"
 #include "pipeline.h"
 #include "su_hdl.h"
+#include "testrng.h"
 
 static int failures;
 
 static uint64_t rs = 0x9E3779B97F4A7C15ull;
-static uint64_t rnd64(void)
-{
-    rs ^= rs >> 12;
-    rs ^= rs << 25;
-    rs ^= rs >> 27;
-    return rs * 0x2545F4914F6CDD1Dull;
-}
+static uint64_t rnd64(void) { return test_rng64(&rs); }
 static int64_t rnd_range(int64_t lo, int64_t hi) { return lo + (int64_t)(rnd64() % (uint64_t)(hi - lo + 1)); }
-static double rnd_unit(void) { return (double)(rnd64() >> 11) / 9007199254740992.0; }
+static double rnd_unit(void) { return test_rng_unit(&rs); }
 
 static const su_hdl_model_t *model(const char *name)
 {

@@ -23,19 +23,14 @@
 #include "engine_float.h"
 #include "scene.h"
 #include "su.h"
+#include "testrng.h"
 
 __extension__ typedef __int128 i128;
 
 /* ---- helpers ---- */
 
 static uint64_t rng_state = 0x2545F4914F6CDD1Dull;
-static uint64_t rnd64(void)
-{
-    rng_state ^= rng_state >> 12;
-    rng_state ^= rng_state << 25;
-    rng_state ^= rng_state >> 27;
-    return rng_state * 0x2545F4914F6CDD1Dull;
-}
+static uint64_t rnd64(void) { return test_rng64(&rng_state); }
 static int rnd_int(int lo, int hi) { return lo + (int)(rnd64() % (uint64_t)(hi - lo + 1)); }
 /* uniform in [lo, hi] of the format */
 static fx_t rnd_in(const fx_fmt_t *f)

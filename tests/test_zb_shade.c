@@ -23,6 +23,7 @@
 #include "rtl_shade.h"
 #include "runcli.h"
 #include "shading.h"
+#include "testrng.h"
 #include "zb.h"
 #include "zb_shade.h"
 
@@ -41,16 +42,9 @@ static void shader_with(int model, int rs, int lg, int ex)
     assert_int_equal(zbs_init(&g_s, &c), 0);
 }
 
-/* A deterministic generator (xorshift64*), so failures reproduce. */
 static uint64_t g_rng = 0x9e3779b97f4a7c15u;
-static uint64_t rnd(void)
-{
-    g_rng ^= g_rng >> 12;
-    g_rng ^= g_rng << 25;
-    g_rng ^= g_rng >> 27;
-    return g_rng * 0x2545f4914f6cdd1du;
-}
-static double urand(void) { return (double)(rnd() >> 11) * 0x1p-53; }
+static uint64_t rnd(void) { return test_rng64(&g_rng); }
+static double urand(void) { return test_rng_unit(&g_rng); }
 
 /* ---- 1/sqrt: table + one Newton step ----
  * The table holds 1/sqrt of each mantissa interval's centre, rounded to 16
