@@ -17,44 +17,8 @@
 #include "bench_util.h"
 #include "lockstep.h"
 #include "pipeline.h"
+#include "su_capture.h"
 #include "su_hdl.h"
-
-typedef struct cap {
-    rtl_piece_t *v;
-    size_t n, cap;
-    uint64_t seen;
-    rtl_config_t cfg;
-    su_consts_t k;
-    int bad;
-} cap_t;
-
-static void cap_begin(void *ctx, const rtl_pipe_t *p)
-{
-    cap_t *c = ctx;
-    c->cfg = p->su.cfg;
-    c->k = p->su.k;
-}
-
-static void cap_step(void *ctx, const rtl_pipe_t *p, uint64_t cycles)
-{
-    (void)cycles;
-    cap_t *c = ctx;
-    const fifo_t *f = &p->fifo[F_PS_SU];
-    if (f->pushes == c->seen)
-        return;
-    c->seen = f->pushes;
-    if (c->n == c->cap) {
-        size_t nc = c->cap ? 2 * c->cap : 4096;
-        rtl_piece_t *nv = realloc(c->v, nc * sizeof *nv);
-        if (!nv) {
-            c->bad = 1;
-            return;
-        }
-        c->v = nv;
-        c->cap = nc;
-    }
-    memcpy(&c->v[c->n++], f->buf + (size_t)((f->head + f->count - 1) % f->depth) * f->elem, sizeof(rtl_piece_t));
-}
 
 int main(int argc, char **argv)
 {
@@ -72,9 +36,9 @@ int main(int argc, char **argv)
     bench_frame_t f;
     if (bench_frame_open(&f, "bench_hdl", name, size, size))
         return 1;
-    cap_t c;
+    su_capture_t c;
     memset(&c, 0, sizeof c);
-    rtl_observer_t ob = {cap_begin, cap_step, NULL, &c};
+    rtl_observer_t ob = su_capture_observer(&c);
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.su_projection = RTL_PROJ_AFFINE; /* the RTL's datapath (docs/hdl.md) */

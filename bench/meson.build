@@ -71,7 +71,7 @@ benchmark('scale', bench_scale, args : [patchline_exe.full_path(), meson.project
 # The Verilated SU against the C model, simulated SU cycles per second on the
 # same piece stream (docs/hdl.md).
 if have_verilator
-  bench_hdl = executable('bench_hdl', 'bench_hdl.c', '../hdl/lockstep.c', link_with : bench_util,
-    dependencies : [core_dep])
+  bench_hdl = executable('bench_hdl', 'bench_hdl.c', '../hdl/lockstep.c', '../tests/su_capture.c',
+    link_with : bench_util, include_directories : include_directories('../tests'), dependencies : [core_dep])
   benchmark('hdl_vs_c', bench_hdl, args : ['5', 'teapot', '512'], timeout : 1800)
 endif

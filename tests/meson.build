@@ -154,7 +154,7 @@ endif
 # Under the sanitizers (CI's second pass) it runs its --quick subset: the
 # Verilated model is several times slower there.
 if have_verilator
-  test('hdl_lockstep', executable('test_hdl', 'test_hdl.c', '../hdl/lockstep.c', link_with : ref_lib,
+  test('hdl_lockstep', executable('test_hdl', 'test_hdl.c', 'su_capture.c', '../hdl/lockstep.c', link_with : ref_lib,
       dependencies : [core_dep, cmocka_dep]),
     args : get_option('b_sanitize') == 'none' ? [] : ['--quick'],
     env : test_env, timeout : 1800)

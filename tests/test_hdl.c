@@ -28,6 +28,7 @@
 #include "lockstep.h"
 #include "pipeline.h"
 #include "su_hdl.h"
+#include "su_capture.h"
 #include "testrng.h"
 
 static int failures;
@@ -77,54 +78,12 @@ static int check(const char *what, const su_hdl_model_t *m, const rtl_config_t *
 
 /* ---- real frames: the ps_su stream of a render ---- */
 
-typedef struct cap {
-    rtl_piece_t *v;
-    size_t n, cap;
-    uint64_t seen;
-    rtl_config_t cfg; /* SU's configuration (the sample grid) */
-    su_consts_t k;
-    int bad;
-} cap_t;
-
-static void cap_begin(void *ctx, const rtl_pipe_t *p)
-{
-    cap_t *c = ctx;
-    c->cfg = p->su.cfg;
-    c->k = p->su.k;
-    c->seen = 0;
-}
-
-static void cap_step(void *ctx, const rtl_pipe_t *p, uint64_t cycles)
-{
-    (void)cycles;
-    cap_t *c = ctx;
-    const fifo_t *f = &p->fifo[F_PS_SU];
-    if (f->pushes == c->seen)
-        return;
-    if (f->pushes != c->seen + 1) { /* PS pushes at most one a cycle, never in a skip */
-        c->bad = 1;
-        return;
-    }
-    c->seen = f->pushes;
-    if (c->n == c->cap) {
-        size_t nc = c->cap ? 2 * c->cap : 4096;
-        rtl_piece_t *nv = realloc(c->v, nc * sizeof *nv);
-        if (!nv) {
-            c->bad = 1;
-            return;
-        }
-        c->v = nv;
-        c->cap = nc;
-    }
-    memcpy(&c->v[c->n++], f->buf + (size_t)((f->head + f->count - 1) % f->depth) * f->elem, sizeof(rtl_piece_t));
-}
-
 /* Renders scene at w x h (eye from over when not NULL) with hw and captures the stream. */
-static int capture(const char *scene, int w, int h, const view_t *over, const rtl_config_t *hw, cap_t *c)
+static int capture(const char *scene, int w, int h, const view_t *over, const rtl_config_t *hw, su_capture_t *c)
 {
     fixture_t fx;
     fixture_setup_ex(&fx, scene, w, h, &fixture_light, over);
-    rtl_observer_t ob = {cap_begin, cap_step, NULL, c};
+    rtl_observer_t ob = su_capture_observer(c);
     render_opts_t o;
     fixture_opts(&o, hw, 0, &ob, NULL);
     framebuffer_t fb;
@@ -167,7 +126,7 @@ static void real_frames(const char *mname, int sizes_n, const int *sizes)
                 model_cfg(m, w, h, &hw);
                 hw.su_cull_backfaces = vi == 1;
                 hw.su_rounding = (fx_round_t)((si + zi + vi) % 3);
-                cap_t c;
+                su_capture_t c;
                 memset(&c, 0, sizeof c);
                 if (capture(scenes[si], w, h, vi ? &views[vi] : NULL, &hw, &c)) {
                     printf("FAIL capture %s %dx%d view %d\n", scenes[si], w, h, vi);
