@@ -38,6 +38,14 @@ void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3
     assert_int_equal(camera_project_scene(&fx->cam, &fx->scene, &fx->ss, NULL), PL_OK);
 }
 
+void fixture_on_progress(void *ctx, int done, int total)
+{
+    fixture_progress_t *p = ctx;
+    assert_true(done > p->last && done <= total);
+    p->calls++;
+    p->last = done;
+}
+
 void fixture_teardown(fixture_t *fx)
 {
     screen_scene_free(&fx->ss);

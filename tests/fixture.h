@@ -31,6 +31,13 @@ void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3
 
 void fixture_teardown(fixture_t *fx);
 
+/* A render_opts_t.progress callback (ctx: a fixture_progress_t) that asserts
+ * each call advances: done grows and stays <= total. */
+typedef struct {
+    int calls, last; /* calls so far, the last done */
+} fixture_progress_t;
+void fixture_on_progress(void *ctx, int done, int total);
+
 /* render_opts_default's options with hw (NULL: engine rtl's defaults; when
  * given, its flatness is also flat_tol, as the CLI does), rtl_tick_each_cycle
  * and the observers o0, o1 (either may be NULL). */

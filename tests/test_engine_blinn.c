@@ -700,15 +700,6 @@ static void test_teapot_pole(void **state)
     fixture_teardown(&fx);
 }
 
-static int progress_calls, progress_last;
-static void on_progress(void *ctx, int done, int total)
-{
-    (void)ctx;
-    assert_true(done > progress_last && done <= total);
-    progress_calls++;
-    progress_last = done;
-}
-
 /* (10) Determinism, progress, shading models, and nothing to draw. */
 static void test_determinism_and_empty(void **state)
 {
@@ -717,15 +708,16 @@ static void test_determinism_and_empty(void **state)
     fixture_setup(&fx, "teacup", 150, 120);
     render_opts_t o;
     render_opts_default(&o);
-    o.progress = on_progress;
+    fixture_progress_t pg = {0};
+    o.progress = fixture_on_progress;
+    o.progress_ctx = &pg;
     o.shading = SHADE_PHONG;
     framebuffer_t a, b, r;
     engine_stats_t sa, sb, sr;
-    progress_calls = progress_last = 0;
     assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &a, &sa), PL_OK);
-    assert_int_equal(progress_last, 120);
-    assert_true(progress_calls >= 1 && progress_calls <= 121);
-    progress_calls = progress_last = 0;
+    assert_int_equal(pg.last, 120);
+    assert_true(pg.calls >= 1 && pg.calls <= 121);
+    pg = (fixture_progress_t){0};
     assert_int_equal(fixture_render_opts(&fx, &engine_blinn, &o, &b, &sb), PL_OK);
     o.progress = NULL;
     assert_int_equal(fixture_render_opts(&fx, &engine_raycast, &o, &r, &sr), PL_OK);

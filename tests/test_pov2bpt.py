@@ -7,15 +7,13 @@ the output is read back). Python 3 stdlib only.
 
 import io
 import os
-import subprocess
 import sys
-import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, "..", "scripts", "pov2bpt.py")
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-sys.path.insert(0, os.path.join(HERE, "..", "scripts"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import converter_test  # noqa: E402
+from converter_test import close  # noqa: E402
 import pov2bpt  # noqa: E402
 
 GRID = "\n".join(" ".join("<%d, %d, 0>" % (i, j) for i in range(4)) for j in range(4))
@@ -26,16 +24,7 @@ def patch_src(mods=""):
 
 
 def parse(text, **kw):
-    with tempfile.NamedTemporaryFile("w", suffix=".pov", delete=False) as f:
-        f.write(text)
-    try:
-        return pov2bpt.parse_file(f.name, **kw), f.name
-    finally:
-        os.unlink(f.name)
-
-
-def close(a, b):
-    return all(abs(x - y) < 1e-12 for x, y in zip(a, b))
+    return converter_test.parse_text(pov2bpt, ".pov", text, **kw)
 
 
 class Transforms(unittest.TestCase):
@@ -162,35 +151,8 @@ class Refusals(unittest.TestCase):
                      "nesting too deep")
 
     def test_cli(self):
-        with tempfile.TemporaryDirectory() as d:
-            bad = os.path.join(d, "bad.pov")
-            with open(bad, "w") as f:
-                f.write("\ntorus { 1, 0.2 }\n")
-            r = subprocess.run([sys.executable, SCRIPT, bad, "-o", os.path.join(d, "o.bpt")],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               universal_newlines=True)
-            self.assertEqual(r.returncode, 1)
-            self.assertIn("pov2bpt: %s:2: 'torus'" % bad, r.stderr)
-            self.assertFalse(os.path.exists(os.path.join(d, "o.bpt")))
-
-            good = os.path.join(d, "good.pov")
-            with open(good, "w") as f:
-                f.write(patch_src("rotate -30*x translate <0, 0, 4>"))
-            bpt = os.path.join(d, "good.bpt")
-            r = subprocess.run([sys.executable, SCRIPT, good, "-o", bpt],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               universal_newlines=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            cli = os.environ.get("PL_CLI")
-            if cli:
-                # patchline reads it back and draws something
-                png = os.path.join(d, "good.png")
-                r = subprocess.run([cli, "render", bpt, "--size", "64x64", "--quiet", "-o", png,
-                                    "--stats", os.path.join(d, "s.json")],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                   universal_newlines=True)
-                self.assertEqual(r.returncode, 0, r.stderr)
-                self.assertTrue(os.path.getsize(png) > 0)
+        converter_test.check_cli(self, "pov2bpt", ".pov", "\ntorus { 1, 0.2 }\n", "pov2bpt: %s:2: 'torus'",
+                                 patch_src("rotate -30*x translate <0, 0, 4>"))
 
 
 if __name__ == "__main__":

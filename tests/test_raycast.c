@@ -15,6 +15,7 @@
 #include "camera.h"
 #include "engine.h"
 #include "engine_raycast.h"
+#include "fixture.h"
 #include "scene.h"
 
 
@@ -308,15 +309,6 @@ static void test_pole(void **state)
     teardown(&su);
 }
 
-static int progress_calls, progress_last;
-static void on_progress(void *ctx, int done, int total)
-{
-    (void)ctx;
-    assert_true(done > progress_last && done <= total);
-    progress_calls++;
-    progress_last = done;
-}
-
 /* (5) The same frame twice: identical buffers and counters. */
 static void test_determinism(void **state)
 {
@@ -326,14 +318,15 @@ static void test_determinism(void **state)
     setup_builtin(&su, "teacup", N, N, NULL);
     render_opts_t o;
     render_opts_default(&o);
-    o.progress = on_progress;
+    fixture_progress_t pg = {0};
+    o.progress = fixture_on_progress;
+    o.progress_ctx = &pg;
     framebuffer_t a, b;
     engine_stats_t sa, sb;
-    progress_calls = progress_last = 0;
     render(&su, &engine_raycast, &o, &a, &sa);
-    assert_int_equal(progress_last, N);
-    assert_true(progress_calls >= 1 && progress_calls <= 101);
-    progress_calls = progress_last = 0;
+    assert_int_equal(pg.last, N);
+    assert_true(pg.calls >= 1 && pg.calls <= 101);
+    pg = (fixture_progress_t){0};
     render(&su, &engine_raycast, &o, &b, &sb);
     size_t n = (size_t)N * N;
     assert_memory_equal(a.rgb, b.rgb, n * 3);

@@ -5,15 +5,13 @@ Run by meson as models_rib2bpt. Python 3 stdlib only.
 """
 
 import os
-import subprocess
 import sys
-import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, "..", "scripts", "rib2bpt.py")
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
-sys.path.insert(0, os.path.join(HERE, "..", "scripts"))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import converter_test  # noqa: E402
+from converter_test import close  # noqa: E402
 import rib2bpt  # noqa: E402
 
 # point (u, v) of the test patch is (u, v, 10 u + v): u fastest in the RIB
@@ -22,16 +20,7 @@ PATCH = 'Patch "bicubic" "P" [%s]\n' % P16
 
 
 def parse(text, **kw):
-    with tempfile.NamedTemporaryFile("w", suffix=".rib", delete=False) as f:
-        f.write(text)
-    try:
-        return rib2bpt.parse_file(f.name, **kw)
-    finally:
-        os.unlink(f.name)
-
-
-def close(a, b):
-    return all(abs(x - y) < 1e-12 for x, y in zip(a, b))
+    return converter_test.parse_text(rib2bpt, ".rib", text, **kw)[0]
 
 
 class Reading(unittest.TestCase):
@@ -114,31 +103,8 @@ class Refusals(unittest.TestCase):
         self.refused('Patch "bicubic" "P" [%s\n' % P16, 1, "unterminated")
 
     def test_cli(self):
-        with tempfile.TemporaryDirectory() as d:
-            bad = os.path.join(d, "bad.rib")
-            with open(bad, "w") as f:
-                f.write("WorldBegin\nTorus 1 0.2 0 360 360\n")
-            r = subprocess.run([sys.executable, SCRIPT, bad, "-o", os.path.join(d, "o.bpt")],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               universal_newlines=True)
-            self.assertEqual(r.returncode, 1)
-            self.assertIn("rib2bpt: %s:2: Torus" % bad, r.stderr)
-            self.assertFalse(os.path.exists(os.path.join(d, "o.bpt")))
-            good = os.path.join(d, "good.rib")
-            with open(good, "w") as f:
-                f.write("Translate 0 0 3\n" + PATCH)
-            bpt = os.path.join(d, "good.bpt")
-            r = subprocess.run([sys.executable, SCRIPT, good, "-o", bpt],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               universal_newlines=True)
-            self.assertEqual(r.returncode, 0, r.stderr)
-            cli = os.environ.get("PL_CLI")
-            if cli:
-                r = subprocess.run([cli, "render", bpt, "--size", "64x64", "--quiet", "-o",
-                                    os.path.join(d, "good.png")],
-                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                   universal_newlines=True)
-                self.assertEqual(r.returncode, 0, r.stderr)
+        converter_test.check_cli(self, "rib2bpt", ".rib", "WorldBegin\nTorus 1 0.2 0 360 360\n",
+                                 "rib2bpt: %s:2: Torus", "Translate 0 0 3\n" + PATCH)
 
 
 if __name__ == "__main__":
