@@ -19,6 +19,7 @@
 #include <cmocka.h>
 
 #include "aa.h"
+#include "blockbench.h"
 #include "fifo.h"
 #include "lo.h"
 #include "mem.h"
@@ -418,15 +419,7 @@ static void test_resolve_unit(void **state)
 /* A span in samples; x at G = 24 fraction bits, z at 40, a at 28 (defaults). */
 static rtl_span_t sspan(int32_t y, double xl, double xr, double z, double a)
 {
-    rtl_span_t s;
-    memset(&s, 0, sizeof s);
-    s.kind = K_ITEM;
-    s.y = y;
-    s.xl = (fx_t)llround(ldexp(xl, 24));
-    s.xr = (fx_t)llround(ldexp(xr, 24));
-    s.zl = s.zr = (fx_t)llround(ldexp(z, 40));
-    s.al = s.ar = (fx_t)llround(ldexp(a, 28));
-    return s;
+    return blockbench_span(y, xl, xr, z, z, a, a);
 }
 
 /* ZB on an 8 x 2 frame with N = 2 (a 16 x 4 sample grid), a real LO and bus:

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "blockbench.h"
 #include "lo.h"
 #include "mem.h"
 #include "rtl.h"
@@ -18,16 +19,8 @@
 
 static rtl_config_t cfg_make(void)
 {
-    rtl_config_t c;
-    memset(&c, 0, sizeof c);
-    c.width = W;
-    c.height = H;
-    c.xy = (fx_fmt_t){15, 8, 1};
-    c.z = (fx_fmt_t){0, 24, 0};
-    c.a = (fx_fmt_t){1, 12, 0};
-    c.mem_bus_bytes = 8;
-    c.mem_latency = 20;
-    c.mem_burst = 8;
+    rtl_config_t c = blockbench_cfg(W, H);
+    blockbench_bus(&c);
     return c;
 }
 

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "blockbench.h"
 #include "fifo.h"
 #include "rtl.h"
 #include "sg.h"
@@ -21,14 +22,7 @@
 /* The documented defaults (rtl_config.c is not linked into this bench). */
 static rtl_config_t cfg_make(void)
 {
-    rtl_config_t c;
-    memset(&c, 0, sizeof c);
-    c.width = W;
-    c.height = H;
-    c.xy = (fx_fmt_t){15, 8, 1};
-    c.z = (fx_fmt_t){0, 24, 0};
-    c.w = (fx_fmt_t){3, 20, 1};
-    c.a = (fx_fmt_t){1, 12, 0};
+    rtl_config_t c = blockbench_cfg(W, H);
     c.sg_max_active = 16;
     c.sg_setup_cycles = 2;
     c.sg_frac_bits = 16;

@@ -21,6 +21,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "blockbench.h"
 #include "fifo.h"
 #include "fixture.h"
 #include "lo.h"
@@ -428,16 +429,7 @@ typedef struct zbench {
 
 static rtl_span_t hspan(double xl, double xr, double zl, double zr, double al, double ar)
 {
-    rtl_span_t s;
-    memset(&s, 0, sizeof s);
-    s.kind = K_ITEM;
-    s.xl = (fx_t)llround(ldexp(xl, 24));
-    s.xr = (fx_t)llround(ldexp(xr, 24));
-    s.zl = (fx_t)llround(ldexp(zl, 40));
-    s.zr = (fx_t)llround(ldexp(zr, 40));
-    s.al = (fx_t)llround(ldexp(al, 28));
-    s.ar = (fx_t)llround(ldexp(ar, 28));
-    return s;
+    return blockbench_span(0, xl, xr, zl, zr, al, ar);
 }
 
 /* Runs one line of n spans and EOL through ZB in mode vis (alpha al). */

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "blockbench.h"
 #include "fifo.h"
 #include "lo.h"
 #include "mem.h"
@@ -23,42 +24,18 @@
 
 static rtl_config_t cfg_make(void)
 {
-    rtl_config_t c;
-    memset(&c, 0, sizeof c);
-    c.width = W;
-    c.height = H;
-    c.xy = (fx_fmt_t){15, 8, 1};
-    c.z = (fx_fmt_t){0, 24, 0};
-    c.w = (fx_fmt_t){3, 20, 1};
-    c.a = (fx_fmt_t){1, 12, 0};
+    rtl_config_t c = blockbench_cfg(W, H);
     c.sg_frac_bits = 16;
     c.zb_pixels_per_clock = 1;
     c.zb_setup_cycles = 2;
     c.colour[0] = 255;
     c.colour[1] = 219;
     c.colour[2] = 158;
-    c.mem_bus_bytes = 8;
-    c.mem_latency = 20;
-    c.mem_burst = 8;
+    blockbench_bus(&c);
     return c;
 }
 
-/* A span in pixels; x at G = 24 fraction bits, z at 40, a at 28. */
-static rtl_span_t span(int32_t y, double xl, double xr, double zl, double zr, double al, double ar)
-{
-    rtl_span_t s;
-    memset(&s, 0, sizeof s);
-    s.kind = K_ITEM;
-    s.y = y;
-    s.xl = (fx_t)llround(ldexp(xl, 24));
-    s.xr = (fx_t)llround(ldexp(xr, 24));
-    s.zl = (fx_t)llround(ldexp(zl, 40));
-    s.zr = (fx_t)llround(ldexp(zr, 40));
-    s.al = (fx_t)llround(ldexp(al, 28));
-    s.ar = (fx_t)llround(ldexp(ar, 28));
-    return s;
-}
-
+/* The end of line y (spans: blockbench_span, in pixels). */
 static rtl_span_t eol(int32_t y)
 {
     rtl_span_t s;
@@ -178,15 +155,15 @@ static void test_pixel_range(void **state)
     rtl_config_t c = cfg_make();
     static bench_t b;
     bench_init(&b, &c);
-    add(&b, span(0, 10.25, 20.75, 0.5, 0.5, 1.0, 1.0)); /* 10..20 */
+    add(&b, blockbench_span(0, 10.25, 20.75, 0.5, 0.5, 1.0, 1.0)); /* 10..20 */
     add(&b, eol(0));
-    add(&b, span(1, 10.5, 20.5, 0.5, 0.5, 1.0, 1.0)); /* centre on xl in, on xr out: 10..19 */
+    add(&b, blockbench_span(1, 10.5, 20.5, 0.5, 0.5, 1.0, 1.0)); /* centre on xl in, on xr out: 10..19 */
     add(&b, eol(1));
-    add(&b, span(2, -5.0, 3.2, 0.5, 0.5, 1.0, 1.0)); /* clipped left: 0..2 */
-    add(&b, span(2, 35.6, 100.0, 0.5, 0.5, 1.0, 1.0)); /* clipped right: 36..39 */
+    add(&b, blockbench_span(2, -5.0, 3.2, 0.5, 0.5, 1.0, 1.0)); /* clipped left: 0..2 */
+    add(&b, blockbench_span(2, 35.6, 100.0, 0.5, 0.5, 1.0, 1.0)); /* clipped right: 36..39 */
     add(&b, eol(2));
-    add(&b, span(3, 10.6, 11.4, 0.5, 0.5, 1.0, 1.0)); /* between two centres: none */
-    add(&b, span(3, 50.0, 60.0, 0.5, 0.5, 1.0, 1.0)); /* off the line: none */
+    add(&b, blockbench_span(3, 10.6, 11.4, 0.5, 0.5, 1.0, 1.0)); /* between two centres: none */
+    add(&b, blockbench_span(3, 50.0, 60.0, 0.5, 0.5, 1.0, 1.0)); /* off the line: none */
     add(&b, eol(3));
     bench_run(&b);
     assert_int_equal(covmask(&b, 0), range(10, 20));
@@ -223,8 +200,8 @@ static void test_depth(void **state)
     rtl_config_t c = cfg_make();
     static bench_t b;
     bench_init(&b, &c);
-    rtl_span_t nearer = span(0, 5.0, 25.0, 0.25, 0.25, 0.5, 0.5);
-    rtl_span_t farther = span(0, 15.0, 35.0, 0.75, 0.75, 1.0, 1.0);
+    rtl_span_t nearer = blockbench_span(0, 5.0, 25.0, 0.25, 0.25, 0.5, 0.5);
+    rtl_span_t farther = blockbench_span(0, 15.0, 35.0, 0.75, 0.75, 1.0, 1.0);
     add(&b, nearer);
     add(&b, farther);
     add(&b, eol(0));
@@ -233,7 +210,7 @@ static void test_depth(void **state)
     add(&b, nearer);
     add(&b, eol(1));
     /* Line 2: a depth ramp 0.25 .. 0.75 over [10, 20): z(i) = 0.25 + 0.05 (i + 0.5 - 10). */
-    add(&b, span(2, 10.0, 20.0, 0.25, 0.75, 1.0, 1.0));
+    add(&b, blockbench_span(2, 10.0, 20.0, 0.25, 0.75, 1.0, 1.0));
     add(&b, eol(2));
     bench_run(&b);
     for (int y = 0; y < 2; y++)
@@ -276,11 +253,11 @@ static void test_colour(void **state)
     rtl_config_t c = cfg_make();
     static bench_t b;
     bench_init(&b, &c);
-    add(&b, span(0, 0.0, 10.0, 0.5, 0.5, 0.5, 0.5));
-    add(&b, span(0, 10.0, 20.0, 0.5, 0.5, 1.5, 1.5));   /* over 1.0: clamped to 1.0 */
-    add(&b, span(0, 20.0, 30.0, 0.5, 0.5, -0.1, -0.1)); /* below 0: clamped to 0, still covered */
+    add(&b, blockbench_span(0, 0.0, 10.0, 0.5, 0.5, 0.5, 0.5));
+    add(&b, blockbench_span(0, 10.0, 20.0, 0.5, 0.5, 1.5, 1.5));   /* over 1.0: clamped to 1.0 */
+    add(&b, blockbench_span(0, 20.0, 30.0, 0.5, 0.5, -0.1, -0.1)); /* below 0: clamped to 0, still covered */
     add(&b, eol(0));
-    add(&b, span(1, 0.0, 40.0, 0.5, 0.5, 0.0, 1.0)); /* a gradient: a(i) = (i + 0.5) / 40 */
+    add(&b, blockbench_span(1, 0.0, 40.0, 0.5, 0.5, 0.0, 1.0)); /* a gradient: a(i) = (i + 0.5) / 40 */
     add(&b, eol(1));
     bench_run(&b);
     for (int i = 0; i < 10; i++) {
@@ -314,7 +291,7 @@ static uint64_t span_cycles(int ppc, int setup, double xl, double xr)
     c.zb_setup_cycles = setup;
     static bench_t b;
     bench_init(&b, &c);
-    add(&b, span(0, xl, xr, 0.5, 0.5, 1.0, 1.0));
+    add(&b, blockbench_span(0, xl, xr, 0.5, 0.5, 1.0, 1.0));
     bench_run(&b);
     assert_int_equal(b.z.st.spans, 1);
     return b.z.st.u.busy;
@@ -372,8 +349,8 @@ static void test_alternate(void **state)
     static bench_t b;
     bench_init(&b, &c);
     for (int y = 0; y < 6; y++) {
-        add(&b, span(y, 2.0 * y, 2.0 * y + 10.0, 0.5, 0.5, 1.0, 1.0));
-        add(&b, span(y, 30.0, 31.0 + y, 0.25, 0.25, 0.5, 0.5));
+        add(&b, blockbench_span(y, 2.0 * y, 2.0 * y + 10.0, 0.5, 0.5, 1.0, 1.0));
+        add(&b, blockbench_span(y, 30.0, 31.0 + y, 0.25, 0.25, 0.5, 0.5));
         add(&b, eol(y));
     }
     bench_run(&b);
