@@ -65,13 +65,10 @@ static char out[65536], err[65536];
 
 /* ------------------------------------------------------------- helpers */
 
-/* The rtl framebuffer of the teapot at w x h, as RGB888 (malloc'ed). */
-static uint8_t *rtl_frame(int w, int h)
+/* Runs the CLI with argv (argv[0] is g.cli), which must exit 0 after writing
+ * the w x h PNG png; returns its pixels as RGB888 (malloc'ed) and removes it. */
+static uint8_t *cli_png(const char *const *argv, const char *png, int w, int h)
 {
-    char size[32], png[300];
-    snprintf(size, sizeof size, "%dx%d", w, h);
-    snprintf(png, sizeof png, "%s/ref_%dx%d.png", g.tmp, w, h);
-    const char *argv[] = {g.cli, "render", "teapot", "--engine", "rtl", "--size", size, "-q", "-o", png, NULL};
     pid_t pid = fork();
     if (pid == 0) {
         execv(g.cli, (char *const *)(uintptr_t)argv);
@@ -88,6 +85,16 @@ static uint8_t *rtl_frame(int w, int h)
     assert_int_equal(rh, h);
     unlink(png);
     return px;
+}
+
+/* The rtl framebuffer of the teapot at w x h, as RGB888 (malloc'ed). */
+static uint8_t *rtl_frame(int w, int h)
+{
+    char size[32], png[300];
+    snprintf(size, sizeof size, "%dx%d", w, h);
+    snprintf(png, sizeof png, "%s/ref_%dx%d.png", g.tmp, w, h);
+    const char *argv[] = {g.cli, "render", "teapot", "--engine", "rtl", "--size", size, "-q", "-o", png, NULL};
+    return cli_png(argv, png, w, h);
 }
 
 static uint16_t rgb565(const uint8_t *p) { return (uint16_t)((p[0] >> 3) << 11 | (p[1] >> 2) << 5 | (p[2] >> 3)); }
@@ -571,22 +578,7 @@ static uint8_t *orbit_frame(int w, int h, int frames, const char *deg)
     snprintf(dev, sizeof dev, "virtual:%s", png);
     const char *argv[] = {g.cli, "stream", "teapot", "--device", dev, "--size", size, "--format", "rgb888",
                           "--frames", nf, "--orbit", deg, "-q", NULL};
-    pid_t pid = fork();
-    if (pid == 0) {
-        execv(g.cli, (char *const *)(uintptr_t)argv);
-        _exit(127);
-    }
-    int st = 0;
-    waitpid(pid, &st, 0);
-    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
-    int rw = 0, rh = 0;
-    void *px = NULL;
-    pl_diag_t d = {0};
-    assert_int_equal(image_read_png(png, 3, &rw, &rh, &px, &d), 0);
-    assert_int_equal(rw, w);
-    assert_int_equal(rh, h);
-    unlink(png);
-    return px;
+    return cli_png(argv, png, w, h);
 }
 
 /* An orbiting teapot, 8 frames per stream format, through libusb: patchline
