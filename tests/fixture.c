@@ -1,5 +1,6 @@
 /* fixture.c - the render tests' shared scene fixture (see fixture.h). */
 #include "fixture.h"
+#include "runcli.h"
 #include "synth.h"
 
 #include <setjmp.h>
@@ -36,6 +37,20 @@ void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3
     }
     assert_int_equal(camera_init(&fx->cam, &fx->view, NULL), PL_OK);
     assert_int_equal(camera_project_scene(&fx->cam, &fx->scene, &fx->ss, NULL), PL_OK);
+}
+
+char fixture_tmp[256];
+
+int fixture_tmp_setup(void **state)
+{
+    (void)state;
+    return pl_make_tmpdir("pl-test", fixture_tmp, sizeof fixture_tmp);
+}
+
+int fixture_tmp_teardown(void **state)
+{
+    (void)state;
+    return runcli_rmtree(fixture_tmp);
 }
 
 void fixture_on_progress(void *ctx, int done, int total)

@@ -31,6 +31,14 @@ void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3
 
 void fixture_teardown(fixture_t *fx);
 
+/* The cmocka group set-up and tear-down of a test whose files live in a
+ * private temporary directory: fixture_tmp_setup makes $TMPDIR/pl-test-XXXXXX
+ * (pl_make_tmpdir) into fixture_tmp; fixture_tmp_teardown removes it with
+ * everything in it. */
+extern char fixture_tmp[256];
+int fixture_tmp_setup(void **state);
+int fixture_tmp_teardown(void **state);
+
 /* A render_opts_t.progress callback (ctx: a fixture_progress_t) that asserts
  * each call advances: done grows and stays <= total. */
 typedef struct {

@@ -21,7 +21,6 @@
 #include <cmocka.h>
 
 #include "fixture.h"
-#include "runcli.h"
 #include "hwcfg.h"
 
 /* ---------------------------------------------------------------- spec */
@@ -193,20 +192,6 @@ static char *print_to_string(const rtl_config_t *c, size_t *len)
 }
 
 /* A temporary directory per test group. */
-static char tmpdir[64];
-
-static int make_tmpdir(void **state)
-{
-    (void)state;
-    return pl_make_tmpdir("test_hwcfg", tmpdir, sizeof tmpdir);
-}
-
-static int remove_tmpdir(void **state)
-{
-    (void)state;
-    return runcli_rmtree(tmpdir);
-}
-
 static void write_file(const char *path, const char *text, size_t len)
 {
     FILE *f = fopen(path, "wb");
@@ -215,10 +200,10 @@ static void write_file(const char *path, const char *text, size_t len)
     assert_int_equal(fclose(f), 0);
 }
 
-/* Write text to tmpdir/name and load it over the defaults. */
+/* Write text to fixture_tmp/name and load it over the defaults. */
 static int load_text(const char *name, const char *text, rtl_config_t *c, pl_diag_t *d, char *path, size_t pn)
 {
-    snprintf(path, pn, "%s/%s", tmpdir, name);
+    snprintf(path, pn, "%s/%s", fixture_tmp, name);
     write_file(path, text, strlen(text));
     *c = defaults();
     memset(d, 0, sizeof *d);
@@ -228,7 +213,7 @@ static int load_text(const char *name, const char *text, rtl_config_t *c, pl_dia
 /* File rejected at line with rc and a message containing want; c unchanged. */
 static void expect_file_fails(const char *text, int line, int rc, const char *want)
 {
-    char path[256];
+    char path[512];
     rtl_config_t c;
     pl_diag_t d;
     int got = load_text("bad.ini", text, &c, &d, path, sizeof path);
@@ -492,7 +477,7 @@ static void test_set_errors(void **state)
 static void test_fifo_precedence(void **state)
 {
     (void)state;
-    char path[256];
+    char path[512];
     rtl_config_t c;
     pl_diag_t d;
     /* In a file, the override wins whatever the order. */
@@ -531,7 +516,7 @@ static void test_fifo_precedence(void **state)
     assert_int_equal(c.fifo_sg_zb, 1);
     /* A file without fifo.depth leaves the other FIFOs as they were. */
     c = set_ok(defaults(), "fifo.depth=9");
-    snprintf(path, sizeof path, "%s/f5.ini", tmpdir);
+    snprintf(path, sizeof path, "%s/f5.ini", fixture_tmp);
     write_file(path, "[fifo]\nps_su = 1\n", 16);
     assert_int_equal(hwcfg_load_file(&c, path, &d), PL_OK);
     assert_int_equal(c.fifo_ps_su, 1);
@@ -696,8 +681,8 @@ static void test_round_trip(void **state)
     }
     /* Through a real file as well. */
     c = set_ok(set_ok(defaults(), "fifo.su_sg=77"), "su.flatness_px=0.7");
-    char path[256];
-    snprintf(path, sizeof path, "%s/printed.ini", tmpdir);
+    char path[512];
+    snprintf(path, sizeof path, "%s/printed.ini", fixture_tmp);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
     hwcfg_print(f, &c);
@@ -774,7 +759,7 @@ static void test_markdown(void **state)
 static void test_file_ok(void **state)
 {
     (void)state;
-    char path[256];
+    char path[512];
     rtl_config_t c;
     pl_diag_t d;
     const char *text = "\xEF\xBB\xBF; a hardware description\r\n"
@@ -871,18 +856,18 @@ static void test_file_io(void **state)
     rtl_config_t c = defaults(), before = c;
     pl_diag_t d;
     memset(&d, 0, sizeof d);
-    assert_int_equal(hwcfg_load_file(&c, tmpdir, &d), PL_ERR_IO);
-    assert_string_equal(d.file, tmpdir);
+    assert_int_equal(hwcfg_load_file(&c, fixture_tmp, &d), PL_ERR_IO);
+    assert_string_equal(d.file, fixture_tmp);
     assert_int_equal(d.line, 0);
     assert_contains(d.msg, strerror(EISDIR));
-    char path[256];
-    snprintf(path, sizeof path, "%s/missing.ini", tmpdir);
+    char path[512];
+    snprintf(path, sizeof path, "%s/missing.ini", fixture_tmp);
     assert_int_equal(hwcfg_load_file(&c, path, &d), PL_ERR_IO);
     assert_contains(d.msg, strerror(ENOENT));
     assert_int_equal(hwcfg_load_file(&c, "", &d), PL_ERR_IO);
     assert_cfg_equal(&c, &before);
     if (geteuid() != 0) { /* root reads anything */
-        snprintf(path, sizeof path, "%s/noperm.ini", tmpdir);
+        snprintf(path, sizeof path, "%s/noperm.ini", fixture_tmp);
         write_file(path, "[su]\n", 5);
         assert_int_equal(chmod(path, 0), 0);
         assert_int_equal(hwcfg_load_file(&c, path, &d), PL_ERR_IO);
@@ -904,8 +889,8 @@ static void test_file_size_limit(void **state)
         text[i + 63] = '\n';
     }
     memcpy(text, "clock_hz = 5000  ", 17);
-    char path[256];
-    snprintf(path, sizeof path, "%s/big.ini", tmpdir);
+    char path[512];
+    snprintf(path, sizeof path, "%s/big.ini", fixture_tmp);
     write_file(path, text, lim);
     rtl_config_t c = defaults();
     pl_diag_t d;
@@ -926,7 +911,7 @@ static void test_file_size_limit(void **state)
     assert_cfg_equal(&c, &before);
     free(text);
     /* Not a regular file: a FIFO is refused at once, without waiting for a writer. */
-    snprintf(path, sizeof path, "%s/pipe.ini", tmpdir);
+    snprintf(path, sizeof path, "%s/pipe.ini", fixture_tmp);
     assert_int_equal(mkfifo(path, 0600), 0);
     c = defaults();
     assert_int_equal(hwcfg_load_file(&c, path, &d), PL_ERR_IO);
@@ -989,5 +974,5 @@ int main(void)
         cmocka_unit_test(test_file_size_limit),
         cmocka_unit_test(test_docs_table_current),
     };
-    return cmocka_run_group_tests(tests, make_tmpdir, remove_tmpdir);
+    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
 }

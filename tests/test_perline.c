@@ -24,8 +24,6 @@ enum { C_LINE = 0, C_PS, C_SU, C_SG, C_ZB, C_LO, C_ACTIVE, C_SPLITS, C_PIXELS, C
 
 static const char header[] = "line,ps_busy,su_busy,sg_busy,zb_busy,lo_busy,active_quads,splits,pixels_written,bytes";
 
-static char g_tmp[256];
-
 typedef struct profile {
     int rows;
     uint64_t (*v)[NCOLS];
@@ -58,7 +56,7 @@ static void profile_render(const char *name, int size, int tick_each_cycle, prof
     fixture_setup(&fx, name, size, size);
 
     char path[300];
-    snprintf(path, sizeof path, "%s/%s-%d-%d.csv", g_tmp, name, size, tick_each_cycle);
+    snprintf(path, sizeof path, "%s/%s-%d-%d.csv", fixture_tmp, name, size, tick_each_cycle);
     perline_t *pl = NULL;
     pl_diag_t d = {0};
     assert_int_equal(perline_open(&pl, path, &d), PL_OK);
@@ -220,7 +218,7 @@ static void test_perline_no_frame(void **state)
 {
     (void)state;
     char path[300];
-    snprintf(path, sizeof path, "%s/empty.csv", g_tmp);
+    snprintf(path, sizeof path, "%s/empty.csv", fixture_tmp);
     perline_t *p = NULL;
     pl_diag_t d = {0};
     assert_int_equal(perline_open(&p, path, &d), PL_OK);
@@ -245,18 +243,6 @@ static void test_perline_write_error(void **state)
     assert_non_null(strstr(d.msg, "cannot write"));
 }
 
-static int group_setup(void **state)
-{
-    (void)state;
-    return pl_make_tmpdir("test_perline", g_tmp, sizeof g_tmp);
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return rmdir(g_tmp);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -267,5 +253,5 @@ int main(void)
         cmocka_unit_test(test_perline_no_frame),
         cmocka_unit_test(test_perline_write_error),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
 }

@@ -24,8 +24,6 @@
 
 #define MAX_SLICES 20000
 
-static char g_tmp[256];
-
 /* Render name at w x h with engine rtl and a trace into path. */
 static void render_traced(const char *name, int w, int h, int tick_each_cycle, const char *path, engine_stats_t *st)
 {
@@ -216,7 +214,7 @@ static void test_trace_teapot_128(void **state)
 {
     (void)state;
     char path[300];
-    snprintf(path, sizeof path, "%s/teapot128.json", g_tmp);
+    snprintf(path, sizeof path, "%s/teapot128.json", fixture_tmp);
     engine_stats_t st;
     render_traced("teapot", 128, 128, 0, path, &st);
     parsed_t p;
@@ -234,8 +232,8 @@ static void test_trace_skip_invariant(void **state)
 {
     (void)state;
     char a[300], b[300];
-    snprintf(a, sizeof a, "%s/cup_skip.json", g_tmp);
-    snprintf(b, sizeof b, "%s/cup_tick.json", g_tmp);
+    snprintf(a, sizeof a, "%s/cup_skip.json", fixture_tmp);
+    snprintf(b, sizeof b, "%s/cup_tick.json", fixture_tmp);
     engine_stats_t sa, sb;
     render_traced("teacup", 64, 64, 0, a, &sa);
     render_traced("teacup", 64, 64, 1, b, &sb);
@@ -261,7 +259,7 @@ static void test_trace_teapot_512_size(void **state)
 {
     (void)state;
     char path[300];
-    snprintf(path, sizeof path, "%s/teapot512.json", g_tmp);
+    snprintf(path, sizeof path, "%s/teapot512.json", fixture_tmp);
     engine_stats_t st;
     render_traced("teapot", 512, 512, 0, path, &st);
     long size = file_size(path);
@@ -304,18 +302,6 @@ static void test_trace_write_error(void **state)
     fixture_teardown(&fx);
 }
 
-static int group_setup(void **state)
-{
-    (void)state;
-    return pl_make_tmpdir("test_trace", g_tmp, sizeof g_tmp);
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return rmdir(g_tmp);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -325,5 +311,5 @@ int main(void)
         cmocka_unit_test(test_trace_open_fails),
         cmocka_unit_test(test_trace_write_error),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
 }

@@ -28,25 +28,10 @@ static void render(fixture_t *fx, const rtl_observer_t *o0, const rtl_observer_t
     fb_free(&fb);
 }
 
-/* The group's temporary directory (pl_make_tmpdir in vcd_setup). */
-static char g_tmp[4096];
-
 static void tmp_path(char *buf, size_t n, const char *tag)
 {
-    int w = snprintf(buf, n, "%s/%s.vcd", g_tmp, tag);
+    int w = snprintf(buf, n, "%s/%s.vcd", fixture_tmp, tag);
     assert_true(w > 0 && (size_t)w < n);
-}
-
-static int vcd_setup(void **state)
-{
-    (void)state;
-    return pl_make_tmpdir("test_vcd", g_tmp, sizeof g_tmp);
-}
-
-static int vcd_teardown(void **state)
-{
-    (void)state;
-    return rmdir(g_tmp);
 }
 
 /* ---- counting observer: the counters at the window's start and end ---- */
@@ -809,5 +794,5 @@ int main(void)
         cmocka_unit_test(test_cycles_window),
         cmocka_unit_test(test_lines_window),
     };
-    return cmocka_run_group_tests(tests, vcd_setup, vcd_teardown);
+    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
 }
