@@ -170,6 +170,20 @@ int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, si
     return runcli_find_cli(test, cli, clicap) || pl_make_tmpdir(test, tmp, tmpcap) ? -1 : 0;
 }
 
+char runcli_cli[4096], runcli_tmp[4096];
+
+int runcli_setup(void **state)
+{
+    (void)state;
+    return runcli_group_setup("pl-cli", runcli_cli, sizeof runcli_cli, runcli_tmp, sizeof runcli_tmp);
+}
+
+int runcli_teardown(void **state)
+{
+    (void)state;
+    return runcli_rmtree(runcli_tmp);
+}
+
 int runcli_rmtree(const char *path)
 {
     struct stat st;

@@ -54,6 +54,14 @@ int runcli_find_cli(const char *test, char *out, size_t cap);
  * 0, or -1 after a message on stderr. */
 int runcli_group_setup(const char *test, char *cli, size_t clicap, char *tmp, size_t tmpcap);
 
+/* The cmocka group set-up and tear-down of a CLI test: runcli_setup finds
+ * the CLI (runcli_find_cli) into runcli_cli and makes a private temporary
+ * directory $TMPDIR/pl-cli-XXXXXX into runcli_tmp; runcli_teardown removes
+ * it with everything in it. */
+extern char runcli_cli[4096], runcli_tmp[4096];
+int runcli_setup(void **state);
+int runcli_teardown(void **state);
+
 /* Removes path and, when it is a directory, everything below it (links are
  * removed, not followed; directories made unreadable by a test are made
  * readable first). 0 (also when path is empty or absent), or -1 when

@@ -28,7 +28,6 @@
 #include "refimage.h"
 #include "runcli.h"
 
-static char g_cli[4096], g_tmp[4096];
 
 /* Renders ss with eng at w x h, N = aa, into fb (with its coverage plane). */
 static void render_cov(const engine_t *eng, const screen_scene_t *ss, const camera_t *cam, int w, int h, int aa,
@@ -564,14 +563,14 @@ static void test_api(void **state)
 
 /* ------------------------------------------------------ CLI */
 
-#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 60000)
+#define RUN(r, ...) runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, NULL, 60000)
 
 static void test_cli(void **state)
 {
     (void)state;
     static runcli_result_t r;
     char png[4200];
-    runcli_path(png, sizeof png, g_tmp, "x.png");
+    runcli_path(png, sizeof png, runcli_tmp, "x.png");
     RUN(&r, "render", "teapot", "--size", "64x48", "--aa", "4", "-o", "x.png", "-q");
     runcli_expect(&r, 0, NULL);
     runcli_check_png(png, 64, 48);
@@ -616,18 +615,14 @@ static void test_cli(void **state)
 
 static int group_setup(void **state)
 {
-    (void)state;
-    if (runcli_group_setup("test_aa", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
-        return -1;
     fixture_setup(&g_fx, "teapot", 128, 128);
-    return 0;
+    return runcli_setup(state);
 }
 
 static int group_teardown(void **state)
 {
-    (void)state;
     fixture_teardown(&g_fx);
-    return runcli_rmtree(g_tmp);
+    return runcli_teardown(state);
 }
 
 int main(void)

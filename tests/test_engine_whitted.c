@@ -854,16 +854,15 @@ static void test_refused(void **state)
 
 /* ---- the CLI ---- */
 
-static char g_cli[4096], g_tmp[4096];
-#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 300000)
+#define RUN(r, ...) runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, NULL, 300000)
 
 static void test_cli(void **state)
 {
     (void)state;
     static runcli_result_t r;
     char png[4200], js[4200];
-    runcli_path(png, sizeof png, g_tmp, "w.png");
-    runcli_path(js, sizeof js, g_tmp, "w.json");
+    runcli_path(png, sizeof png, runcli_tmp, "w.png");
+    runcli_path(js, sizeof js, runcli_tmp, "w.json");
     RUN(&r, "render", "teapot", "--engine", "whitted", "--size", "96x64", "-o", "w.png", "--stats", "w.json", "-q");
     runcli_expect(&r, 0, NULL);
     runcli_check_png(png, 96, 64);
@@ -881,18 +880,6 @@ static void test_cli(void **state)
     remove(js);
 }
 
-static int group_setup(void **state)
-{
-    (void)state;
-    return runcli_group_setup("test_engine_whitted", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return runcli_rmtree(g_tmp);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -904,5 +891,5 @@ int main(void)
         cmocka_unit_test(test_stats),            cmocka_unit_test(test_shading),
         cmocka_unit_test(test_refused),          cmocka_unit_test(test_cli),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
 }

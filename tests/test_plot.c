@@ -23,15 +23,13 @@
 
 static const char header[] = "line,ps_busy,su_busy,sg_busy,zb_busy,lo_busy,active_quads,splits,pixels_written,bytes";
 
-static char g_cli[4096];
-static char g_tmp[4096];
 static int g_have_gnuplot;
 
 typedef runcli_result_t run_t;
 
-static void tmp_path(char *out, size_t cap, const char *name) { runcli_path(out, cap, g_tmp, name); }
+static void tmp_path(char *out, size_t cap, const char *name) { runcli_path(out, cap, runcli_tmp, name); }
 
-static void write_text(const char *name, const char *text) { runcli_write_text(g_tmp, name, text); }
+static void write_text(const char *name, const char *text) { runcli_write_text(runcli_tmp, name, text); }
 
 /* A plausible profile of n lines: header and rows. */
 static void write_good(const char *name, int n)
@@ -49,10 +47,10 @@ static void write_good(const char *name, int n)
     assert_int_equal(fclose(f), 0);
 }
 
-/* Run the CLI in g_tmp with args (NULL-terminated, after argv[0]); path_env,
+/* Run the CLI in runcli_tmp with args (NULL-terminated, after argv[0]); path_env,
  * when not NULL, replaces PATH for the child. */
 #define RUN(r, path_env, ...) \
-    runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, (path_env), RUN_TIMEOUT_MS)
+    runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, (path_env), RUN_TIMEOUT_MS)
 
 static void check_png(const char *name, unsigned long w, unsigned long h)
 {
@@ -248,17 +246,8 @@ static void test_usage(void **state)
 
 static int group_setup(void **state)
 {
-    (void)state;
-    if (runcli_group_setup("test_plot", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
-        return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
-    return 0;
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return runcli_rmtree(g_tmp);
+    return runcli_setup(state);
 }
 
 int main(void)
@@ -269,5 +258,5 @@ int main(void)
         cmocka_unit_test(test_too_large),    cmocka_unit_test(test_missing_file),
         cmocka_unit_test(test_no_gnuplot),   cmocka_unit_test(test_usage),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, runcli_teardown);
 }

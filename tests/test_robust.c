@@ -40,8 +40,6 @@
  * takes under 30 MiB for a small frame, also under AddressSanitizer. */
 #define RB_SMALL_RSS_KB (48L * 1024)
 
-static char g_cli[4096];
-static char g_tmp[4096];
 
 enum { OUT_FILE, OUT_FULL, OUT_CLOSED };
 
@@ -54,21 +52,21 @@ typedef struct rb_run {
     size_t out_len;
 } rb_run_t;
 
-/* Run the CLI with args (NULL-terminated) in g_tmp; stdout as mode says; the
+/* Run the CLI with args (NULL-terminated) in runcli_tmp; stdout as mode says; the
  * child is killed after limit_s seconds. */
 static void rb_exec(rb_run_t *r, int mode, unsigned limit_s, const char *const *args)
 {
     char *argv[RB_MAX_ARGS + 2];
     int n = 0;
-    argv[n++] = g_cli;
+    argv[n++] = runcli_cli;
     for (int k = 0; args[k]; k++) {
         assert_true(n <= RB_MAX_ARGS);
         argv[n++] = (char *)(uintptr_t)args[k];
     }
     argv[n] = NULL;
     char outp[4200], errp[4200];
-    snprintf(outp, sizeof outp, "%s/.out", g_tmp);
-    snprintf(errp, sizeof errp, "%s/.err", g_tmp);
+    snprintf(outp, sizeof outp, "%s/.out", runcli_tmp);
+    snprintf(errp, sizeof errp, "%s/.err", runcli_tmp);
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     fflush(stdout);
@@ -81,7 +79,7 @@ static void rb_exec(rb_run_t *r, int mode, unsigned limit_s, const char *const *
         int fo = mode == OUT_FILE ? open(outp, O_WRONLY | O_CREAT | O_TRUNC, 0600)
                  : mode == OUT_FULL ? open("/dev/full", O_WRONLY)
                                     : -1;
-        if (in < 0 || fe < 0 || (mode != OUT_CLOSED && fo < 0) || chdir(g_tmp) != 0)
+        if (in < 0 || fe < 0 || (mode != OUT_CLOSED && fo < 0) || chdir(runcli_tmp) != 0)
             _exit(126);
         dup2(in, 0);
         dup2(fe, 2);
@@ -135,14 +133,14 @@ static void rb_expect(const rb_run_t *r, int status, const char *needle)
 static void rb_write(const char *name, const char *text)
 {
     char p[4200];
-    snprintf(p, sizeof p, "%s/%s", g_tmp, name);
+    snprintf(p, sizeof p, "%s/%s", runcli_tmp, name);
     FILE *f = fopen(p, "wb");
     assert_non_null(f);
     fputs(text, f);
     assert_int_equal(fclose(f), 0);
 }
 
-static void rb_path(char *out, size_t cap, const char *name) { snprintf(out, cap, "%s/%s", g_tmp, name); }
+static void rb_path(char *out, size_t cap, const char *name) { snprintf(out, cap, "%s/%s", runcli_tmp, name); }
 
 /* A .bpt of n patches: patch k a gently curved square of side `side` at x0 + k*dx. */
 static void rb_write_bpt(const char *name, int n, double x0, double dx, double side, double scale)
@@ -598,18 +596,6 @@ static void test_raycast_no_depth_warning(void **state)
     assert_true(atol(dc + strlen("\"depth_capped\":")) > 0);
 }
 
-static int rb_setup(void **state)
-{
-    (void)state;
-    return runcli_group_setup("pl-robust", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
-}
-
-static int rb_teardown(void **state)
-{
-    (void)state;
-    return runcli_rmtree(g_tmp);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -622,5 +608,5 @@ int main(void)
         cmocka_unit_test(test_merge_overflowing_id), cmocka_unit_test(test_compare_engine_itself),
         cmocka_unit_test(test_sweep_jobs_capped), cmocka_unit_test(test_raycast_no_depth_warning),
     };
-    return cmocka_run_group_tests(tests, rb_setup, rb_teardown);
+    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
 }

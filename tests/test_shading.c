@@ -20,7 +20,6 @@
 #define EPS 1e-12
 #define RUN_TIMEOUT_MS 300000
 
-static char g_cli[4096], g_tmp[4096];
 
 /* ------------------------------------------------------------ functions */
 
@@ -275,14 +274,14 @@ static void test_raycast_agrees(void **state)
 
 /* ------------------------------------------------------------ CLI */
 
-#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, RUN_TIMEOUT_MS)
+#define RUN(r, ...) runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, NULL, RUN_TIMEOUT_MS)
 
 static void test_cli(void **state)
 {
     (void)state;
     static runcli_result_t r;
     char png[4200];
-    runcli_path(png, sizeof png, g_tmp, "x.png");
+    runcli_path(png, sizeof png, runcli_tmp, "x.png");
     RUN(&r, "render", "teapot", "--engine", "float", "--size", "64x48", "--shading", "phong", "--gloss", "0.5",
         "--exponent", "40", "-o", "x.png", "-q");
     runcli_expect(&r, 0, NULL);
@@ -320,18 +319,14 @@ static void test_cli(void **state)
 
 static int group_setup(void **state)
 {
-    (void)state;
-    if (runcli_group_setup("test_shading", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
-        return -1;
     fixture_setup(&g_fx, "teapot", 256, 256);
-    return 0;
+    return runcli_setup(state);
 }
 
 static int group_teardown(void **state)
 {
-    (void)state;
     fixture_teardown(&g_fx);
-    return runcli_rmtree(g_tmp);
+    return runcli_teardown(state);
 }
 
 int main(void)

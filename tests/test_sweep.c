@@ -32,8 +32,6 @@
 #define NCONF 6
 #define MAXF 256
 
-static char g_cli[4096];
-static char g_tmp[4096];
 static int g_have_gnuplot, g_have_parallel;
 
 #define GRID_ARGS "--size", "64x64", "--against", "float", "--grid", "fmt.xy_frac_bits=4..6", "--grid", \
@@ -43,16 +41,16 @@ static int g_have_gnuplot, g_have_parallel;
 
 typedef runcli_result_t run_t;
 
-static void tmp_path(char *out, size_t cap, const char *name) { runcli_path(out, cap, g_tmp, name); }
+static void tmp_path(char *out, size_t cap, const char *name) { runcli_path(out, cap, runcli_tmp, name); }
 
-/* The CLI with args (NULL-terminated, after argv[0]) in g_tmp. */
+/* The CLI with args (NULL-terminated, after argv[0]) in runcli_tmp. */
 #define RUN(r, ...) \
-    runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, RUN_TIMEOUT_MS)
+    runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, NULL, RUN_TIMEOUT_MS)
 
 static void sh_run(run_t *r, const char *cmd)
 {
     const char *args[] = {"-c", cmd, NULL};
-    runcli_capture(r, "/bin/sh", args, g_tmp, NULL, RUN_TIMEOUT_MS);
+    runcli_capture(r, "/bin/sh", args, runcli_tmp, NULL, RUN_TIMEOUT_MS);
 }
 
 /* ------------------------------------------------------------ CSV */
@@ -386,7 +384,7 @@ static void test_bad_grid(void **state)
     assert_non_null(strstr(r.out, "--emit-jobs"));
 }
 
-static void write_file(const char *name, const char *text) { runcli_write_text(g_tmp, name, text); }
+static void write_file(const char *name, const char *text) { runcli_write_text(runcli_tmp, name, text); }
 
 static void test_merge_bad_header(void **state)
 {
@@ -457,18 +455,9 @@ static void test_plot(void **state)
 
 static int group_setup(void **state)
 {
-    (void)state;
-    if (runcli_group_setup("test_sweep", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp))
-        return -1;
     g_have_gnuplot = runcli_on_path("gnuplot");
     g_have_parallel = runcli_on_path("parallel");
-    return 0;
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return runcli_rmtree(g_tmp);
+    return runcli_setup(state);
 }
 
 int main(void)
@@ -478,5 +467,5 @@ int main(void)
         cmocka_unit_test(test_error_row),     cmocka_unit_test(test_bad_grid),
         cmocka_unit_test(test_merge_bad_header), cmocka_unit_test(test_plot),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, group_setup, runcli_teardown);
 }

@@ -610,15 +610,14 @@ static void test_table_bits(void **state)
 }
 
 /* ---- the CLI: render and compare take the variants; bad values are refused ---- */
-static char g_cli[4096], g_tmp[4096];
-#define RUN(r, ...) runcli_capture((r), g_cli, (const char *const[]){__VA_ARGS__, NULL}, g_tmp, NULL, 300000)
+#define RUN(r, ...) runcli_capture((r), runcli_cli, (const char *const[]){__VA_ARGS__, NULL}, runcli_tmp, NULL, 300000)
 
 static void test_cli(void **state)
 {
     (void)state;
     static runcli_result_t r;
     char json[4200];
-    runcli_path(json, sizeof json, g_tmp, "c.json");
+    runcli_path(json, sizeof json, runcli_tmp, "c.json");
     RUN(&r, "render", "teapot", "--size", "48x32", "--shading", "blinn", "--stats", "s.json", "-o", "x.png");
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "shader: blinn, 4 cycles a pixel"));
@@ -650,21 +649,9 @@ static void test_cli(void **state)
     static const char *const files[] = {"x.png", "s.json", "c.json"};
     for (size_t k = 0; k < 3; k++) {
         char p[4200];
-        runcli_path(p, sizeof p, g_tmp, files[k]);
+        runcli_path(p, sizeof p, runcli_tmp, files[k]);
         remove(p);
     }
-}
-
-static int group_setup(void **state)
-{
-    (void)state;
-    return runcli_group_setup("test_zb_shade", g_cli, sizeof g_cli, g_tmp, sizeof g_tmp);
-}
-
-static int group_teardown(void **state)
-{
-    (void)state;
-    return runcli_rmtree(g_tmp);
 }
 
 int main(void)
@@ -677,5 +664,5 @@ int main(void)
         cmocka_unit_test(test_teapot_psnr),   cmocka_unit_test(test_cost),
         cmocka_unit_test(test_table_bits),    cmocka_unit_test(test_cli),
     };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
+    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
 }
