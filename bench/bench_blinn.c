@@ -33,15 +33,12 @@ static double run(const char *name, int size, int reps)
     int with_rc = size == 512, bad = 0;
     for (int r = 0; r < reps && !bad; r++) {
         engine_stats_t st;
-        memset(&sb, 0, sizeof sb);
-        bad |= engine_blinn.render(&f.ss, &f.cam, &o, &f.fb, &sb, NULL) != PL_OK;
+        bad |= bench_render(&f, &engine_blinn, &o, &sb) != PL_OK;
         tb[r] = sb.time_ns;
-        memset(&st, 0, sizeof st);
-        bad |= engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) != PL_OK;
+        bad |= bench_render(&f, &engine_float, &o, &st) != PL_OK;
         tf[r] = st.time_ns;
         if (with_rc) {
-            memset(&st, 0, sizeof st);
-            bad |= engine_raycast.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) != PL_OK;
+            bad |= bench_render(&f, &engine_raycast, &o, &st) != PL_OK;
             tr[r] = st.time_ns;
         }
     }

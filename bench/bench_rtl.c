@@ -24,13 +24,11 @@ static int run(const char *name, int size, int reps)
     uint64_t t_rtl[64], t_flt[64], cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
-        memset(&st, 0, sizeof st);
-        if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
+        if (bench_render(&f, &engine_rtl, &o, &st))
             return 1;
         t_rtl[r] = st.time_ns;
         cycles = st.hw.cycles_total;
-        memset(&st, 0, sizeof st);
-        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
+        if (bench_render(&f, &engine_float, &o, &st))
             return 1;
         t_flt[r] = st.time_ns;
     }

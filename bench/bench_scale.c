@@ -53,13 +53,11 @@ static int speed_row(FILE *csv, const char *name, int size, int reps, double *ra
     uint64_t cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
-        memset(&st, 0, sizeof st);
-        if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
+        if (bench_render(&f, &engine_rtl, &o, &st))
             return -1;
         tr[r] = (double)st.time_ns * 1e-9;
         cycles = st.hw.cycles_total;
-        memset(&st, 0, sizeof st);
-        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
+        if (bench_render(&f, &engine_float, &o, &st))
             return -1;
         tf[r] = (double)st.time_ns * 1e-9;
         rat[r] = tr[r] / tf[r];

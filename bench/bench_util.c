@@ -38,6 +38,12 @@ void bench_frame_close(bench_frame_t *f)
     scene_free(&f->s);
 }
 
+int bench_render(bench_frame_t *f, const engine_t *eng, const render_opts_t *o, engine_stats_t *st)
+{
+    memset(st, 0, sizeof *st);
+    return eng->render(&f->ss, &f->cam, o, &f->fb, st, NULL);
+}
+
 static int bench__cmp_u64(const void *a, const void *b)
 {
     uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;

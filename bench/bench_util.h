@@ -24,6 +24,10 @@ typedef struct {
 int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w, int h);
 void bench_frame_close(bench_frame_t *f);
 
+/* One render of f with eng and options o into f->fb, st zeroed first (its
+ * time_ns is the engine's time). The engine's status (0: PL_OK). */
+int bench_render(bench_frame_t *f, const engine_t *eng, const render_opts_t *o, engine_stats_t *st);
+
 /* Sorts v[0..n) and returns its upper median, v[n / 2]. */
 uint64_t bench_median_u64(uint64_t *v, int n);
 /* Sorts v[0..n) and returns its median (the mean of the middle two when n is even). */

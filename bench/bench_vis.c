@@ -33,10 +33,7 @@ static int run(int size, int reps)
         uint64_t tr[64], tf[64];
         engine_stats_t st, sf;
         for (int r = 0; r < reps; r++) {
-            memset(&st, 0, sizeof st);
-            memset(&sf, 0, sizeof sf);
-            if (engine_rtl.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL) ||
-                engine_float.render(&f.ss, &f.cam, &o, &f.fb, &sf, NULL))
+            if (bench_render(&f, &engine_rtl, &o, &st) || bench_render(&f, &engine_float, &o, &sf))
                 return 1;
             tr[r] = st.time_ns;
             tf[r] = sf.time_ns;

@@ -30,12 +30,10 @@ static int run(const char *name, int size, int reps, double tol, const char *out
     engine_stats_t sw;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
-        memset(&st, 0, sizeof st);
-        if (engine_float.render(&f.ss, &f.cam, &o, &f.fb, &st, NULL))
+        if (bench_render(&f, &engine_float, &o, &st))
             return 1;
         t_fl[r] = st.time_ns;
-        memset(&sw, 0, sizeof sw);
-        if (engine_whitted.render(&f.ss, &f.cam, &o, &f.fb, &sw, NULL))
+        if (bench_render(&f, &engine_whitted, &o, &sw))
             return 1;
         t_wh[r] = sw.time_ns;
     }
