@@ -39,6 +39,19 @@ void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3
     assert_int_equal(camera_project_scene(&fx->cam, &fx->scene, &fx->ss, NULL), PL_OK);
 }
 
+void fixture_compare(const char *scene, int w, int h, const view_t *over, const compare_opts_t *o,
+                     compare_result_t *r, const char *heat)
+{
+    fixture_t fx;
+    fixture_setup_ex(&fx, scene, w, h, &fixture_light, over);
+    pl_diag_t d = {0};
+    int rc = compare_run(&fx.scene, &fx.cam, o, r, heat, &d);
+    if (rc)
+        print_message("# compare_run: %s\n", d.msg);
+    assert_int_equal(rc, PL_OK);
+    fixture_teardown(&fx);
+}
+
 char fixture_tmp[256];
 
 int fixture_tmp_setup(void **state)

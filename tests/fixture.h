@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "camera.h"
+#include "compare.h"
 #include "engine.h"
 #include "fileio.h" /* pl_make_tmpdir, pl_make_tmpfile: the tests' temporary files */
 #include "scene.h"
@@ -30,6 +31,12 @@ void fixture_setup(fixture_t *fx, const char *scene, int w, int h);
 void fixture_setup_ex(fixture_t *fx, const char *scene, int w, int h, const vec3 *light, const view_t *over);
 
 void fixture_teardown(fixture_t *fx);
+
+/* compare_run with o on the built-in scene seen as fixture_setup_ex sees it
+ * (fixture_light; over's eye and look-at when over is not NULL), into r and
+ * the heat map heat (NULL: none); asserts it succeeds. */
+void fixture_compare(const char *scene, int w, int h, const view_t *over, const compare_opts_t *o,
+                     compare_result_t *r, const char *heat);
 
 /* The cmocka group set-up and tear-down of a test whose files live in a
  * private temporary directory: fixture_tmp_setup makes $TMPDIR/pl-test-XXXXXX

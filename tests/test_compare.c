@@ -28,21 +28,8 @@ static void tmp_path(char *buf, size_t n, const char *name) { runcli_path(buf, n
 static void run(const char *scene, int size, const engine_t *eng, const engine_t *ref, const rtl_config_t *hw,
                 compare_result_t *r, const char *heat)
 {
-    scene_t s;
-    assert_int_equal(scene_builtin(scene, &s), PL_OK);
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    v.light = fixture_light;
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t o = {eng, ref, hw, hw ? hw->su_flatness_px : 0.5, NULL, VIS_ZBUFFER, 1.0};
-    pl_diag_t d = {0};
-    int rc = compare_run(&s, &cam, &o, r, heat, &d);
-    if (rc)
-        print_message("# compare_run: %s\n", d.msg);
-    assert_int_equal(rc, PL_OK);
-    scene_free(&s);
+    fixture_compare(scene, size, size, NULL, &o, r, heat);
 }
 
 /* ---- two hand-made frames, so every pixel metric has a known value ----

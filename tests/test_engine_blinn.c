@@ -480,22 +480,8 @@ static void test_edges_dome(void **state)
 /* Run compare_run for a built-in scene seen from its default view at N x N. */
 static void compare_scene(const char *name, int N, compare_result_t *r)
 {
-    scene_t s;
-    assert_int_equal(scene_builtin(name, &s), PL_OK);
-    view_t v = {0};
-    v.width = N;
-    v.height = N;
-    camera_default_view(&s, &v);
-    v.light = fixture_light;
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t o = {.engine = &engine_blinn, .against = &engine_raycast, .flat_tol = 0.5, .alpha = 1.0};
-    pl_diag_t d = {0};
-    int rc = compare_run(&s, &cam, &o, r, NULL, &d);
-    if (rc)
-        print_message("# compare_run: %s\n", d.msg);
-    assert_int_equal(rc, PL_OK);
-    scene_free(&s);
+    fixture_compare(name, N, N, NULL, &o, r, NULL);
 }
 
 /* (8) The tea set at 256 x 256 against the ray-cast ground truth. Both solve

@@ -608,25 +608,13 @@ static void test_interior_edges(void **state)
 static void run_compare_at(const char *scene, int size, const engine_t *against, const vec3 *eye, const vec3 *look,
                            compare_result_t *r)
 {
-    scene_t s;
-    assert_int_equal(scene_builtin(scene, &s), PL_OK);
-    view_t v = {0};
-    v.width = v.height = size;
-    camera_default_view(&s, &v);
-    v.light = fixture_light;
+    view_t over = {0};
     if (eye) {
-        v.eye = *eye;
-        v.look_at = *look;
+        over.eye = *eye;
+        over.look_at = *look;
     }
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t o = {.engine = &engine_whitted, .against = against, .hw = NULL, .flat_tol = 0.5};
-    pl_diag_t d = {0};
-    int rc = compare_run(&s, &cam, &o, r, NULL, &d);
-    if (rc)
-        print_message("# compare_run: %s\n", d.msg);
-    assert_int_equal(rc, PL_OK);
-    scene_free(&s);
+    fixture_compare(scene, size, size, eye ? &over : NULL, &o, r, NULL);
 }
 
 static void run_compare(const char *scene, int size, const engine_t *against, compare_result_t *r)
