@@ -298,20 +298,27 @@ static void test_cli(void **state)
     RUN(&r, "render", "teapot", "--engine", "rtl", "--size", "32x24", "--shading", "blinn", "-o", "x.png", "-q");
     runcli_expect(&r, 0, NULL);
     runcli_check_png(png, 32, 24);
-    RUN(&r, "render", "teapot", "--engine", "float", "--shading", "toon", "-o", "x.png");
-    runcli_expect(&r, 2, "unknown shading model");
-    RUN(&r, "render", "teapot", "--engine", "float", "--gloss", "1.5", "-o", "x.png");
-    runcli_expect(&r, 1, "--gloss 1.5: out of range");
-    RUN(&r, "render", "teapot", "--engine", "float", "--gloss", "abc", "-o", "x.png");
-    runcli_expect(&r, 2, "invalid value 'abc' for --gloss");
-    RUN(&r, "render", "teapot", "--engine", "float", "--exponent", "0.5", "-o", "x.png");
-    runcli_expect(&r, 1, "--exponent 0.5: out of range");
-    RUN(&r, "render", "teapot", "--engine", "float", "--exponent", "1001", "-o", "x.png");
-    runcli_expect(&r, 1, "--exponent 1001: out of range");
-    RUN(&r, "render", "teapot", "--engine", "float", "--reflectance", "-0.1", "-o", "x.png");
-    runcli_expect(&r, 1, "--reflectance -0.1: out of range");
-    RUN(&r, "render", "teapot", "--engine", "float", "--reflectance", "nan", "-o", "x.png");
-    assert_true(r.status == 1 || r.status == 2);
+    /* refused values: exit status (0: 1 or 2) and the message (NULL: any) */
+    static const struct {
+        const char *opt, *value;
+        int status;
+        const char *msg;
+    } bad[] = {
+        {"--shading", "toon", 2, "unknown shading model"},
+        {"--gloss", "1.5", 1, "--gloss 1.5: out of range"},
+        {"--gloss", "abc", 2, "invalid value 'abc' for --gloss"},
+        {"--exponent", "0.5", 1, "--exponent 0.5: out of range"},
+        {"--exponent", "1001", 1, "--exponent 1001: out of range"},
+        {"--reflectance", "-0.1", 1, "--reflectance -0.1: out of range"},
+        {"--reflectance", "nan", 0, NULL},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        RUN(&r, "render", "teapot", "--engine", "float", bad[k].opt, bad[k].value, "-o", "x.png");
+        if (bad[k].status)
+            runcli_expect(&r, bad[k].status, bad[k].msg);
+        else
+            assert_true(r.status == 1 || r.status == 2);
+    }
     RUN(&r, "render", "--help");
     runcli_expect(&r, 0, NULL);
     assert_non_null(strstr(r.out, "--shading MODEL"));

@@ -292,6 +292,22 @@ static void bench_run(bench_t *b, const rtl_span_t *sp, int n, uint64_t lines)
     fail_msg("the bench did not finish");
 }
 
+/* The camera of the hand-made frames: W x H, fov 40, looking at the origin
+ * from eye, lit from (-0.5, 0.6, -1). */
+static void hand_camera(camera_t *cam, vec3 eye)
+{
+    view_t v;
+    memset(&v, 0, sizeof v);
+    v.width = W;
+    v.height = H;
+    v.eye = eye;
+    v.look_at = v3(0, 0, 0);
+    v.up = v3(0, 1, 0);
+    v.fov_deg = 40.0;
+    v.light = v3(-0.5, 0.6, -1.0);
+    assert_int_equal(camera_init(cam, &v, NULL), PL_OK);
+}
+
 /* A span on line 2 whose normals swing through the halfway vector, so the
  * highlight's peak and flanks are inside it. The float twin interpolates the
  * same quantised end normals in double at each pixel centre, takes E from the
@@ -302,17 +318,8 @@ static void bench_run(bench_t *b, const rtl_span_t *sp, int n, uint64_t lines)
 static void test_span_against_float(void **state)
 {
     (void)state;
-    view_t v;
-    memset(&v, 0, sizeof v);
-    v.width = W;
-    v.height = H;
-    v.eye = v3(0.3, 0.4, -3.0);
-    v.look_at = v3(0, 0, 0);
-    v.up = v3(0, 1, 0);
-    v.fov_deg = 40.0;
-    v.light = v3(-0.5, 0.6, -1.0);
     camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    hand_camera(&cam, v3(0.3, 0.4, -3.0));
     for (int model = ZBS_PHONG; model <= ZBS_BLINN; model++) {
         bench_t *b = &g_b;
         memset(b, 0, sizeof *b);
@@ -399,17 +406,8 @@ static void test_pixel_loop_cycles(void **state)
     (void)state;
     static const int pc[][2] = {{1, 1}, {1, 2}, {3, 5}, {4, 2}, {2, 7}, {64, 3}, {5, 64}};
     static uint8_t first[W * 3];
-    view_t v;
-    memset(&v, 0, sizeof v);
-    v.width = W;
-    v.height = H;
-    v.eye = v3(0.0, 0.0, -3.0);
-    v.look_at = v3(0, 0, 0);
-    v.up = v3(0, 1, 0);
-    v.fov_deg = 40.0;
-    v.light = v3(-0.5, 0.6, -1.0);
     camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    hand_camera(&cam, v3(0.0, 0.0, -3.0));
     render_opts_t o;
     render_opts_default(&o);
     o.shading = SHADE_PHONG;
