@@ -10,12 +10,8 @@
 
 #define WHO "broken host"
 
-int main(void)
+static int broken(libusb_device_handle *h)
 {
-    libusb_context *ctx;
-    libusb_device_handle *h = th_open(&ctx, WHO, 1);
-    if (!h)
-        return 2;
     uint8_t b[256], *p;
     int bad = 0;
     /* garbage with no magic */
@@ -36,6 +32,7 @@ int main(void)
     p = th_line(p, 0, 0);
     p = th_frame_begin(p, 8, 2, PLP_FMT_RGB888);
     bad |= th_send(h, WHO, b, (int)(p - b));
-    th_close(ctx, h, 1);
     return bad;
 }
+
+int main(void) { return th_main(WHO, 1, 2, broken); }

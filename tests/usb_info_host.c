@@ -7,12 +7,8 @@
 
 #include "usb_testhost.h"
 
-int main(void)
+static int print_strings(libusb_device_handle *h)
 {
-    libusb_context *ctx;
-    libusb_device_handle *h = th_open(&ctx, "info host", 0);
-    if (!h)
-        return 1;
     struct libusb_device_descriptor dd;
     int bad = libusb_get_device_descriptor(libusb_get_device(h), &dd) != 0;
     const struct {
@@ -29,6 +25,7 @@ int main(void)
             printf("%s=%.*s\n", s[k].name, n, (const char *)buf);
         }
     }
-    th_close(ctx, h, 0);
     return bad;
 }
+
+int main(void) { return th_main("info host", 0, 1, print_strings); }

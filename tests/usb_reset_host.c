@@ -11,12 +11,8 @@
 
 #define WHO "reset host"
 
-int main(void)
+static int reset_mid_frame(libusb_device_handle *h)
 {
-    libusb_context *ctx;
-    libusb_device_handle *h = th_open(&ctx, WHO, 1);
-    if (!h)
-        return 1;
     uint8_t b[128], *p;
     p = th_frame_begin(b, 240, 240, PLP_FMT_RGB565);
     p = th_line(p, 100, 1);      /* y 100, one span */
@@ -29,6 +25,7 @@ int main(void)
         fprintf(stderr, WHO ": libusb_reset_device: %s\n", libusb_error_name(rc));
         return 1;
     }
-    th_close(ctx, h, 1);
     return 0;
 }
+
+int main(void) { return th_main(WHO, 1, 1, reset_mid_frame); }

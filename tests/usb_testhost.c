@@ -32,6 +32,17 @@ void th_close(libusb_context *ctx, libusb_device_handle *h, int claimed)
     libusb_exit(ctx);
 }
 
+int th_main(const char *who, int claim, int open_failed, int (*body)(libusb_device_handle *h))
+{
+    libusb_context *ctx;
+    libusb_device_handle *h = th_open(&ctx, who, claim);
+    if (!h)
+        return open_failed;
+    int rc = body(h);
+    th_close(ctx, h, claim);
+    return rc;
+}
+
 int th_send(libusb_device_handle *h, const char *who, const uint8_t *p, int n)
 {
     int done = 0;

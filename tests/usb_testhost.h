@@ -18,6 +18,11 @@ libusb_device_handle *th_open(libusb_context **ctx, const char *who, int claim);
 /* Releases interface 0 when claimed, closes h and exits ctx. */
 void th_close(libusb_context *ctx, libusb_device_handle *h, int claimed);
 
+/* A host's main: opens the board (claiming interface 0 when claim is set),
+ * runs body on it and closes it. body's result, or open_failed when the board
+ * cannot be opened. */
+int th_main(const char *who, int claim, int open_failed, int (*body)(libusb_device_handle *h));
+
 /* One bulk OUT transfer of n bytes (2 s timeout); 0 when all n were sent. */
 int th_send(libusb_device_handle *h, const char *who, const uint8_t *p, int n);
 
