@@ -219,6 +219,20 @@ static void get_status(plp_status_t *st)
     st->last_error = plp_get16(b + 8 + 4 * PLP_E_COUNT);
 }
 
+/* The board's GET_COUNTERS reply, field k (plp_counters_t order: 4 u32 LE);
+ * 0 when the board does not answer it. */
+enum { PL_CNT_BYTES_RECEIVED = 0, PL_CNT_FRAMES_BEGUN = 1, PL_CNT_BUS_RESETS = 2, PL_CNT_USB_ERRORS = 3 };
+static uint32_t board_counter(int k)
+{
+    if (!g.have_counters)
+        return 0;
+    uint8_t c[PLP_COUNTERS_BYTES];
+    size_t n = 0;
+    assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
+    assert_int_equal(n, PLP_COUNTERS_BYTES);
+    return plp_get32(c + 4 * k);
+}
+
 /* Stream the teapot at w x h with extra options; the panel must equal the
  * reference, and the host's printed CRC and the board's status agree with
  * the reference frame's CRC in its wire format (RGB565, or RGB888 when
@@ -232,13 +246,8 @@ static void stream_and_check(int w, int h, const char *const *extra, int rgb888)
     uint32_t crc = rgb888 ? (uint32_t)crc32(crc32(0L, Z_NULL, 0), ref, (uInt)((size_t)w * h * 3))
                           : frame_crc565(ref, w, h);
     uint64_t bytes0 = g.br.bulk_out_bytes;
-    uint32_t rx0 = 0; /* the board's bytes_received before: PLP_REQ_RESET may or may not clear it */
-    if (g.have_counters) {
-        uint8_t c[PLP_COUNTERS_BYTES];
-        size_t n = 0;
-        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        rx0 = plp_get32(c);
-    }
+    /* the board's bytes_received before: PLP_REQ_RESET may or may not clear it */
+    uint32_t rx0 = board_counter(PL_CNT_BYTES_RECEIVED);
     assert_int_equal(stream(size, extra), 0);
     uint64_t sent = g.br.bulk_out_bytes - bytes0;
     assert_true(sent > 0);
@@ -529,13 +538,7 @@ static void test_bus_reset_mid_frame(void **state)
 {
     (void)state;
     SKIP_UNLESS_DEVICE();
-    uint8_t c[PLP_COUNTERS_BYTES];
-    size_t n;
-    uint32_t resets0 = 0;
-    if (g.have_counters) {
-        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        resets0 = plp_get32(c + 8);
-    }
+    uint32_t resets0 = board_counter(PL_CNT_BUS_RESETS);
     /* first a different picture on the same (black) background: a board
      * that redraws only what changed would otherwise leave the previous
      * test's teapot, the same frame, in place */
@@ -554,10 +557,8 @@ static void test_bus_reset_mid_frame(void **state)
     assert_int_equal(g.br.resets, resets_b + 1);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(err, "bulk OUT"));
-    if (g.have_counters) {
-        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        assert_int_equal(plp_get32(c + 8), resets0 + 1);
-    }
+    if (g.have_counters)
+        assert_int_equal(board_counter(PL_CNT_BUS_RESETS), resets0 + 1);
     /* partly drawn: not the whole frame */
     uint16_t *got = device_panel();
     assert_memory_not_equal(got, want, (size_t)g.pw * g.ph * 2);
@@ -624,13 +625,7 @@ static void test_libusb_reset_device(void **state)
 {
     (void)state;
     SKIP_UNLESS_DEVICE();
-    uint8_t c[PLP_COUNTERS_BYTES];
-    size_t n;
-    uint32_t resets0 = 0;
-    if (g.have_counters) {
-        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        resets0 = plp_get32(c + 8);
-    }
+    uint32_t resets0 = board_counter(PL_CNT_BUS_RESETS);
     uint64_t r0 = g.br.resets;
     const char *argv[] = {g.reset_host, NULL};
     int rc = ub_run_preloaded(&g.br, argv, out, sizeof out, err, sizeof err, WATCHDOG_S);
@@ -638,10 +633,8 @@ static void test_libusb_reset_device(void **state)
         print_error("reset host: exit %d: %s\n", rc, err);
     assert_int_equal(rc, 0);
     assert_int_equal(g.br.resets, r0 + 1);
-    if (g.have_counters) {
-        assert_int_equal(ub_dev_vendor_in(&g.dev, PLP_REQ_GET_COUNTERS, c, sizeof c, &n), UB_OK);
-        assert_int_equal(plp_get32(c + 8), resets0 + 1);
-    }
+    if (g.have_counters)
+        assert_int_equal(board_counter(PL_CNT_BUS_RESETS), resets0 + 1);
     /* the 240x240 frame's span: white at (50..65, 100), on a black panel,
      * placed per CONTRACT 3 on this panel */
     uint16_t *got = device_panel();
