@@ -63,6 +63,8 @@ typedef struct rtl_config {
     fx_overflow_t overflow;     /* fmt.overflow = saturate | wrap, default saturate */
     /* patch store */
     int ps_buffer;              /* ps.buffer: on-chip slots for returned subpatches, default 64 */
+    int ps_memory_slots;        /* ps.memory_slots: patch-memory slots for returned subpatches, beside
+                                   the host's patches (top.h), default 16384 */
     /* subdivision unit */
     int su_adders;              /* su.adders: adders per clock, default 16 */
     int su_stack_depth;         /* su.stack_depth: on-chip stack entries, default 16 */
@@ -116,6 +118,8 @@ typedef struct rtl_config {
     int shade_sg_cycles;    /* shade.sg_setup_cycles: extra SG cycles per edge for the normals, default 1 */
     /* simulation (not hardware) */
     int sim_su;             /* sim.su: 0 c (rtl_model/su.c, default), 1 verilator (hdl/su.sv, docs/hdl.md) */
+    int sim_skip;           /* sim.skip: 1 skip quiet stretches (default), 0 tick every clock, 2 lockstep (top.h) */
+    uint64_t sim_cycle_cap; /* sim.cycle_cap: a frame not done after this many cycles fails, default 2^36 */
 } rtl_config_t;
 
 /* Defaults of every key, as documented in docs/architecture.md. */

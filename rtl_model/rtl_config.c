@@ -20,6 +20,7 @@ void rtl_config_default(rtl_config_t *c)
     c->overflow = FX_SATURATE;
 
     c->ps_buffer = 64;
+    c->ps_memory_slots = 16384;
 
     c->su_adders = 16;
     c->su_stack_depth = 16;
@@ -74,4 +75,8 @@ void rtl_config_default(rtl_config_t *c)
     c->shade_phong_cycles = 2;
     c->shade_blinn_cycles = 4;
     c->shade_sg_cycles = 1;
+
+    c->sim_su = 0;
+    c->sim_skip = 1;
+    c->sim_cycle_cap = UINT64_C(1) << 36;
 }

@@ -2,12 +2,14 @@
  * pipeline in rtl_model/. It quantises the screen-space scene into the
  * configured formats, writes it into the modelled patch memory, loads the frame
  * constants, clocks the pipeline until the frame is out, and reads back the
- * framebuffer and every counter.
+ * framebuffer and every counter: quantise -> load -> run -> map out. The
+ * pipeline's storage, its creation and its run loop are rtl_model's
+ * (rtl_model/top.h); the host owns the patch memory's slots (it quantises into
+ * them) and the framebuffer.
  *
- * The clock advances with rtl_pipe_step, which skips quiet stretches (every
- * block only counting) at once; render_opts_t.rtl_tick_each_cycle makes it
- * tick one cycle at a time instead, for checking that both give the same
- * frame and counts (tests/test_rtl_skip.c).
+ * The clock mode is sim.skip (top.h): quiet stretches at once (the default),
+ * every clock (0; render_opts_t.rtl_tick_each_cycle asks for it too), or
+ * lockstep, both compared after every step (tests/test_rtl_skip.c).
  *
  * Memory: each screen-space piece is quantised straight into its patch-memory
  * slot, in the narrow slot records of rtl_model/ps.h when every value fits
@@ -22,14 +24,12 @@
 
 #include "bezier.h"
 #include "engine.h"
-#include "pipeline.h"
+#include "top.h"
 #include "rtl_shade.h"
 #include "sstream.h"
 #include "su_hdl.h"
 
 #define GUARD_MAX_DEPTH 12
-#define RTL_EXTRA_SLOTS 16384 /* patch-memory slots for returned subpatches */
-#define RTL_CYCLE_CAP (UINT64_C(1) << 36)
 
 typedef struct host {
     const camera_t *cam;
@@ -255,250 +255,212 @@ static void drain_tap(su_t *su, const render_opts_t *o)
 
 static uint8_t to8c(double v) { return v <= 0.0 ? 0 : v >= 1.0 ? 255 : (uint8_t)lrint(v * 255.0); }
 
-static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
-                      engine_stats_t *st, pl_diag_t *d)
+/* The design configuration of this frame: the --hw base, the frame and the
+ * render options that set keys (--aa, --shading, --visibility, --alpha),
+ * checked before anything is allocated. */
+static int configure(host_t *h, const render_opts_t *o, const framebuffer_t *fb, pl_diag_t *d)
 {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    host_t h;
-    memset(&h, 0, sizeof h);
-    h.cam = cam;
-    h.st = st;
     if (o->hw)
-        h.cfg = *o->hw;
+        h->cfg = *o->hw;
     else
-        rtl_config_default(&h.cfg);
+        rtl_config_default(&h->cfg);
+    rtl_config_t *c = &h->cfg;
     /* Before any allocation: the frame's samples (zb.aa_samples) and su.flatness_px. */
-    int lim_rc = engine_check_frame(fb->width, fb->height, h.cfg.zb_aa_samples, h.cfg.su_flatness_px, d);
+    int lim_rc = engine_check_frame(fb->width, fb->height, c->zb_aa_samples, c->su_flatness_px, d);
     if (lim_rc)
         return lim_rc;
-    h.cfg.width = fb->width;
-    h.cfg.height = fb->height;
-    h.cfg.colour[0] = to8c(o->colour.x);
-    h.cfg.colour[1] = to8c(o->colour.y);
-    h.cfg.colour[2] = to8c(o->colour.z);
-    h.tol = h.cfg.su_flatness_px;
-    rtl_shade_config(&h.cfg, o); /* --shading selects ZB's variant */
+    c->width = fb->width;
+    c->height = fb->height;
+    c->colour[0] = to8c(o->colour.x);
+    c->colour[1] = to8c(o->colour.y);
+    c->colour[2] = to8c(o->colour.z);
+    if (o->rtl_tick_each_cycle && c->sim_skip == RTL_SKIP_ON) /* the API's switch for sim.skip = 0 */
+        c->sim_skip = RTL_SKIP_OFF;
+    h->tol = c->su_flatness_px;
+    rtl_shade_config(c, o); /* --shading selects ZB's variant */
     /* Anti-aliasing: N x N samples per pixel (rtl_model/aa.h). */
-    if (o->aa > 1 && aa_n(&h.cfg) == 1) /* render_opts_t.aa alone (an API caller) sets the key */
-        h.cfg.zb_aa_samples = o->aa;
-    else if (o->aa > 1 && o->aa != h.cfg.zb_aa_samples)
+    if (o->aa > 1 && aa_n(c) == 1) /* render_opts_t.aa alone (an API caller) sets the key */
+        c->zb_aa_samples = o->aa;
+    else if (o->aa > 1 && o->aa != c->zb_aa_samples)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: --aa %d but zb.aa_samples = %d; give one of them", o->aa,
-                           h.cfg.zb_aa_samples);
-    h.aa = aa_n(&h.cfg);
-    if (aa_check(&h.cfg))
+                           c->zb_aa_samples);
+    h->aa = aa_n(c);
+    if (aa_check(c))
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: --aa/zb.aa_samples %d at %dx%d: N must be 1, 2, 4, 8 or 16 and W*N, H*N at most %d",
-                           h.cfg.zb_aa_samples, h.cfg.width, h.cfg.height, AA_MAX_DIM);
+                           c->zb_aa_samples, c->width, c->height, AA_MAX_DIM);
     /* The frame itself must fit the xy format: a piece on screen beyond
      * 2^int_bits - 2 can never be split to fit and would be dropped. */
-    {
-        double lim = ldexp(1.0, h.cfg.xy.int_bits) - 2.0;
-        double need = (double)(fb->width > fb->height ? fb->width : fb->height) * (h.aa > 0 ? h.aa : 1) + 1.0;
-        if (need > lim)
-            return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
-                               "rtl: fmt.xy_int_bits = %d holds |x|, |y| <= %.0f, but the %dx%d frame%s needs %.0f; "
-                               "raise fmt.xy_int_bits",
-                               h.cfg.xy.int_bits, lim, fb->width, fb->height, h.aa > 1 ? " (with --aa)" : "", need);
-    }
-    if (h.aa > 1 && h.cfg.shade_model != ZBS_GOURAUD)
+    double lim = ldexp(1.0, c->xy.int_bits) - 2.0;
+    double need = (double)(fb->width > fb->height ? fb->width : fb->height) * (h->aa > 0 ? h->aa : 1) + 1.0;
+    if (need > lim)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: fmt.xy_int_bits = %d holds |x|, |y| <= %.0f, but the %dx%d frame%s needs %.0f; "
+                           "raise fmt.xy_int_bits",
+                           c->xy.int_bits, lim, fb->width, fb->height, h->aa > 1 ? " (with --aa)" : "", need);
+    if (h->aa > 1 && c->shade_model != ZBS_GOURAUD)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: --aa with --shading %s is not modelled (ZB's shader variants run per pixel, not per "
                            "sample); use Gouraud, or engine float",
                            shade_model_name(o->shading));
     /* --visibility and --alpha (rtl_model/zb_vis.h): alpha in cfg.a units, rounded to nearest, at least 1 LSB */
-    h.cfg.zb_visibility = o->visibility == VIS_X_BEFORE_Z   ? ZB_VIS_X_BEFORE_Z
-                          : o->visibility == VIS_Z_BEFORE_X ? ZB_VIS_Z_BEFORE_X
-                                                            : ZB_VIS_ZBUFFER;
-    h.cfg.zb_alpha = 0;
+    c->zb_visibility = o->visibility == VIS_X_BEFORE_Z   ? ZB_VIS_X_BEFORE_Z
+                       : o->visibility == VIS_Z_BEFORE_X ? ZB_VIS_Z_BEFORE_X
+                                                         : ZB_VIS_ZBUFFER;
+    c->zb_alpha = 0;
     if (o->alpha < 1.0) {
         if (!(o->alpha > 0.0) || o->visibility != VIS_Z_BEFORE_X)
             return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
                                "rtl: --alpha below 1 needs --visibility z-before-x, and alpha in (0, 1]");
-        double q = nearbyint(ldexp(o->alpha, h.cfg.a.frac_bits));
-        h.cfg.zb_alpha = q < 1.0 ? 1u : (uint32_t)q;
+        double q = nearbyint(ldexp(o->alpha, c->a.frac_bits));
+        c->zb_alpha = q < 1.0 ? 1u : (uint32_t)q;
     }
-    if (h.cfg.zb_visibility != ZB_VIS_ZBUFFER && (h.aa > 1 || h.cfg.shade_model != ZBS_GOURAUD))
+    if (c->zb_visibility != ZB_VIS_ZBUFFER && (h->aa > 1 || c->shade_model != ZBS_GOURAUD))
         return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
                            "rtl: --visibility %s with %s is not modelled (ZB resolves stored spans with Gouraud "
                            "intensities, per pixel); use the z-buffer, or engine float",
                            o->visibility == VIS_X_BEFORE_Z ? "x-before-z" : "z-before-x",
-                           h.aa > 1 ? "--aa" : "a Phong or Blinn shader");
+                           h->aa > 1 ? "--aa" : "a Phong or Blinn shader");
+    return PL_OK;
+}
 
+/* Quantises the scene into the patch memory's slots: on-chip slots first,
+ * then the host's patches, then ps.memory_slots more for returned pieces
+ * (rtl_patch_slots records, exactly). */
+static int quantise_scene(host_t *h, const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
+                          engine_stats_t *st, pl_diag_t *d)
+{
     /* Normalised world frame: centred on the look-at point, scaled by a power
      * of two so that the scene and the eye fit half the w format's range. */
-    h.worigin = cam->v.look_at;
-    wmax_t wm = {h.worigin, v3_len(v3_sub(cam->v.eye, h.worigin))};
+    h->worigin = cam->v.look_at;
+    wmax_t wm = {h->worigin, v3_len(v3_sub(cam->v.eye, h->worigin))};
     int rc = sstream_each(ss, cam, wmax_chunk, &wm, NULL, d);
     if (rc)
         return rc;
-    double m = wm.m;
     int e = 0;
-    if (m > 0.0)
-        e = (int)ceil(log2(m / ldexp(0.5, h.cfg.w.int_bits)));
-    h.wscale = ldexp(1.0, -e);
+    if (wm.m > 0.0)
+        e = (int)ceil(log2(wm.m / ldexp(0.5, h->cfg.w.int_bits)));
+    h->wscale = ldexp(1.0, -e);
 
-    /* Quantise into the slot store: on-chip slots, then the host's patches. */
-    h.base = h.cfg.ps_buffer;
-    h.narrow = !o->rtl_wide_slots;
+    h->base = h->cfg.ps_buffer;
+    h->narrow = !o->rtl_wide_slots;
+    int64_t extra = h->cfg.ps_memory_slots;
     size_t est = sstream_is_lazy(ss) ? ss->src->count : ss->count;
-    if (est > (size_t)INT32_MAX - (size_t)h.base - RTL_EXTRA_SLOTS)
-        est = (size_t)INT32_MAX - (size_t)h.base - RTL_EXTRA_SLOTS;
+    if (est > (size_t)INT32_MAX - (size_t)h->base - (size_t)extra)
+        est = (size_t)INT32_MAX - (size_t)h->base - (size_t)extra;
     sstream_counts_t cnt;
-    if ((rc = slots_reserve(&h, (int64_t)h.base + (int64_t)est + RTL_EXTRA_SLOTS)) ||
-        (rc = sstream_each(ss, cam, quantise_chunk, &h, &cnt, d))) {
-        free(h.slots);
+    if ((rc = slots_reserve(h, (int64_t)h->base + (int64_t)est + extra)) ||
+        (rc = sstream_each(ss, cam, quantise_chunk, h, &cnt, d)))
         return rc == PL_ERR_NOMEM ? pl_diag_set(d, rc, NULL, 0, "rtl: out of memory quantising the scene") : rc;
-    }
     st->patches = cnt.count;
     st->near_splits = cnt.near_splits;
     st->near_culled = cnt.near_culled + cnt.near_capped;
+    int64_t n_slots = rtl_patch_slots(&h->cfg, h->n);
+    if (n_slots < 0)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: %d patches with ps.buffer = %d and ps.memory_slots = %d exceed 2^31 - 1 slots", h->n,
+                           h->cfg.ps_buffer, h->cfg.ps_memory_slots);
+    if (n_slots != h->cap) { /* exactly the slots the frame can use */
+        unsigned char *ns = realloc(h->slots, (size_t)(n_slots > 0 ? n_slots : 1) * rtl_slot_stride(h->narrow));
+        if (!ns)
+            return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "rtl: out of memory for the patch memory");
+        h->slots = ns;
+        h->cap = (int32_t)n_slots;
+    }
+    return PL_OK;
+}
 
-    /* Storage, all sized from the configuration. */
-    rtl_config_t *c = &h.cfg;
-    rtl_storage_t s;
-    memset(&s, 0, sizeof s);
-    int32_t n_slots = c->ps_buffer + h.n + RTL_EXTRA_SLOTS;
-    int bad = 0;
-    if (n_slots != h.cap) { /* exactly the slots the frame can use */
-        unsigned char *ns = realloc(h.slots, (size_t)n_slots * rtl_slot_stride(h.narrow));
-        bad |= !ns;
-        if (ns) {
-            h.slots = ns;
-            h.cap = n_slots;
-        }
-    }
-    for (int f = 0; f < RTL_NFIFOS; f++)
-        bad |= !(s.fifo_buf[f] = malloc(rtl_fifo_entry_size(f) * (size_t)rtl_fifo_depth(c, f)));
-    s.slots = h.slots;
-    s.slots_narrow = h.narrow;
-    s.links = malloc((size_t)n_slots * sizeof *s.links);
-    s.n_slots = n_slots;
-    s.heads = malloc((size_t)c->height * (size_t)h.aa * sizeof *s.heads); /* sample lines (aa.h) */
-    s.bucket_n = malloc((size_t)c->height * (size_t)h.aa * sizeof *s.bucket_n);
-    s.sg_table = malloc((size_t)c->sg_max_active * sizeof *s.sg_table);
-    size_t npx = (size_t)c->width * (size_t)c->height;
-    int depth_raw = 0; /* fb->depth holds LO's raw depth words, not yet floats */
-    for (int b = 0; b < 2; b++) {
-        s.lines[b].depth = malloc((size_t)c->width * sizeof(uint32_t));
-        s.lines[b].rgb = malloc((size_t)c->width * 3);
-        s.lines[b].cov = malloc((size_t)c->width);
-        bad |= !s.lines[b].depth || !s.lines[b].rgb || !s.lines[b].cov;
-    }
-    size_t aa_ns, aa_np; /* anti-aliasing storage (aa.h); none when off */
-    aa_buffer_sizes(c, &aa_ns, &aa_np);
-    if (h.aa > 1) {
-        s.aa.sdepth = malloc(aa_ns * sizeof *s.aa.sdepth);
-        s.aa.srgb = malloc(aa_ns * 3);
-        s.aa.scov = malloc(aa_ns);
-        s.aa.acc = malloc(aa_np * 3 * sizeof *s.aa.acc);
-        s.aa.cnt = malloc(aa_np * sizeof *s.aa.cnt);
-        s.aa.zmin = malloc(aa_np * sizeof *s.aa.zmin);
-        s.aa.tap_cnt = calloc(npx, sizeof *s.aa.tap_cnt);
-        bad |= !s.aa.sdepth || !s.aa.srgb || !s.aa.scov || !s.aa.acc || !s.aa.cnt || !s.aa.zmin || !s.aa.tap_cnt;
-    }
-    if (c->zb_visibility != ZB_VIS_ZBUFFER) {
-        s.zb_vis.spans = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.spans);
-        s.zb_vis.order = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.order);
-        s.zb_vis.tmp = malloc((size_t)c->zb_span_buffer * sizeof *s.zb_vis.tmp);
-        s.zb_vis.mark = malloc((size_t)c->width + 1);
-        s.zb_vis.under = malloc((size_t)c->width * 3);
-        bad |= !s.zb_vis.spans || !s.zb_vis.order || !s.zb_vis.tmp || !s.zb_vis.mark || !s.zb_vis.under;
-    }
-    s.fb_rgb = fb->rgb;
-    /* LO's depth tap writes its 32-bit depth words into fb->depth itself (the
-     * same size), converted to float in place at the end: no second plane */
-    _Static_assert(sizeof(float) == sizeof(uint32_t), "fb->depth doubles as the depth tap");
-    s.tap_depth = (uint32_t *)(void *)fb->depth;
-    s.tap_cov = fb->mask;
-    rtl_pipe_t *pipe = malloc(sizeof *pipe);
-    su_hdl_t *hdl = NULL; /* sim.su = verilator: the RTL SU in place of su.c */
-    if (bad || !s.slots || !s.links || !s.heads || !s.bucket_n || !s.sg_table || !s.tap_depth || !pipe) {
-        rc = pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "rtl: out of memory for the model's storage");
-        goto done;
-    }
+/* The frame constants SU and ZB's shader load. */
+static void frame_consts(const host_t *h, const camera_t *cam, const render_opts_t *o, rtl_frame_t *f,
+                         engine_stats_t *st)
+{
+    const rtl_config_t *c = &h->cfg;
+    su_consts_t *k = &f->su;
+    k->light[0] = (fx_t)lrint(cam->light_dir.x * 32768.0);
+    k->light[1] = (fx_t)lrint(cam->light_dir.y * 32768.0);
+    k->light[2] = (fx_t)lrint(cam->light_dir.z * 32768.0);
+    vec3 eye = v3_scale(v3_sub(cam->v.eye, h->worigin), h->wscale);
+    k->eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &st->fmt_overflow[2]);
+    k->eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &st->fmt_overflow[2]);
+    k->eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &st->fmt_overflow[2]);
+    k->refl = fx_from_double(o->reflectance, &c->a, c->overflow, &st->fmt_overflow[3]);
+    rtl_shade_consts(cam, o, &f->zbs);
+}
 
-    su_consts_t k;
-    memset(&k, 0, sizeof k);
-    k.light[0] = (fx_t)lrint(cam->light_dir.x * 32768.0);
-    k.light[1] = (fx_t)lrint(cam->light_dir.y * 32768.0);
-    k.light[2] = (fx_t)lrint(cam->light_dir.z * 32768.0);
-    vec3 eye = v3_scale(v3_sub(cam->v.eye, h.worigin), h.wscale);
-    k.eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.refl = fx_from_double(o->reflectance, &c->a, c->overflow, &st->fmt_overflow[3]);
+/* The run's per-step hook: the SU tap, the observers, the progress. */
+typedef struct run_ctx {
+    const render_opts_t *o;
+    const rtl_observer_t *steps[RENDER_MAX_OBSERVERS]; /* the observers with a step hook, in order */
+    int nsteps;
+    uint64_t last_lines;
+} run_ctx_t;
 
-    /* LO writes every row of fb->rgb, fb->mask (the coverage tap) and fb->depth
-     * once: nothing to clear first (on a failure, done: clears them) */
-    depth_raw = 1;
-    if (rtl_pipe_init(pipe, c, &s, h.n, &k)) {
-        rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: a block refused the hardware configuration");
-        goto done;
+static int on_step(void *ctx, rtl_pipe_t *p, uint64_t adv)
+{
+    run_ctx_t *r = ctx;
+    if (p->su.tap_n)
+        drain_tap(&p->su, r->o);
+    for (int q = 0; q < r->nsteps; q++)
+        r->steps[q]->step(r->steps[q]->ctx, p, adv);
+    if (p->cycle >= p->cfg.sim_cycle_cap || p->sg.st.overflow || p->ps.st.slots_full) /* the run stops here */
+        return 0;
+    int h = p->cfg.height;
+    if (r->o->progress && p->lo.st.lines != r->last_lines) {
+        r->last_lines = p->lo.st.lines;
+        int step = h / 100 > 0 ? h / 100 : 1;
+        if (r->last_lines % (uint64_t)step == 0 || r->last_lines == (uint64_t)h)
+            r->o->progress(r->o->progress_ctx, (int)r->last_lines, h);
     }
-    pipe->skip = !o->rtl_tick_each_cycle;
-    if (c->sim_su) {
-        char why[512];
-        const su_hdl_model_t *hm = su_hdl_find(&pipe->su.cfg, why, sizeof why);
-        if (hm)
-            hdl = su_hdl_attach(&pipe->su, hm, why, sizeof why);
-        if (!hdl) {
-            rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: sim.su=verilator: %s", why);
-            goto done;
-        }
-        pipe->su_ops = &su_hdl_ops;
-        pipe->su_ctx = hdl;
-    }
-    zbs_consts_t zk; /* the shader variant's frame constants */
-    rtl_shade_consts(cam, o, &zk);
-    zbs_load(&pipe->zb.sh, &zk);
+    return 0;
+}
+
+/* Clocks the loaded pipeline to the end of the frame, with the observers. */
+static int run(rtl_pipe_t *pipe, const render_opts_t *o, pl_diag_t *d)
+{
+    const rtl_config_t *c = &pipe->cfg;
+    run_ctx_t r;
+    memset(&r, 0, sizeof r);
+    r.o = o;
     rtl_quad_t tap[RTL_TAP_CAP];
     if (o->on_piece) {
         pipe->su.tap = tap;
         pipe->su.tap_cap = RTL_TAP_CAP;
     }
-    uint64_t last_lines = 0;
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
         if (o->observers[q] && o->observers[q]->begin)
             o->observers[q]->begin(o->observers[q]->ctx, pipe);
-    const rtl_observer_t *steps[RENDER_MAX_OBSERVERS]; /* the observers with a step hook, in order */
-    int nsteps = 0;
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
         if (o->observers[q] && o->observers[q]->step)
-            steps[nsteps++] = o->observers[q];
-    while (!rtl_pipe_done(pipe)) {
-        uint64_t adv = rtl_pipe_step(pipe, RTL_CYCLE_CAP - pipe->cycle); /* >= 1: the cap is checked below */
-        if (pipe->su.tap_n)
-            drain_tap(&pipe->su, o);
-        for (int q = 0; q < nsteps; q++)
-            steps[q]->step(steps[q]->ctx, pipe, adv);
-        if (pipe->cycle >= RTL_CYCLE_CAP) {
-            rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
-                             "rtl: frame not finished after %llu cycles (2^36), at scan line %llu of %d: the design "
-                             "is too slow for this frame%s; see su.adders, mem.*, zb.pixels_per_clock, or a smaller "
-                             "--size",
-                             (unsigned long long)pipe->cycle, (unsigned long long)pipe->lo.st.lines, c->height,
-                             c->link_speed != RTL_LINK_NONE ? " (the USB link: link.speed, link.efficiency)" : "");
-            goto done;
-        }
-        /* A frame that has lost a quad or a piece is failed: stop at once
-         * rather than run it to the end (a fine tolerance on a large frame
-         * would take seconds more). */
-        if (pipe->sg.st.overflow || pipe->ps.st.slots_full)
-            break;
-        if (o->progress && pipe->lo.st.lines != last_lines) {
-            last_lines = pipe->lo.st.lines;
-            int step = c->height / 100 > 0 ? c->height / 100 : 1;
-            if (last_lines % (uint64_t)step == 0 || last_lines == (uint64_t)c->height)
-                o->progress(o->progress_ctx, (int)last_lines, c->height);
-        }
-    }
+            r.steps[r.nsteps++] = o->observers[q];
+    char why[256] = "";
+    rtl_run_t rr = rtl_pipe_run(pipe, on_step, &r, why, sizeof why);
+    pipe->su.tap = NULL; /* the buffer goes with this frame */
+    pipe->su.tap_cap = 0;
+    if (rr == RTL_RUN_CAP)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: frame not finished after %llu cycles (sim.cycle_cap), at scan line %llu of %d: the "
+                           "design is too slow for this frame%s; see su.adders, mem.*, zb.pixels_per_clock, or a "
+                           "smaller --size",
+                           (unsigned long long)pipe->cycle, (unsigned long long)pipe->lo.st.lines, c->height,
+                           c->link_speed != RTL_LINK_NONE ? " (the USB link: link.speed, link.efficiency)" : "");
+    if (rr == RTL_RUN_MISMATCH)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: sim.skip = lockstep: skipping and ticking differ: %s",
+                           why);
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
         if (o->observers[q] && o->observers[q]->end)
             o->observers[q]->end(o->observers[q]->ctx, pipe);
+    return PL_OK;
+}
+
+/* The frame and the counters back to the host: depth words to floats,
+ * coverage, the engine's statistics, and a failed frame's reason. */
+static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d)
+{
+    const rtl_config_t *c = &h->cfg;
     rtl_pipe_report(pipe, &st->hw);
     st->has_hw = 1;
     st->hw_cfg = *c;
+    size_t npx = (size_t)c->width * (size_t)c->height;
     /* depth * 2^-frac: a power-of-two scale is exact (as ldexp) for these
      * 32-bit depths, whatever the format. */
     double zscale = ldexp(1.0, -(int)c->z.frac_bits);
@@ -507,10 +469,10 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         memcpy(&raw, &fb->depth[q], sizeof raw);
         fb->depth[q] = fb->mask[q] ? (float)((double)raw * zscale) : 1.0f;
     }
-    depth_raw = 0;
+    const uint16_t *tap_cnt = rtl_pipe_aa_tap(pipe);
     if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
         for (size_t q = 0; q < npx; q++)
-            fb->cov[q] = h.aa > 1 ? (float)s.aa.tap_cnt[q] / (float)(h.aa * h.aa) : (float)(fb->mask[q] != 0);
+            fb->cov[q] = tap_cnt ? (float)tap_cnt[q] / (float)(h->aa * h->aa) : (float)(fb->mask[q] != 0);
     st->splits = st->hw.su.splits;
     st->flat_pieces = st->hw.su.flat;
     st->culled_pieces = st->hw.su.culled + st->hw.ps.dropped;
@@ -522,8 +484,8 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->peak_active = st->hw.sg.max_active;
     st->peak_store = st->hw.ps.max_bucket;
     /* a piece record in patch memory (rtl_piece_bytes: control points in the formats, link) */
-    st->words_per_element = (rtl_piece_bytes(&h.cfg) + 3u) / 4u;
-    st->aa_samples = h.aa > 1 ? (uint64_t)h.aa * (uint64_t)h.aa : 0; /* span_pixels etc. count samples */
+    st->words_per_element = (rtl_piece_bytes(c) + 3u) / 4u;
+    st->aa_samples = h->aa > 1 ? (uint64_t)h->aa * (uint64_t)h->aa : 0; /* span_pixels etc. count samples */
     st->span_pixels = st->hw.zb.pixels_tested;
     st->pixels_written = st->hw.zb.pixels_written;
     if (c->zb_visibility != ZB_VIS_ZBUFFER) { /* zb_vis.h: painted, not depth-tested */
@@ -538,55 +500,93 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     }
     st->covered_pixels = fb_covered(fb);
     if (st->hw.sg.overflow)
-        rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
-                         "rtl: the span generator's table overflowed at scan line %llu of %d (sg.max_active = "
-                         "%d); the frame stops at the first quad dropped: raise sg.max_active or --tolerance "
-                         "(su.flatness_px = %g)",
-                         (unsigned long long)pipe->lo.st.lines, c->height, c->sg_max_active, c->su_flatness_px);
-    else if (st->hw.zb.vis.span_overflow)
-        rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
-                         "rtl: ZB's span buffer overflowed: %llu spans dropped (zb.span_buffer = %d, most on a line "
-                         "%llu); raise zb.span_buffer",
-                         (unsigned long long)st->hw.zb.vis.span_overflow, c->zb_span_buffer,
-                         (unsigned long long)st->hw.zb.vis.max_spans);
-    else if (st->hw.ps.slots_full)
-        rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
-                         "rtl: patch memory full at scan line %llu of %d: the frame stops at the first subpatch "
-                         "lost: raise --tolerance (su.flatness_px = %g) or lower --size",
-                         (unsigned long long)pipe->lo.st.lines, c->height, c->su_flatness_px);
-done:
-    su_hdl_free(hdl);
-    for (int f = 0; f < RTL_NFIFOS; f++)
-        free(s.fifo_buf[f]);
-    free(h.slots);
-    free(s.links);
-    free(s.heads);
-    free(s.bucket_n);
-    free(s.sg_table);
-    for (int b = 0; b < 2; b++) {
-        free(s.lines[b].depth);
-        free(s.lines[b].rgb);
-        free(s.lines[b].cov);
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: the span generator's table overflowed at scan line %llu of %d (sg.max_active = "
+                           "%d); the frame stops at the first quad dropped: raise sg.max_active or --tolerance "
+                           "(su.flatness_px = %g)",
+                           (unsigned long long)pipe->lo.st.lines, c->height, c->sg_max_active, c->su_flatness_px);
+    if (st->hw.zb.vis.span_overflow)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: ZB's span buffer overflowed: %llu spans dropped (zb.span_buffer = %d, most on a "
+                           "line %llu); raise zb.span_buffer",
+                           (unsigned long long)st->hw.zb.vis.span_overflow, c->zb_span_buffer,
+                           (unsigned long long)st->hw.zb.vis.max_spans);
+    if (st->hw.ps.slots_full)
+        return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
+                           "rtl: patch memory full at scan line %llu of %d: the frame stops at the first subpatch "
+                           "lost: raise ps.memory_slots (%d) or --tolerance (su.flatness_px = %g), or lower --size",
+                           (unsigned long long)pipe->lo.st.lines, c->height, c->ps_memory_slots, c->su_flatness_px);
+    return PL_OK;
+}
+
+/* Quantise -> load -> run -> map out. */
+static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
+                      engine_stats_t *st, pl_diag_t *d)
+{
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    host_t h;
+    memset(&h, 0, sizeof h);
+    h.cam = cam;
+    h.st = st;
+    int rc = configure(&h, o, fb, d);
+    if (rc)
+        return rc;
+    rtl_pipe_t *pipe = NULL;
+    su_hdl_t *hdl = NULL; /* sim.su = verilator: the RTL SU in place of su.c */
+    int depth_raw = 0;    /* fb->depth holds LO's raw depth words, not yet floats */
+    if ((rc = quantise_scene(&h, ss, cam, o, st, d)))
+        goto done;
+
+    /* Load: the patch memory, LO's framebuffer and taps, the frame constants.
+     * LO's depth tap writes its 32-bit depth words into fb->depth itself (the
+     * same size), converted to float in place by map_out: no second plane. */
+    _Static_assert(sizeof(float) == sizeof(uint32_t), "fb->depth doubles as the depth tap");
+    rtl_frame_t f;
+    memset(&f, 0, sizeof f);
+    f.slots = h.slots;
+    f.slots_narrow = h.narrow;
+    f.n_host = h.n;
+    f.fb_rgb = fb->rgb;
+    f.tap_depth = (uint32_t *)(void *)fb->depth;
+    f.tap_cov = fb->mask;
+    frame_consts(&h, cam, o, &f, st);
+    /* LO writes every row of fb->rgb, fb->mask (the coverage tap) and fb->depth
+     * once: nothing to clear first (on a failure, done: clears them) */
+    depth_raw = 1;
+    rc = rtl_pipe_create(&h.cfg, &f, &pipe);
+    if (rc) {
+        rc = rc == RTL_E_NOMEM ? pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "rtl: out of memory for the model's storage")
+                               : pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: a block refused the hardware configuration");
+        goto done;
     }
+    if (h.cfg.sim_su) {
+        char why[512];
+        const su_hdl_model_t *hm = su_hdl_find(&pipe->su.cfg, why, sizeof why);
+        if (hm)
+            hdl = su_hdl_attach(&pipe->su, hm, why, sizeof why);
+        if (!hdl) {
+            rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: sim.su=verilator: %s", why);
+            goto done;
+        }
+        pipe->su_ops = &su_hdl_ops;
+        pipe->su_ctx = hdl;
+    }
+    if ((rc = run(pipe, o, d)))
+        goto done;
+    rc = map_out(&h, pipe, fb, st, d);
+    depth_raw = 0;
+done:
     if (depth_raw) { /* failed after LO began: an empty frame, no raw depth words left behind */
+        size_t npx = (size_t)fb->width * (size_t)fb->height;
         memset(fb->rgb, 0, npx * 3);
         memset(fb->mask, 0, npx);
         for (size_t q = 0; q < npx; q++)
             fb->depth[q] = 1.0f;
     }
-    free(s.aa.sdepth);
-    free(s.aa.srgb);
-    free(s.aa.scov);
-    free(s.aa.acc);
-    free(s.aa.cnt);
-    free(s.aa.zmin);
-    free(s.aa.tap_cnt);
-    free(s.zb_vis.spans);
-    free(s.zb_vis.order);
-    free(s.zb_vis.tmp);
-    free(s.zb_vis.mark);
-    free(s.zb_vis.under);
-    free(pipe);
+    su_hdl_free(hdl);
+    rtl_pipe_destroy(pipe);
+    free(h.slots);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
     return rc;

@@ -40,6 +40,7 @@ typedef enum hw_type {
     HW_PROJECTION,  /* rtl_projection_t field, by name */
     HW_SPLIT_FORM,  /* rtl_split_form_t field, by name */
     HW_SIM,      /* int field, a simulator of a block by name: c (the C model) or verilator */
+    HW_SKIP,     /* int field, the clock mode by name: 0, 1 or lockstep (rtl_model/top.h) */
     HW_FIFO,     /* int field, one FIFO's depth: wins over fifo.depth in the same source */
     HW_FIFO_ALL  /* fifo.depth: no field; sets every HW_FIFO not set in the same source */
 } hw_type_t;
@@ -87,6 +88,8 @@ static const hw_key_t hw_keys[] = {
     {"fmt", "overflow", HW_OVERFLOW, OFF(overflow), 0, 0, "what a value outside its format becomes"},
 
     {"ps", "buffer", HW_INT, OFF(ps_buffer), 0, 65536, "patch store on-chip slots for returned subpatches"},
+    {"ps", "memory_slots", HW_INT, OFF(ps_memory_slots), 0, 1048576,
+     "patch-memory slots for returned subpatches, beside the host's patches; a frame that needs more fails"},
 
     {"sg", "max_active", HW_INT, OFF(sg_max_active), 1, 1048576, "span generator active-quad capacity"},
     {"sg", "setup_cycles", HW_INT, OFF(sg_setup_cycles), 1, 100, "cycles per edge set-up in the divider"},
@@ -129,6 +132,11 @@ static const hw_key_t hw_keys[] = {
     /* Which simulator computes a block (docs/hdl.md); not hardware */
     {"sim", "su", HW_SIM, OFF(sim_su), 0, 0,
      "the SU block: c (rtl_model/su.c) or verilator (the RTL hdl/su.sv, in a build with Verilator)"},
+    {"sim", "skip", HW_SKIP, OFF(sim_skip), 0, 0,
+     "1: advance quiet stretches at once; 0: tick every clock; lockstep: both, compared after every step "
+     "(the same frame and counts in all three)"},
+    {"sim", "cycle_cap", HW_U64, OFF(sim_cycle_cap), 1, 1099511627776L,
+     "cycles a frame may take; a frame not done by then fails"},
 
     /* ZB's shader variants (rtl_model/zb_shade.h; read only with --shading phong or blinn) */
     {"shade", "normal_bits", HW_INT, OFF(shade_normal_bits), 6, 20,
@@ -155,6 +163,8 @@ static const char *const projection_names[] = {"exact", "affine", NULL};
 static const char *const split_form_names[] = {"paper", "halves", NULL};
 /* Indexed by rtl_sim_t (sim.*). */
 static const char *const sim_names[] = {"c", "verilator", NULL};
+/* Indexed by sim.skip's value (RTL_SKIP_OFF, RTL_SKIP_ON, RTL_SKIP_LOCKSTEP). */
+static const char *const skip_names[] = {"0", "1", "lockstep", NULL};
 
 /* Rules across keys, checked by hwcfg_check: lhs(c) <= limit. */
 typedef struct hw_rule {
@@ -207,6 +217,7 @@ static const char *const *enum_names(const hw_key_t *k)
     case HW_PROJECTION: return projection_names;
     case HW_SPLIT_FORM: return split_form_names;
     case HW_SIM: return sim_names;
+    case HW_SKIP: return skip_names;
     default: return overflow_names;
     }
 }
@@ -220,7 +231,8 @@ static int enum_get(const hw_key_t *k, const void *p)
     case HW_LINK_FORMAT: return (int)*(const rtl_link_format_t *)p;
     case HW_PROJECTION: return (int)*(const rtl_projection_t *)p;
     case HW_SPLIT_FORM: return (int)*(const rtl_split_form_t *)p;
-    case HW_SIM: return *(const int *)p;
+    case HW_SIM:
+    case HW_SKIP: return *(const int *)p;
     default: return (int)*(const fx_overflow_t *)p;
     }
 }
@@ -233,7 +245,8 @@ static void enum_set(const hw_key_t *k, void *p, int v)
     case HW_LINK_FORMAT: *(rtl_link_format_t *)p = (rtl_link_format_t)v; break;
     case HW_PROJECTION: *(rtl_projection_t *)p = (rtl_projection_t)v; break;
     case HW_SPLIT_FORM: *(rtl_split_form_t *)p = (rtl_split_form_t)v; break;
-    case HW_SIM: *(int *)p = v; break;
+    case HW_SIM:
+    case HW_SKIP: *(int *)p = v; break;
     default: *(fx_overflow_t *)p = (fx_overflow_t)v; break;
     }
 }
@@ -268,6 +281,7 @@ static void key_range(const hw_key_t *k, char *buf, size_t n)
     case HW_PROJECTION:
     case HW_SPLIT_FORM:
     case HW_SIM:
+    case HW_SKIP:
         for (const char *const *p = enum_names(k); *p && used < n; p++)
             used += (size_t)snprintf(buf + used, n - used, "%s%s", p == enum_names(k) ? "" : "|", *p);
         break;
@@ -340,7 +354,8 @@ static void key_value(const rtl_config_t *c, const hw_key_t *k, char *buf, size_
     case HW_LINK_FORMAT:
     case HW_PROJECTION:
     case HW_SPLIT_FORM:
-    case HW_SIM: {
+    case HW_SIM:
+    case HW_SKIP: {
         int v = enum_get(k, p);
         const char *const *names = enum_names(k);
         int count = 0;
@@ -469,7 +484,8 @@ static int key_store(const hw_key_t *k, const char *text, rtl_config_t *cfg, int
     case HW_LINK_FORMAT:
     case HW_PROJECTION:
     case HW_SPLIT_FORM:
-    case HW_SIM: {
+    case HW_SIM:
+    case HW_SKIP: {
         const char *const *names = enum_names(k);
         for (int i = 0; names[i]; i++) {
             if (strcmp(text, names[i]) == 0) {
