@@ -56,6 +56,7 @@ static const spec_t specs[] = {
     {"fmt.attr_bits", K_INT, 4, 16, {0}},
     {"fmt.overflow", K_ENUM, 0, 0, {"saturate", "wrap", NULL, NULL}},
     {"ps.buffer", K_INT, 0, 65536, {0}},
+    {"ps.memory_slots", K_INT, 0, 1048576, {0}},
     {"sg.max_active", K_INT, 1, 1048576, {0}},
     {"sg.setup_cycles", K_INT, 1, 100, {0}},
     {"sg.frac_bits", K_INT, 0, 24, {0}},
@@ -80,6 +81,8 @@ static const spec_t specs[] = {
     {"link.format", K_ENUM, 0, 0, {"rgb565", "rgb888", NULL, NULL}},
     {"link.buffer_bytes", K_INT, 1, 16777216, {0}},
     {"sim.su", K_ENUM, 0, 0, {"c", "verilator", NULL, NULL}},
+    {"sim.skip", K_ENUM, 0, 0, {"0", "1", "lockstep", NULL}},
+    {"sim.cycle_cap", K_INT, 1, 1099511627776LL, {0}},
     {"shade.normal_bits", K_INT, 6, 20, {0}},
     {"shade.rsqrt_bits", K_INT, 4, 12, {0}},
     {"shade.log_bits", K_INT, 2, 12, {0}},
@@ -265,6 +268,9 @@ static void test_defaults(void **state)
     assert_int_equal(c.a.is_signed, 0);
     assert_int_equal(c.overflow, FX_SATURATE);
     assert_int_equal(c.ps_buffer, 64);
+    assert_int_equal(c.ps_memory_slots, 16384);
+    assert_int_equal(c.sim_skip, 1);
+    assert_true(c.sim_cycle_cap == UINT64_C(1) << 36);
     assert_int_equal(c.su_adders, 16);
     assert_int_equal(c.su_stack_depth, 16);
     assert_int_equal(c.su_max_depth, 24);

@@ -5,12 +5,14 @@
  * Keys: clock_hz at the top level (before any section), then
  *   [su]   adders stack_depth max_depth rounding flatness_px shade_cycles
  *   [fmt]  xy_int_bits xy_frac_bits z_bits w_int_bits w_frac_bits attr_bits overflow
- *   [ps]   buffer
+ *   [ps]   buffer memory_slots
  *   [sg]   max_active setup_cycles frac_bits
  *   [zb]   pixels_per_clock setup_cycles
  *   [mem]  bus_bytes latency burst
  *   [fifo] depth (all four FIFOs) and ps_su su_ps su_sg sg_zb (one FIFO each)
  *   [link] speed efficiency format buffer_bytes (the USB link LO feeds)
+ *   [sim]  su skip cycle_cap (how the model runs, not hardware: rtl_model/top.h)
+ *   [shade] normal_bits rsqrt_bits log_bits exp_bits phong_cycles blinn_cycles sg_setup_cycles
  * Key KEY of section S is named "S.KEY" in messages and in --hw-set. Every key,
  * its range, default and meaning is registered once in hwcfg.c; hwcfg_print and
  * hwcfg_write_markdown read that table.
