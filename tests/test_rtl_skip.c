@@ -3,7 +3,11 @@
  * rendered at several configurations (anti-aliasing among them) must give the
  * same rtl_report_t, byte for byte, and the same framebuffer (colour,
  * coverage, depth); also in the visibility modes x-before-z and z-before-x,
- * with and without alpha; and at randomised configurations. */
+ * with and without alpha; and at randomised configurations. sim.skip =
+ * lockstep (rtl_model/top.h) compares the two after every step: at random
+ * configurations drawn from a seed that changes from run to run (printed;
+ * PL_SKIP_SEED=N repeats one), it must find no difference, and it must find
+ * the differences a test plants. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -11,9 +15,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <cmocka.h>
 
 #include "fixture.h"
+#include "runcli.h"
+#include "top.h"
 
 /* Renders with skipping on or off, in visibility mode vis with opacity alpha
  * (docs/visibility.md); returns the engine's status. */
@@ -263,6 +270,336 @@ static void test_random_configs(void **state)
     }
 }
 
+/* ---- sim.skip = lockstep ---- */
+
+static void lockstep_cfg(rtl_config_t *c, int w, int h)
+{
+    rtl_config_default(c);
+    c->width = w;
+    c->height = h;
+    c->su_projection = RTL_PROJ_AFFINE; /* the piece below is in projected x, y, z */
+    c->sim_skip = RTL_SKIP_LOCKSTEP;
+}
+
+/* One host piece in affine screen space: a flat 8 x 8 pixel square at depth
+ * 0.5, at (x0, y0). */
+static void put_square(const rtl_config_t *c, void *slots, int32_t slot, double x0, double y0)
+{
+    rtl_piece_t pc;
+    memset(&pc, 0, sizeof pc);
+    pc.kind = K_ITEM;
+    pc.ztol = fx_from_double(0.01, &c->z, c->overflow, NULL);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            pc.p[i][j][C_X] = fx_from_double(x0 + 8.0 * i / 3.0, &c->xy, c->overflow, NULL);
+            pc.p[i][j][C_Y] = fx_from_double(y0 + 8.0 * j / 3.0, &c->xy, c->overflow, NULL);
+            pc.p[i][j][C_Z] = fx_from_double(0.5, &c->z, c->overflow, NULL);
+        }
+    rtl_slot_put(slots, 0, slot, &pc);
+}
+
+typedef struct fault {
+    int kind;         /* 0 none, 1 a counter of ZB at cycle >= 40, 2 a pixel of the finished frame */
+    int planted;
+    uint64_t steps, max_adv;
+    uint8_t *fb;
+} fault_t;
+
+static int plant(void *ctx, rtl_pipe_t *p, uint64_t adv)
+{
+    fault_t *f = ctx;
+    f->steps++;
+    if (adv > f->max_adv)
+        f->max_adv = adv;
+    if (f->kind == 1 && !f->planted && p->cycle >= 40) {
+        p->zb.st.u.idle++;
+        f->planted = 1;
+    }
+    if (f->kind == 2 && !f->planted && rtl_pipe_done(p)) {
+        f->fb[3 * (12 * 32 + 10)] ^= 0x40; /* inside the square */
+        f->planted = 1;
+    }
+    return 0;
+}
+
+/* Runs the two-square frame in mode skip with fault kind; returns the run's
+ * result and fills *f and why. */
+static rtl_run_t run_squares(int skip, int kind, fault_t *f, char *why, size_t n)
+{
+    rtl_config_t c;
+    lockstep_cfg(&c, 32, 24);
+    c.sim_skip = skip;
+    int64_t ns = rtl_patch_slots(&c, 2);
+    assert_true(ns > 0);
+    void *slots = calloc((size_t)ns, rtl_slot_stride(0));
+    uint8_t *fb = calloc(32 * 24, 3), *cov = calloc(32 * 24, 1);
+    assert_non_null(slots);
+    assert_non_null(fb);
+    assert_non_null(cov);
+    put_square(&c, slots, c.ps_buffer, 6.0, 8.0);
+    put_square(&c, slots, c.ps_buffer + 1, 20.0, 4.0);
+    rtl_frame_t fr;
+    memset(&fr, 0, sizeof fr);
+    fr.slots = slots;
+    fr.n_host = 2;
+    fr.fb_rgb = fb;
+    fr.tap_cov = cov;
+    fr.su.light[2] = 32767; /* towards the viewer */
+    fr.su.refl = fx_from_double(1.0, &c.a, c.overflow, NULL);
+    rtl_pipe_t *p = NULL;
+    assert_int_equal(rtl_pipe_create(&c, &fr, &p), RTL_OK);
+    assert_int_equal(p->skip, skip != RTL_SKIP_OFF);
+    memset(f, 0, sizeof *f);
+    f->kind = kind;
+    f->fb = fb;
+    why[0] = 0;
+    rtl_run_t rr = rtl_pipe_run(p, plant, f, why, n);
+    if (rr == RTL_RUN_DONE) {
+        assert_int_equal(p->cycle >= f->steps, 1);
+        size_t covered = 0;
+        for (size_t k = 0; k < 32 * 24; k++)
+            covered += cov[k] != 0;
+        assert_true(covered >= 100); /* the squares were drawn (two of 64 pixels, one partly off the frame) */
+    }
+    rtl_pipe_destroy(p);
+    free(slots);
+    free(fb);
+    free(cov);
+    return rr;
+}
+
+static void test_lockstep_plants(void **state)
+{
+    (void)state;
+    fault_t f;
+    char why[256];
+    /* No fault: lockstep agrees, and skips (some step advanced > 1 cycle). */
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_true(f.max_adv > 1);
+    /* sim.skip = 0 ticks every clock. */
+    assert_int_equal(run_squares(RTL_SKIP_OFF, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_int_equal(f.max_adv, 1);
+    /* A counter changed on one side is found at the next step. */
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 1, &f, why, sizeof why), RTL_RUN_MISMATCH);
+    assert_true(f.planted);
+    printf("# planted counter: %s\n", why);
+    assert_non_null(strstr(why, "zb's cycle states"));
+    /* A pixel changed after the last step is found at the frame's end. */
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 2, &f, why, sizeof why), RTL_RUN_MISMATCH);
+    assert_true(f.planted);
+    printf("# planted pixel: %s\n", why);
+    assert_non_null(strstr(why, "framebuffers differ"));
+    /* Without lockstep the same faults go unseen (nothing to compare with). */
+    assert_int_equal(run_squares(RTL_SKIP_ON, 1, &f, why, sizeof why), RTL_RUN_DONE);
+}
+
+/* A replaced SU (sim.su) has one instance: lockstep refuses it. */
+static void null_tick(void *ctx) { (void)ctx; }
+static uint64_t null_quiet(const void *ctx) { (void)ctx; return 0; }
+static void null_skip(void *ctx, uint64_t k) { (void)ctx; (void)k; }
+
+static void test_lockstep_refuses_su_ops(void **state)
+{
+    (void)state;
+    static const rtl_su_ops_t ops = {null_tick, null_quiet, null_skip};
+    rtl_config_t c;
+    lockstep_cfg(&c, 16, 8);
+    void *slots = calloc((size_t)rtl_patch_slots(&c, 0), rtl_slot_stride(0));
+    uint8_t fb[16 * 8 * 3];
+    rtl_frame_t fr;
+    memset(&fr, 0, sizeof fr);
+    fr.slots = slots;
+    fr.fb_rgb = fb;
+    rtl_pipe_t *p = NULL;
+    assert_int_equal(rtl_pipe_create(&c, &fr, &p), RTL_OK);
+    p->su_ops = &ops;
+    char why[256] = "";
+    assert_int_equal(rtl_pipe_run(p, NULL, NULL, why, sizeof why), RTL_RUN_MISMATCH);
+    assert_non_null(strstr(why, "sim.su"));
+    assert_int_equal(p->cycle, 0);
+    rtl_pipe_destroy(p);
+    free(slots);
+}
+
+/* rtl_storage_sizes: the patch memory is ps.buffer + n_host +
+ * ps.memory_slots slots, and a count past INT32_MAX is refused. */
+static void test_storage_sizes(void **state)
+{
+    (void)state;
+    rtl_config_t c;
+    rtl_config_default(&c);
+    c.width = 40;
+    c.height = 30;
+    rtl_sizes_t z;
+    assert_int_equal(rtl_storage_sizes(&c, 100, &z), 0);
+    assert_int_equal(z.n_slots, 64 + 100 + 16384);
+    assert_int_equal(z.lines, 30);
+    assert_int_equal(z.line_px, 40);
+    assert_int_equal(z.aa_samples + z.aa_tap + z.vis_spans, 0);
+    uint64_t plain = z.bytes;
+    c.ps_memory_slots = 0;
+    assert_int_equal(rtl_storage_sizes(&c, 100, &z), 0);
+    assert_int_equal(z.n_slots, 164);
+    assert_true(z.bytes < plain); /* fewer links */
+    c.zb_aa_samples = 4;
+    c.zb_visibility = ZB_VIS_X_BEFORE_Z;
+    assert_int_equal(rtl_storage_sizes(&c, 100, &z), 0);
+    assert_int_equal(z.lines, 120);
+    assert_int_equal(z.aa_samples, 160);
+    assert_int_equal(z.aa_tap, 1200);
+    assert_int_equal(z.vis_spans, 1024);
+    c.ps_memory_slots = 1048576;
+    assert_int_equal(rtl_storage_sizes(&c, INT32_MAX - 1000, &z), -1);
+    assert_int_equal(rtl_patch_slots(&c, INT32_MAX - 1000), -1);
+}
+
+/* Random configurations in lockstep: every block's costs, the FIFOs, the bus,
+ * the on-chip stores and the patch memory, both projections and split forms,
+ * back-face culling, the USB link, anti-aliasing, the shader variants and the
+ * visibility modes. The seed changes from run to run (printed). Each frame
+ * must show no difference between skipping and ticking at any step, and the
+ * lockstep frame must be the plain (skipping) frame. */
+static void test_lockstep_random(void **state)
+{
+    (void)state;
+    const char *env = getenv("PL_SKIP_SEED");
+    uint32_t seed = env && *env ? (uint32_t)strtoul(env, NULL, 10) : (uint32_t)time(NULL);
+    printf("# lockstep seed %u (PL_SKIP_SEED=%u repeats it)\n", seed, seed);
+    g_rng = seed;
+    static const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
+    for (int k = 0; k < 10; k++) {
+        rtl_config_t hw;
+        rtl_config_default(&hw);
+        hw.su_adders = rnd(1, 32);
+        hw.su_stack_depth = rnd(1, 16);
+        hw.su_shade_cycles = rnd(1, 8);
+        hw.su_projection = rnd(0, 1) ? RTL_PROJ_AFFINE : RTL_PROJ_EXACT;
+        hw.su_split_form = rnd(0, 1) ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
+        hw.su_cull_backfaces = rnd(0, 3) == 0;
+        hw.su_multipliers = rnd(1, 64);
+        hw.su_div_cycles = rnd(1, 4);
+        hw.ps_buffer = rnd(0, 2) == 0 ? 0 : rnd(1, 128);
+        hw.ps_memory_slots = rnd(0, 3) == 0 ? rnd(16, 256) : 16384; /* small: the frame may fail, alike */
+        hw.mem_latency = rnd(0, 200);
+        hw.mem_burst = rnd(1, 16);
+        hw.mem_bus_bytes = 1 << rnd(1, 5);
+        hw.fifo_ps_su = rnd(1, 8);
+        hw.fifo_su_ps = rnd(1, 8);
+        hw.fifo_su_sg = rnd(1, 8);
+        hw.fifo_sg_zb = rnd(1, 8);
+        hw.sg_setup_cycles = rnd(1, 6);
+        hw.zb_setup_cycles = rnd(1, 6);
+        hw.zb_pixels_per_clock = rnd(1, 6);
+        hw.su_rounding = (fx_round_t)rnd(0, 2);
+        if (rnd(0, 2) == 0) {
+            hw.link_speed = rnd(0, 1) ? RTL_LINK_FULL : RTL_LINK_HIGH;
+            hw.link_format = rnd(0, 1) ? RTL_LINK_RGB888 : RTL_LINK_RGB565;
+            hw.link_buffer_bytes = rnd(64, 2048);
+        }
+        shade_model_t sm = SHADE_GOURAUD;
+        vis_mode_t vis = VIS_ZBUFFER;
+        double alpha = 1.0;
+        int variant = rnd(0, 3);
+        if (variant == 1) {
+            hw.zb_aa_samples = rnd(0, 1) ? 2 : 4;
+            hw.zb_aa_resolve_per_clock = rnd(1, 16);
+        } else if (variant == 2) {
+            sm = rnd(0, 1) ? SHADE_PHONG : SHADE_BLINN;
+            hw.shade_phong_cycles = rnd(1, 6);
+            hw.shade_blinn_cycles = rnd(1, 6);
+            hw.shade_sg_cycles = rnd(0, 3);
+        } else if (variant == 3) {
+            vis = rnd(0, 1) ? VIS_X_BEFORE_Z : VIS_Z_BEFORE_X;
+            alpha = vis == VIS_Z_BEFORE_X && rnd(0, 1) ? 0.5 : 1.0;
+            hw.zb_sort_cycles = rnd(0, 3);
+            hw.zb_test_cycles = rnd(0, 3);
+        }
+        const char *scene = scenes[rnd(0, 2)];
+        int w = 48 + 8 * rnd(0, 8), h = 40 + 8 * rnd(0, 5);
+        printf("# lockstep %d: %s %dx%d adders %d stack %d shade %d %s %s cull %d muls %d div %d ps.buffer %d "
+               "memory_slots %d latency %d burst %d bus %d fifos %d/%d/%d/%d sg %d zb %d ppc %d link %d/%d/%d "
+               "aa %d shading %s visibility %d alpha %g\n",
+               k, scene, w, h, hw.su_adders, hw.su_stack_depth, hw.su_shade_cycles,
+               hw.su_projection == RTL_PROJ_EXACT ? "exact" : "affine",
+               hw.su_split_form == RTL_SPLIT_PAPER ? "paper" : "halves", hw.su_cull_backfaces, hw.su_multipliers,
+               hw.su_div_cycles, hw.ps_buffer, hw.ps_memory_slots, hw.mem_latency, hw.mem_burst, hw.mem_bus_bytes,
+               hw.fifo_ps_su, hw.fifo_su_ps, hw.fifo_su_sg, hw.fifo_sg_zb, hw.sg_setup_cycles, hw.zb_setup_cycles,
+               hw.zb_pixels_per_clock, (int)hw.link_speed, (int)hw.link_format, hw.link_buffer_bytes,
+               hw.zb_aa_samples, shade_model_name(sm), (int)vis, alpha);
+        fixture_t fx;
+        fixture_setup_ex(&fx, scene, w, h, NULL, NULL);
+        framebuffer_t fb[2];
+        engine_stats_t st[2];
+        int rc[2];
+        for (int m = 0; m < 2; m++) {
+            rtl_config_t c = hw;
+            c.sim_skip = m == 0 ? RTL_SKIP_LOCKSTEP : RTL_SKIP_ON;
+            render_opts_t o;
+            fixture_opts(&o, &c, 0, NULL, NULL);
+            o.shading = sm;
+            o.visibility = vis;
+            o.alpha = alpha;
+            rc[m] = fixture_render_opts(&fx, &engine_rtl, &o, &fb[m], &st[m]);
+        }
+        printf("#   status %d, %llu cycles\n", rc[1], (unsigned long long)st[1].hw.cycles_total);
+        assert_int_equal(rc[0], rc[1]); /* a lockstep difference would be an error of its own */
+        if (rc[1] == PL_OK)
+            assert_true(st[1].covered_pixels > 0);
+        assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+        size_t npx = (size_t)w * (size_t)h;
+        assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
+        assert_memory_equal(fb[0].mask, fb[1].mask, npx);
+        assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);
+        fb_free(&fb[0]);
+        fb_free(&fb[1]);
+        fixture_teardown(&fx);
+    }
+}
+
+/* The user's switch: --hw-set sim.skip=0 and =lockstep give the default's
+ * image and cycle count. */
+static void test_cli_sim_skip(void **state)
+{
+    (void)state;
+    char cli[1024], dir[1024];
+    if (runcli_find_cli("test_rtl_skip", cli, sizeof cli))
+        fail();
+    assert_int_equal(fixture_tmpdir("test_rtl_skip", dir, sizeof dir), 0);
+    static const char *const modes[] = {"sim.skip=1", "sim.skip=0", "sim.skip=lockstep"};
+    char png[3][1100], cyc[3][128];
+    for (int m = 0; m < 3; m++) {
+        snprintf(png[m], sizeof png[m], "%s/m%d.png", dir, m);
+        const char *args[] = {"render", "teapot", "--size", "64x48", "-o", png[m], "--hw-set", modes[m], NULL};
+        runcli_result_t r;
+        runcli_capture(&r, cli, args, dir, NULL, 60000);
+        runcli_expect(&r, 0, NULL);
+        const char *hw = strstr(r.out, "hardware: ");
+        assert_non_null(hw);
+        size_t n = strcspn(hw, "=");
+        assert_true(n < sizeof cyc[m]);
+        memcpy(cyc[m], hw, n);
+        cyc[m][n] = 0;
+        printf("# %s: %s\n", modes[m], cyc[m]);
+    }
+    for (int m = 1; m < 3; m++) {
+        assert_string_equal(cyc[m], cyc[0]);
+        FILE *a = fopen(png[0], "rb"), *b = fopen(png[m], "rb");
+        assert_non_null(a);
+        assert_non_null(b);
+        int ca, cb;
+        do {
+            ca = fgetc(a);
+            cb = fgetc(b);
+            assert_int_equal(ca, cb);
+        } while (ca != EOF);
+        fclose(a);
+        fclose(b);
+    }
+    for (int m = 0; m < 3; m++)
+        remove(png[m]);
+    remove(dir);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -271,6 +608,11 @@ int main(void)
         cmocka_unit_test(test_teacup),
         cmocka_unit_test(test_teaspoon),
         cmocka_unit_test(test_random_configs),
+        cmocka_unit_test(test_storage_sizes),
+        cmocka_unit_test(test_lockstep_plants),
+        cmocka_unit_test(test_lockstep_refuses_su_ops),
+        cmocka_unit_test(test_lockstep_random),
+        cmocka_unit_test(test_cli_sim_skip),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
