@@ -9,7 +9,8 @@ extern "C" {
 #include "su_hdl.h"
 }
 
-static int fits(const su_hdl_model_t *m, const rtl_config_t *c)
+// c: an rtl_config_t or SU's su_cfg_t (the same field names)
+template <class Cfg> static int fits(const su_hdl_model_t *m, const Cfg *c)
 {
     return m->adders == c->su_adders && m->xy_int == c->xy.int_bits && m->xy_frac == c->xy.frac_bits &&
            c->xy.is_signed && m->z_bits == c->z.frac_bits && c->z.int_bits == 0 && !c->z.is_signed &&

@@ -3,7 +3,7 @@
 
 #include <string.h>
 
-void su_port_geom(const rtl_config_t *cfg, su_port_geom_t *g)
+void su_port_geom(const su_cfg_t *cfg, su_port_geom_t *g)
 {
     g->xyw = (unsigned)fx_width(&cfg->xy);
     g->zw = (unsigned)fx_width(&cfg->z);

@@ -18,6 +18,7 @@
 #include <stdint.h>
 
 #include "rtl.h"
+#include "su.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -28,7 +29,7 @@ typedef struct su_port_geom {
     unsigned xyw, zw, ww, aw, nw;
 } su_port_geom_t;
 
-void su_port_geom(const rtl_config_t *cfg, su_port_geom_t *g);
+void su_port_geom(const su_cfg_t *cfg, su_port_geom_t *g);
 unsigned su_port_piece_bits(const su_port_geom_t *g);
 unsigned su_port_quad_bits(const su_port_geom_t *g);
 /* w holds (su_port_piece_bits + 31) / 32 words; every bit is written. */

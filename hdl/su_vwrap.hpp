@@ -62,7 +62,7 @@ template <class V> struct su_hdl_impl final : su_hdl {
     {
         s = c;
         su_port_geom(&c->cfg, &g);
-        const rtl_config_t *k = &c->cfg;
+        const su_cfg_t *k = &c->cfg;
         m->cfg_rounding = (CData)k->su_rounding;
         m->cfg_overflow = (CData)(k->overflow == FX_WRAP);
         m->cfg_cull = (CData)k->su_cull_backfaces;
@@ -80,7 +80,7 @@ template <class V> struct su_hdl_impl final : su_hdl {
         uint32_t tw[2] = {(uint32_t)(t > tmax ? tmax : t), (uint32_t)((t > tmax ? tmax : t) >> 32)};
         su_vw::set(m->cfg_tol9, tw);
         test_ops = su_test_adds() + (k->su_cull_backfaces ? su_cull_adds() : 0u);
-        piece_bytes = rtl_piece_bytes(k);
+        piece_bytes = c->piece_bytes; // rtl_piece_bytes of the configuration, from su_init
         m->in_valid = 0;
         m->sg_ready = 0;
         m->ps_ready = 0;

@@ -1,8 +1,11 @@
 /* rtl_config.c - the default design configuration (the values listed in rtl.h
- * and docs/architecture.md). Pure: no host I/O, no allocation. */
+ * and docs/architecture.md), and each block's part of it (rtl_X_cfg: the
+ * fields the block reads, under their rtl_config_t names). Pure: no host I/O,
+ * no allocation. */
 #include <string.h>
 
 #include "rtl.h"
+#include "su.h"
 
 void rtl_config_default(rtl_config_t *c)
 {
@@ -79,4 +82,34 @@ void rtl_config_default(rtl_config_t *c)
     c->sim_su = 0;
     c->sim_skip = 1;
     c->sim_cycle_cap = UINT64_C(1) << 36;
+}
+
+/* ---- each block's part of the configuration (the same field names) ---- */
+
+su_cfg_t rtl_su_cfg(const rtl_config_t *c)
+{
+    su_cfg_t s;
+    memset(&s, 0, sizeof s); /* deterministic padding */
+    s.width = c->width;
+    s.height = c->height;
+    s.xy = c->xy;
+    s.z = c->z;
+    s.w = c->w;
+    s.a = c->a;
+    s.h = c->h;
+    s.overflow = c->overflow;
+    s.su_adders = c->su_adders;
+    s.su_stack_depth = c->su_stack_depth;
+    s.su_max_depth = c->su_max_depth;
+    s.su_rounding = c->su_rounding;
+    s.su_flatness_px = c->su_flatness_px;
+    s.su_shade_cycles = c->su_shade_cycles;
+    s.su_cull_backfaces = c->su_cull_backfaces;
+    s.su_projection = c->su_projection;
+    s.su_split_form = c->su_split_form;
+    s.su_multipliers = c->su_multipliers;
+    s.su_div_cycles = c->su_div_cycles;
+    s.shade_model = c->shade_model;
+    s.shade_normal_bits = c->shade_normal_bits;
+    return s;
 }

@@ -167,7 +167,7 @@ void su_split_curve_form(const fx_t p[4], fx_t q[4], fx_t r[4], fx_round_t rnd, 
  * and writes only control points [k][t][c] (dir 0) or [t][k][c] (dir 1),
  * k = 0..3, and reads all four before writing, so in may alias lo or hi. */
 static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                                const rtl_config_t *cfg, uint64_t *ovf)
+                                const su_cfg_t *cfg, uint64_t *ovf)
 {
     fx_overflow_t ovp = cfg ? cfg->overflow : FX_SATURATE;
     int halves = cfg && cfg->su_split_form == RTL_SPLIT_HALVES;
@@ -206,7 +206,7 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
  * box halves in the split direction (rtl.h): lo 2 u0, hi 2 u0 + 1, ul + 1
  * (v likewise); unsigned, so it wraps beyond 32 levels. */
 static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                            const rtl_config_t *cfg, uint64_t *ovf)
+                            const su_cfg_t *cfg, uint64_t *ovf)
 {
     uint8_t depth = (uint8_t)(in->depth + 1);
     uint32_t u0 = in->u0, v0 = in->v0;
@@ -361,11 +361,11 @@ int su_flat(const rtl_piece_t *p, fx_t tol9, int *dir)
 #define SU_CULL_MULS_EXACT (9u * 10u)
 #define SU_PROJECT_QUOTIENTS 28u
 
-static int is_exact(const rtl_config_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
+static int is_exact(const su_cfg_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
 
 void su_test_ops(const rtl_config_t *c, uint32_t *adds, uint32_t *muls)
 {
-    if (is_exact(c)) {
+    if (c->su_projection == RTL_PROJ_EXACT) {
         *adds = SU_TEST_ADDS_EXACT + (c->su_cull_backfaces ? SU_CULL_ADDS_EXACT : 0u);
         *muls = SU_TEST_MULS_EXACT + (c->su_cull_backfaces ? SU_CULL_MULS_EXACT : 0u);
     } else {
@@ -390,7 +390,7 @@ static inline int cmp_centre(fx_t X, fx_t H, int64_t k, unsigned fx, unsigned fh
 /* The hull decisions of TEST on the projected control points x_i = X_i/H_i,
  * decided by sign(X_i - c H_i) (H_i > 0): the rational piece lies in the hull
  * of its projected control points (positive weights). */
-static void exact_bounds(const rtl_piece_t *p, const rtl_config_t *cfg, int32_t line, int *cull, int *ret)
+static void exact_bounds(const rtl_piece_t *p, const su_cfg_t *cfg, int32_t line, int *cull, int *ret)
 {
     unsigned fx = cfg->xy.frac_bits, fh = cfg->h.frac_bits;
     int all_l = 1, all_r = 1, all_a = 1, all_b = 1, all_below = 1;
@@ -512,18 +512,18 @@ static inline su_i128 abs128(su_i128 v) { return v < 0 ? -v : v; }
         *dir = dm[0] >= dm[1] ? 0 : 1;                                                                       \
     return 0;
 
-static int flat_exact64(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, int *dir)
+static int flat_exact64(const rtl_piece_t *p, const su_cfg_t *cfg, fx_t tol9, int *dir)
 {
     SU_FLAT_EXACT_BODY(int64_t)
 }
 
-static int flat_exact128(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, int *dir)
+static int flat_exact128(const rtl_piece_t *p, const su_cfg_t *cfg, fx_t tol9, int *dir)
 {
     SU_FLAT_EXACT_BODY(su_i128)
 }
 #undef SU_FLAT_EXACT_BODY
 
-static int flat_exact(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, int *dir)
+static int flat_exact(const rtl_piece_t *p, const su_cfg_t *cfg, fx_t tol9, int *dir)
 {
     if (fx_width(&cfg->xy) + fx_width(&cfg->h) <= 56)
         return flat_exact64(p, cfg, tol9, dir);
@@ -532,7 +532,8 @@ static int flat_exact(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, 
 
 int su_flat_exact(const rtl_piece_t *p, const rtl_config_t *cfg, int *dir)
 {
-    return flat_exact(p, cfg, 9 * (fx_t)llround(ldexp(cfg->su_flatness_px, cfg->xy.frac_bits)), dir);
+    su_cfg_t sc = rtl_su_cfg(cfg);
+    return flat_exact(p, &sc, 9 * (fx_t)llround(ldexp(cfg->su_flatness_px, cfg->xy.frac_bits)), dir);
 }
 
 /* The back-face test of su.h on the projected control net, signs exact:
@@ -557,13 +558,13 @@ int su_backfacing_exact(const rtl_piece_t *p)
 
 /* x = X / H (fx fraction bits) and zs = 1 - n'/H (z format), rounded to
  * nearest (ties away from zero) by the divider; H < 1 LSB divides as 1. */
-static fx_t div_xy(fx_t X, fx_t H, const rtl_config_t *cfg, uint64_t *ovf)
+static fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf)
 {
     fx_t d = H > 0 ? H : 1;
     return fx_fit(fx_div_round(mul2k((su_i128)X, cfg->h.frac_bits), d), &cfg->xy, cfg->overflow, ovf);
 }
 
-static fx_t div_zs(fx_t hn, fx_t H, const rtl_config_t *cfg)
+static fx_t div_zs(fx_t hn, fx_t H, const su_cfg_t *cfg)
 {
     fx_t d = H > 0 ? H : 1;
     fx_t zs = fx_one(&cfg->z) - fx_div_round(mul2k((su_i128)hn, cfg->z.frac_bits), d);
@@ -651,10 +652,11 @@ static void su__unit_normal(const fx_t n[3], int nb, fx_t out[3])
 
 fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg)
 {
-    return su_shade_corner_n(p, ci, cj, k, cfg, NULL);
+    su_cfg_t sc = rtl_su_cfg(cfg);
+    return su_shade_corner_n(p, ci, cj, k, &sc, NULL);
 }
 
-fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg,
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
                        fx_t nout[3])
 {
     if (nout)
@@ -754,7 +756,7 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
 
 static uint32_t ceil_div(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
 
-static fx_t tol9_of(const rtl_config_t *c)
+static fx_t tol9_of(const su_cfg_t *c)
 {
     return 9 * (fx_t)llround(ldexp(c->su_flatness_px, c->xy.frac_bits));
 }
@@ -795,18 +797,19 @@ int su_init(su_t *s, const rtl_config_t *cfg, fifo_t *in, fifo_t *out_sg, fifo_t
     if (!(cfg->su_flatness_px >= 0.0) || !(ldexp(cfg->su_flatness_px, cfg->xy.frac_bits) < ldexp(1.0, 50)))
         return -1;
     memset(s, 0, sizeof *s);
-    s->cfg = *cfg;
+    s->cfg = rtl_su_cfg(cfg);
+    s->piece_bytes = rtl_piece_bytes(cfg);
     s->in = in;
     s->out_sg = out_sg;
     s->out_ps = out_ps;
     s->mem = mem;
-    s->tol9 = tol9_of(cfg);
+    s->tol9 = tol9_of(&s->cfg);
     su_test_ops(cfg, &s->test_adds, &s->test_muls);
     s->test_cycles = ceil_div(s->test_adds, (uint32_t)cfg->su_adders) +
                      (s->test_muls ? ceil_div(s->test_muls, (uint32_t)cfg->su_multipliers) : 0u);
     {
         uint32_t pq = SU_PROJECT_QUOTIENTS * (uint32_t)cfg->su_div_cycles, sh = 4u * (uint32_t)cfg->su_shade_cycles;
-        s->project_extra = is_exact(cfg) && pq > sh ? pq - sh : 0u;
+        s->project_extra = is_exact(&s->cfg) && pq > sh ? pq - sh : 0u;
     }
     su_reset(s);
     return 0;
@@ -963,7 +966,7 @@ static void finish_split(su_t *s)
     s->phase = SU_P_SPILL;
     s->countdown = 0; /* 0: request not issued yet */
     if (!mem_busy(s->mem, MEM_SPILL)) {
-        mem_request(s->mem, MEM_SPILL, rtl_piece_bytes(&s->cfg), 1);
+        mem_request(s->mem, MEM_SPILL, s->piece_bytes, 1);
         s->countdown = 1;
     }
 }
@@ -1009,7 +1012,7 @@ static unit_state_t dispatch(su_t *s)
         s->phase = SU_P_FILL;
         s->countdown = 0;
         if (!mem_busy(s->mem, MEM_SPILL)) {
-            mem_request(s->mem, MEM_SPILL, rtl_piece_bytes(&s->cfg), 0);
+            mem_request(s->mem, MEM_SPILL, s->piece_bytes, 0);
             s->countdown = 1;
         }
         return U_STALL_IN;
@@ -1034,7 +1037,7 @@ static int mem_wait(su_t *s, int is_write)
 {
     if (s->countdown == 0) {
         if (!mem_busy(s->mem, MEM_SPILL)) {
-            mem_request(s->mem, MEM_SPILL, rtl_piece_bytes(&s->cfg), is_write);
+            mem_request(s->mem, MEM_SPILL, s->piece_bytes, is_write);
             s->countdown = 1;
         }
         return 0;

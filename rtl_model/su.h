@@ -112,14 +112,32 @@ typedef struct su_consts {
 typedef enum su_phase { SU_P_IDLE = 0, SU_P_TEST, SU_P_SPLIT, SU_P_SHADE, SU_P_OUT_SG, SU_P_OUT_PS,
                         SU_P_SPILL, SU_P_FILL, SU_P_EOL_SG, SU_P_EOL_PS, SU_P_PROJECT } su_phase_t;
 
+/* The design keys SU reads, with rtl_config_t's names (rtl_su_cfg fills it;
+ * the sample grid with anti-aliasing, pipeline.h). */
+typedef struct su_cfg {
+    int width, height;
+    fx_fmt_t xy, z, w, a, h;
+    fx_overflow_t overflow;
+    int su_adders, su_stack_depth, su_max_depth;
+    fx_round_t su_rounding;
+    double su_flatness_px;
+    int su_shade_cycles, su_cull_backfaces;
+    rtl_projection_t su_projection;
+    rtl_split_form_t su_split_form;
+    int su_multipliers, su_div_cycles;
+    int shade_model, shade_normal_bits;
+} su_cfg_t;
+su_cfg_t rtl_su_cfg(const rtl_config_t *c); /* rtl_config.c */
+
 typedef struct su {
-    rtl_config_t cfg;
+    su_cfg_t cfg;
     su_consts_t k;
     fifo_t *in, *out_sg, *out_ps;
     mem_t *mem;
     fx_t tol9;            /* T of the flatness test (su.h), from cfg at su_init */
     uint32_t test_adds, test_muls, test_cycles; /* TEST's operations and cycles, from cfg */
     uint32_t project_extra; /* exact: PROJECT cycles beyond SHADE's, from cfg */
+    uint32_t piece_bytes; /* rtl_piece_bytes(cfg): a stack entry in memory */
     /* registers */
     int32_t line;         /* current scan line */
     su_phase_t phase;
@@ -144,7 +162,8 @@ typedef struct su {
     uint64_t tap_lost;
 } su_t;
 
-/* Returns 0, or -1 if the configuration is out of range for this block. */
+/* Reads rtl_su_cfg(cfg). Returns 0, or -1 if the configuration is out of
+ * range for this block. */
 int su_init(su_t *s, const rtl_config_t *cfg, fifo_t *in, fifo_t *out_sg, fifo_t *out_ps, mem_t *mem);
 void su_reset(su_t *s);
 void su_tick(su_t *s);
@@ -180,7 +199,7 @@ fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
 /* The same, and when nout != NULL the corner's unit normal (oriented to the
  * eye; 0 when degenerate) at cfg->shade_normal_bits fraction bits, for ZB's
  * Phong and Blinn variants (zb_shade.h). */
-fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const rtl_config_t *cfg,
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
                        fx_t nout[3]);
 /* Bytes of one piece in memory (stack spill, patch memory); the validation
  * sideband (rtl.h) is not counted. */

@@ -94,7 +94,7 @@ typedef struct cap {
 static void cap_begin(void *ctx, const rtl_pipe_t *p)
 {
     cap_t *c = ctx;
-    c->cfg = p->su.cfg;
+    aa_sample_config(&p->cfg, &c->cfg); /* SU's configuration: the sample grid */
     c->k = p->su.k;
     c->seen = 0;
 }

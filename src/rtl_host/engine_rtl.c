@@ -230,8 +230,9 @@ static int guard(host_t *h, const spatch_t *p, int depth)
 
 /* Hands the quads SU sent since the last call to o->on_piece, in pixels and
  * zs (fixed point to double is exact: a power-of-two scale of < 2^48). */
-static void drain_tap(su_t *su, const render_opts_t *o)
+static void drain_tap(rtl_pipe_t *p, const render_opts_t *o)
 {
+    su_t *su = &p->su;
     for (uint32_t n = 0; n < su->tap_n; n++) {
         const rtl_quad_t *q = &su->tap[n];
         piece_rec_t r;
@@ -241,7 +242,7 @@ static void drain_tap(su_t *su, const render_opts_t *o)
         r.v0 = q->v0;
         r.ul = q->ul;
         r.vl = q->vl;
-        double sc = aa_n(&su->cfg); /* anti-aliasing: sample coordinates to pixels (exact) */
+        double sc = aa_n(&p->cfg); /* anti-aliasing: sample coordinates to pixels (exact) */
         for (int k = 0; k < 4; k++) {
             r.x[k] = fx_to_double(q->x[k], &su->cfg.xy) / sc;
             r.y[k] = fx_to_double(q->y[k], &su->cfg.xy) / sc;
@@ -399,7 +400,7 @@ static int on_step(void *ctx, rtl_pipe_t *p, uint64_t adv)
 {
     run_ctx_t *r = ctx;
     if (p->su.tap_n)
-        drain_tap(&p->su, r->o);
+        drain_tap(p, r->o);
     for (int q = 0; q < r->nsteps; q++)
         r->steps[q]->step(r->steps[q]->ctx, p, adv);
     if (p->cycle >= p->cfg.sim_cycle_cap || p->sg.st.overflow || p->ps.st.slots_full) /* the run stops here */
@@ -562,7 +563,9 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     }
     if (h.cfg.sim_su) {
         char why[512];
-        const su_hdl_model_t *hm = su_hdl_find(&pipe->su.cfg, why, sizeof why);
+        rtl_config_t sc; /* SU's configuration: the sample grid (rtl_model/aa.h) */
+        aa_sample_config(&pipe->cfg, &sc);
+        const su_hdl_model_t *hm = su_hdl_find(&sc, why, sizeof why);
         if (hm)
             hdl = su_hdl_attach(&pipe->su, hm, why, sizeof why);
         if (!hdl) {
