@@ -28,7 +28,7 @@ int lo_init(lo_t *l, const rtl_config_t *cfg, mem_t *mem, uint8_t *fb_rgb, uint3
     if (fx_width(&cfg->z) > 32) /* depth words are 32 bits */
         return -1;
     memset(l, 0, sizeof *l);
-    l->cfg = *cfg;
+    l->cfg = rtl_lo_cfg(cfg);
     l->mem = mem;
     l->fb_rgb = fb_rgb;
     l->tap_depth = tap_depth;

@@ -27,6 +27,14 @@
 struct zb_line;
 struct link;
 
+/* The design keys LO reads, with rtl_config_t's names (rtl_lo_cfg fills it;
+ * the pixel frame). */
+typedef struct lo_cfg {
+    int width, height;
+    fx_fmt_t z;
+} lo_cfg_t;
+lo_cfg_t rtl_lo_cfg(const rtl_config_t *c); /* rtl_config.c */
+
 typedef struct lo_stats {
     unit_stats_t u;
     uint64_t lines, bytes;
@@ -34,7 +42,7 @@ typedef struct lo_stats {
 } lo_stats_t;
 
 typedef struct lo {
-    rtl_config_t cfg;
+    lo_cfg_t cfg;
     mem_t *mem;
     uint8_t *fb_rgb;       /* W * H * 3: the framebuffer in modelled memory (caller-owned) */
     uint32_t *tap_depth;   /* W * H or NULL: debug tap of the depth lines */

@@ -78,7 +78,7 @@ static uint32_t bytes_of(int bits) { return (uint32_t)(bits + 7) / 8; }
  * charged for them. */
 __extension__ typedef __int128 ps_i128;
 
-static int32_t top_line_exact(const rtl_config_t *cfg, const rtl_piece_t *pc)
+static int32_t top_line_exact(const ps_cfg_t *cfg, const rtl_piece_t *pc)
 {
     int k = 0;
     for (int n = 1; n < 16; n++) {
@@ -97,7 +97,7 @@ static int32_t top_line_exact(const rtl_config_t *cfg, const rtl_piece_t *pc)
     return line > INT32_MAX ? INT32_MAX : (int32_t)line;
 }
 
-int32_t ps_top_line(const rtl_config_t *cfg, const rtl_piece_t *pc)
+static int32_t top_line(const ps_cfg_t *cfg, const rtl_piece_t *pc)
 {
     if (cfg->su_projection == RTL_PROJ_EXACT)
         return top_line_exact(cfg, pc);
@@ -115,13 +115,19 @@ int32_t ps_top_line(const rtl_config_t *cfg, const rtl_piece_t *pc)
     return line > INT32_MAX ? INT32_MAX : (int32_t)line;
 }
 
+int32_t ps_top_line(const rtl_config_t *cfg, const rtl_piece_t *pc)
+{
+    ps_cfg_t c = rtl_ps_cfg(cfg);
+    return top_line(&c, pc);
+}
+
 int ps_init(ps_t *p, const rtl_config_t *cfg, fifo_t *out, fifo_t *in, mem_t *mem, void *slot, int slot_narrow,
             int32_t *link, int32_t n_slots, int32_t *head, uint32_t *bucket_n, int32_t n_host)
 {
     memset(p, 0, sizeof *p);
     if (cfg->ps_buffer < 0 || cfg->height < 1 || n_host < 0 || n_slots < cfg->ps_buffer + n_host)
         return -1;
-    p->cfg = *cfg;
+    p->cfg = rtl_ps_cfg(cfg);
     p->out = out;
     p->in = in;
     p->mem = mem;
@@ -212,7 +218,7 @@ static void finish_op(ps_t *p)
         int32_t s = p->free_mem;
         p->free_mem = p->link[s];
         rtl_slot_put(p->slot, p->slot_narrow, s, &p->back);
-        link_in(p, s, ps_top_line(&p->cfg, &p->back));
+        link_in(p, s, top_line(&p->cfg, &p->back));
         p->st.written_back++;
         p->have_back = 0;
         break;
@@ -266,7 +272,7 @@ void ps_tick(ps_t *p)
             rtl_piece_t pc;
             fifo_pop(p->in, &pc);
             rtl_slot_put(p->slot, p->slot_narrow, s, &pc);
-            link_in(p, s, ps_top_line(&p->cfg, &pc));
+            link_in(p, s, top_line(&p->cfg, &pc));
             p->st.onchip_inserts++;
         } else if (p->free_mem >= 0) {
             fifo_pop(p->in, &p->back);
@@ -300,7 +306,7 @@ void ps_tick(ps_t *p)
             int32_t s = p->cfg.ps_buffer + p->sort_idx;
             rtl_piece_t pc;
             rtl_slot_get(p->slot, p->slot_narrow, s, &pc);
-            p->sort_line = ps_top_line(&p->cfg, &pc);
+            p->sort_line = top_line(&p->cfg, &pc);
             if (p->sort_line >= p->cfg.height) {
                 p->st.dropped++;
                 p->sort_idx++;

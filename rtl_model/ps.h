@@ -42,8 +42,18 @@ typedef struct ps_stats {
 
 typedef enum ps_phase { PS_P_SORT = 0, PS_P_EMIT, PS_P_WAIT, PS_P_DONE } ps_phase_t;
 
+/* The design keys PS reads, with rtl_config_t's names (rtl_ps_cfg fills it;
+ * the sample grid with anti-aliasing). */
+typedef struct ps_cfg {
+    int height;
+    fx_fmt_t xy, h;
+    int ps_buffer;
+    rtl_projection_t su_projection;
+} ps_cfg_t;
+ps_cfg_t rtl_ps_cfg(const rtl_config_t *c); /* rtl_config.c */
+
 typedef struct ps {
-    rtl_config_t cfg;
+    ps_cfg_t cfg;
     fifo_t *out, *in;
     mem_t *mem;
     /* caller-owned storage */

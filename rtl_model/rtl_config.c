@@ -5,6 +5,9 @@
 #include <string.h>
 
 #include "rtl.h"
+#include "lo.h"
+#include "ps.h"
+#include "sg.h"
 #include "su.h"
 
 void rtl_config_default(rtl_config_t *c)
@@ -111,5 +114,45 @@ su_cfg_t rtl_su_cfg(const rtl_config_t *c)
     s.su_div_cycles = c->su_div_cycles;
     s.shade_model = c->shade_model;
     s.shade_normal_bits = c->shade_normal_bits;
+    return s;
+}
+
+ps_cfg_t rtl_ps_cfg(const rtl_config_t *c)
+{
+    ps_cfg_t s;
+    memset(&s, 0, sizeof s);
+    s.height = c->height;
+    s.xy = c->xy;
+    s.h = c->h;
+    s.ps_buffer = c->ps_buffer;
+    s.su_projection = c->su_projection;
+    return s;
+}
+
+lo_cfg_t rtl_lo_cfg(const rtl_config_t *c)
+{
+    lo_cfg_t s;
+    memset(&s, 0, sizeof s);
+    s.width = c->width;
+    s.height = c->height;
+    s.z = c->z;
+    return s;
+}
+
+sg_cfg_t rtl_sg_cfg(const rtl_config_t *c)
+{
+    sg_cfg_t s;
+    memset(&s, 0, sizeof s);
+    s.width = c->width;
+    s.height = c->height;
+    s.xy = c->xy;
+    s.z = c->z;
+    s.a = c->a;
+    s.sg_max_active = c->sg_max_active;
+    s.sg_setup_cycles = c->sg_setup_cycles;
+    s.sg_frac_bits = c->sg_frac_bits;
+    s.shade_model = c->shade_model;
+    s.shade_normal_bits = c->shade_normal_bits;
+    s.shade_sg_cycles = c->shade_sg_cycles;
     return s;
 }

@@ -32,7 +32,7 @@ fx_t sg_div(sg_i128 n, fx_t d) { return fx_div_round(n, d); }
 
 static int sg__sign(sg__i128 v) { return (v > 0) - (v < 0); }
 
-void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
+static void sg__setup(const sg_cfg_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
 {
     unsigned f = cfg->xy.frac_bits, e = (unsigned)cfg->sg_frac_bits;
     fx_t pe = (fx_t)1 << e;        /* one raw unit in E extra fraction bits */
@@ -123,7 +123,7 @@ typedef struct sg__xing {
     const fx_t *n; /* the edge's normal (shader variants) */
 } sg__xing_t;
 
-int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t out[4])
+static int sg__spans(const sg_cfg_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t out[4])
 {
     (void)cfg;
     sg__xing_t xs[4];
@@ -167,6 +167,18 @@ int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t
 
 static int sg__fmt_fits(const fx_fmt_t *f, int xy_frac, int e) { return fx_width(f) + xy_frac + e <= 62; }
 
+void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
+{
+    sg_cfg_t c = rtl_sg_cfg(cfg);
+    sg__setup(&c, q, out);
+}
+
+int sg_spans(const rtl_config_t *cfg, const sg_entry_t *e, int32_t j, rtl_span_t out[4])
+{
+    sg_cfg_t c = rtl_sg_cfg(cfg);
+    return sg__spans(&c, e, j, out);
+}
+
 int sg_init(sg_t *g, const rtl_config_t *cfg, fifo_t *in, fifo_t *out, sg_entry_t *table)
 {
     if (!g || !cfg || !in || !out || !table)
@@ -187,7 +199,8 @@ int sg_init(sg_t *g, const rtl_config_t *cfg, fifo_t *in, fifo_t *out, sg_entry_
                                   cfg->shade_sg_cycles < 0 || cfg->shade_sg_cycles > 100))
         return -1;
     memset(g, 0, sizeof *g);
-    g->cfg = *cfg;
+    g->cfg = rtl_sg_cfg(cfg);
+    g->shade_extra = zbs_sg_extra_cycles(cfg);
     g->in = in;
     g->out = out;
     g->table = table;
@@ -255,7 +268,7 @@ static unit_state_t sg__scan(sg_t *g)
     }
     sg_entry_t *en = &g->table[g->scan_idx];
     if (g->n_pend < 0) { /* first cycle on this entry */
-        g->n_pend = sg_spans(&g->cfg, en, g->line, g->pend);
+        g->n_pend = sg__spans(&g->cfg, en, g->line, g->pend);
         g->i_pend = 0;
     }
     if (g->i_pend < g->n_pend) {
@@ -312,10 +325,10 @@ void sg_tick(sg_t *g)
          * table full the edges are still set up (and counted), then dropped. */
         sg_entry_t spare;
         sg_entry_t *en = g->n_active < g->cfg.sg_max_active ? &g->table[g->n_active] : &spare;
-        sg_setup(&g->cfg, &q, en);
+        sg__setup(&g->cfg, &q, en);
         for (int k = 0; k < 4; k++)
             g->st.edges_setup += (uint64_t)(en->e[k].j1 >= en->e[k].j0);
-        g->countdown = 4u * (uint32_t)(g->cfg.sg_setup_cycles + zbs_sg_extra_cycles(&g->cfg)) - 1u;
+        g->countdown = 4u * (uint32_t)(g->cfg.sg_setup_cycles + g->shade_extra) - 1u;
         g->phase = SG_P_SETUP;
         if (g->countdown == 0)
             sg__insert(g);

@@ -66,11 +66,22 @@ typedef struct sg_stats {
 
 typedef enum sg_phase { SG_P_IDLE = 0, SG_P_SETUP, SG_P_SCAN, SG_P_EOL } sg_phase_t;
 
+/* The design keys SG reads, with rtl_config_t's names (rtl_sg_cfg fills it;
+ * the sample grid with anti-aliasing). */
+typedef struct sg_cfg {
+    int width, height;
+    fx_fmt_t xy, z, a;
+    int sg_max_active, sg_setup_cycles, sg_frac_bits;
+    int shade_model, shade_normal_bits, shade_sg_cycles;
+} sg_cfg_t;
+sg_cfg_t rtl_sg_cfg(const rtl_config_t *c); /* rtl_config.c */
+
 typedef struct sg {
-    rtl_config_t cfg;
+    sg_cfg_t cfg;
     fifo_t *in, *out;
     sg_entry_t *table;    /* caller-owned, cfg.sg_max_active entries */
     int n_active;
+    int shade_extra;      /* zbs_sg_extra_cycles(cfg): the shader variant's cycles per edge */
     /* registers */
     sg_phase_t phase;
     uint32_t countdown;
@@ -88,7 +99,8 @@ void sg_tick(sg_t *g);
 uint64_t sg_quiet(const sg_t *g);
 void sg_skip(sg_t *g, uint64_t k);
 
-/* Set up an entry from a quad (what SETUP computes); exposed for tests. */
+/* Set up an entry from a quad (what SETUP computes); exposed for tests (they
+ * and sg_spans read rtl_sg_cfg(cfg)). */
 void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out);
 /* Spans of entry on line j (up to 4 crossings, so at most 3 spans: 2 unless the
  * cover reorders crossings), without stepping. Returns the span count. */
