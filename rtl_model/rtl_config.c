@@ -9,6 +9,7 @@
 #include "ps.h"
 #include "sg.h"
 #include "su.h"
+#include "zb.h"
 
 void rtl_config_default(rtl_config_t *c)
 {
@@ -154,5 +155,30 @@ sg_cfg_t rtl_sg_cfg(const rtl_config_t *c)
     s.shade_model = c->shade_model;
     s.shade_normal_bits = c->shade_normal_bits;
     s.shade_sg_cycles = c->shade_sg_cycles;
+    return s;
+}
+
+zb_cfg_t rtl_zb_cfg(const rtl_config_t *c)
+{
+    zb_cfg_t s;
+    memset(&s, 0, sizeof s);
+    s.width = c->width;
+    s.height = c->height;
+    s.xy = c->xy;
+    s.z = c->z;
+    s.a = c->a;
+    s.sg_frac_bits = c->sg_frac_bits;
+    s.zb_pixels_per_clock = c->zb_pixels_per_clock;
+    s.zb_setup_cycles = c->zb_setup_cycles;
+    memcpy(s.colour, c->colour, sizeof s.colour);
+    s.zb_aa_samples = c->zb_aa_samples;
+    s.zb_aa_resolve_per_clock = c->zb_aa_resolve_per_clock;
+    s.zb_visibility = c->zb_visibility;
+    s.zb_alpha = c->zb_alpha;
+    s.zb_span_buffer = c->zb_span_buffer;
+    s.zb_sort_cycles = c->zb_sort_cycles;
+    s.zb_test_cycles = c->zb_test_cycles;
+    s.zb_merge_depth = c->zb_merge_depth;
+    s.shade_model = c->shade_model;
     return s;
 }

@@ -22,7 +22,7 @@
 #define ZB__MAX_DIM 16384
 
 /* Clears the first w entries (the pixel width: cfg->width / N with AA). */
-static void zb__clear(const rtl_config_t *cfg, zb_line_t *b, int w)
+static void zb__clear(const zb_cfg_t *cfg, zb_line_t *b, int w)
 {
     uint32_t far = (uint32_t)fx_max(&cfg->z);
     for (int i = 0; i < w; i++)
@@ -61,7 +61,9 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
     memset(z, 0, sizeof *z);
     if (zbs_init(&z->sh, cfg)) /* the shade.* keys and the tables */
         return -1;
-    z->cfg = *cfg;
+    z->cfg = rtl_zb_cfg(cfg);
+    z->shade_cpp = zbs_cycles_per_pixel(cfg);
+    z->vis_entry_bits = zb_vis_entry_bits(cfg);
     z->in = in;
     z->lo = lo;
     z->buf[0] = buf0;
@@ -109,7 +111,7 @@ void zb_reset(zb_t *z)
     memset(&z->st, 0, sizeof z->st);
     z->st.vis.span_buffer_bytes = z->cfg.zb_visibility == ZB_VIS_ZBUFFER
                                       ? 0
-                                      : ((uint64_t)z->cfg.zb_span_buffer * (uint64_t)zb_vis_entry_bits(&z->cfg) + 7) / 8;
+                                      : ((uint64_t)z->cfg.zb_span_buffer * (uint64_t)z->vis_entry_bits + 7) / 8;
 }
 
 /* Span set-up: pixel range and the interpolators at the first pixel centre. */
@@ -139,7 +141,7 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     z->z = s->zl + fx_div_round(dzv * off2, 2 * w);
     z->a = s->al + fx_div_round(dav * off2, 2 * w);
     /* the pixel loop's length, and the variant's interpolators. */
-    uint64_t n = (uint64_t)(i1 - i0 + 1), C = (uint64_t)zbs_cycles_per_pixel(&z->cfg);
+    uint64_t n = (uint64_t)(i1 - i0 + 1), C = (uint64_t)z->shade_cpp;
     uint64_t P = (uint64_t)z->cfg.zb_pixels_per_clock;
     z->i0 = (int32_t)i0;
     z->pt = 0;
@@ -182,7 +184,7 @@ static fx_t zb__shade(zb_t *z)
 static int32_t zb__pixels_after(const zb_t *z, uint64_t t)
 {
     uint64_t n = (uint64_t)((int64_t)z->i1 - z->i0 + 1);
-    uint64_t m = t * (uint64_t)z->cfg.zb_pixels_per_clock / (uint64_t)zbs_cycles_per_pixel(&z->cfg);
+    uint64_t m = t * (uint64_t)z->cfg.zb_pixels_per_clock / (uint64_t)z->shade_cpp;
     return z->i0 + (int32_t)(m < n ? m : n);
 }
 

@@ -58,8 +58,25 @@ typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF,
                         ZB_P_AA_RESOLVE, /* anti-aliasing: the sub-line resolve (aa.h) */
                         ZB_P_RESOLVE     /* visibility modes: the line's resolve (zb_vis.h) */ } zb_phase_t;
 
+/* The design keys ZB (with its shader variant, anti-aliasing unit and
+ * visibility modes) reads, with rtl_config_t's names (rtl_zb_cfg fills it;
+ * the sample grid with anti-aliasing). */
+typedef struct zb_cfg {
+    int width, height;
+    fx_fmt_t xy, z, a;
+    int sg_frac_bits;
+    int zb_pixels_per_clock, zb_setup_cycles;
+    uint8_t colour[3];
+    int zb_aa_samples, zb_aa_resolve_per_clock;
+    int zb_visibility;
+    uint32_t zb_alpha;
+    int zb_span_buffer, zb_sort_cycles, zb_test_cycles, zb_merge_depth;
+    int shade_model;
+} zb_cfg_t;
+zb_cfg_t rtl_zb_cfg(const rtl_config_t *c); /* rtl_config.c */
+
 typedef struct zb {
-    rtl_config_t cfg;
+    zb_cfg_t cfg;
     fifo_t *in;
     lo_t *lo;
     zb_line_t buf[2];  /* caller-owned storage; cleared by zb_reset */
@@ -72,6 +89,7 @@ typedef struct zb {
     int32_t line;      /* line of the handoff */
     /* shader variants (zb_shade.h) */
     zbs_t sh;          /* tables and frame constants */
+    int shade_cpp;     /* zbs_cycles_per_pixel(cfg): cycles a pixel occupies, from zb_init */
     int32_t i0;        /* first pixel of the span */
     uint32_t pt, pT;   /* pixel-loop cycles done, and in all: ceil(n * C / P) */
     fx_t n[3], dn[3];  /* normal, shade.normal_bits + sg.frac_bits fraction bits */
@@ -82,6 +100,7 @@ typedef struct zb {
     /* visibility modes (zb_vis.h): the span buffer, caller-owned, and its fill */
     zb_vis_store_t vis;
     int32_t vis_n;
+    int vis_entry_bits; /* zb_vis_entry_bits(cfg), from zb_init */
     zb_stats_t st;
 } zb_t;
 

@@ -39,7 +39,7 @@ int zb_vis_check(const rtl_config_t *cfg)
     return 0;
 }
 
-void zb_vis_push(const rtl_config_t *cfg, zb_vis_store_t *s, int32_t *n, zb_vis_stats_t *st, int32_t i0,
+void zb_vis_push(const zb_cfg_t *cfg, zb_vis_store_t *s, int32_t *n, zb_vis_stats_t *st, int32_t i0,
                  int32_t i1, fx_t z0, fx_t dz, fx_t a0, fx_t da)
 {
     if (i1 < i0)
@@ -95,7 +95,7 @@ static int32_t zv__min(int32_t a, int32_t b) { return a < b ? a : b; }
 static int32_t zv__max(int32_t a, int32_t b) { return a > b ? a : b; }
 
 typedef struct zv__ctx {
-    const rtl_config_t *cfg;
+    const zb_cfg_t *cfg;
     unsigned e;
     fx_t far;     /* the cleared depth, 2^z_bits - 1: zq must be below it */
     fx_i128 zfar; /* far << e: z < zfar <=> zq < far */
@@ -144,7 +144,7 @@ static int32_t zv__leaves(const zv__ctx_t *c, const zb_vis_span_t *s, int32_t x)
 static void zv__paint(const zv__ctx_t *c, const zb_vis_span_t *s, int32_t i, struct zb_line *b, zb_vis_stats_t *st)
 {
     uint8_t *under = c->under;
-    const rtl_config_t *cfg = c->cfg;
+    const zb_cfg_t *cfg = c->cfg;
     int abits = cfg->a.frac_bits;
     fx_t zq = zv__zq(c, s, i);
     fx_t aq = fx_shr(s->a0 + (fx_t)(i - s->i0) * s->da, c->e, FX_TRUNC); /* truncated, then clamped, as zb.h */
@@ -314,7 +314,7 @@ static void zv__mark_zone(uint8_t *mark, fx_i128 A, fx_i128 B, fx_i128 T, int32_
 static uint64_t zv__z_before_x(const zv__ctx_t *c, zb_vis_store_t *s, int32_t n, zb_vis_stats_t *st,
                                struct zb_line *b)
 {
-    const rtl_config_t *cfg = c->cfg;
+    const zb_cfg_t *cfg = c->cfg;
     zb_vis_span_t *sp = s->spans;
     int32_t *order = s->order, *act = s->tmp;
     uint8_t *mark = s->mark;
@@ -391,7 +391,7 @@ static uint64_t zv__z_before_x(const zv__ctx_t *c, zb_vis_store_t *s, int32_t n,
     return cyc + tests * (uint64_t)cfg->zb_test_cycles + scmp * (uint64_t)cfg->zb_sort_cycles + segs;
 }
 
-uint32_t zb_vis_resolve(const rtl_config_t *cfg, zb_vis_store_t *s, int32_t n, zb_vis_stats_t *st,
+uint32_t zb_vis_resolve(const zb_cfg_t *cfg, zb_vis_store_t *s, int32_t n, zb_vis_stats_t *st,
                         struct zb_line *b)
 {
     zv__ctx_t c;

@@ -116,14 +116,16 @@ int zb_vis_entry_bits(const rtl_config_t *cfg);
 /* 0, or -1 when the configuration is not usable (mode, buffer, costs, alpha). */
 int zb_vis_check(const rtl_config_t *cfg);
 
+struct zb_cfg; /* zb.h: the keys ZB reads */
+
 /* Store one set-up span (ZB's registers after zb__setup; empty spans are not
  * stored). n is the line's count so far, updated. */
-void zb_vis_push(const rtl_config_t *cfg, zb_vis_store_t *s, int32_t *n, zb_vis_stats_t *st, int32_t i0,
+void zb_vis_push(const struct zb_cfg *cfg, zb_vis_store_t *s, int32_t *n, zb_vis_stats_t *st, int32_t i0,
                  int32_t i1, fx_t z0, fx_t dz, fx_t a0, fx_t da);
 
 /* Resolve the n buffered spans into line buffer b (cleared), count, and
  * return the cycles R >= 1 it takes. */
-uint32_t zb_vis_resolve(const rtl_config_t *cfg, zb_vis_store_t *s, int32_t n, zb_vis_stats_t *st,
+uint32_t zb_vis_resolve(const struct zb_cfg *cfg, zb_vis_store_t *s, int32_t n, zb_vis_stats_t *st,
                         struct zb_line *b);
 
 #endif
