@@ -88,33 +88,19 @@ void rtl_config_default(rtl_config_t *c)
     c->sim_cycle_cap = UINT64_C(1) << 36;
 }
 
-/* ---- each block's part of the configuration (the same field names) ---- */
+/* ---- each block's part of the configuration (the same field names) ----
+ * Each starts from zeros (deterministic padding) and copies its fields. */
+#define RTL__TAKE(f) (s.f = c->f)
 
 su_cfg_t rtl_su_cfg(const rtl_config_t *c)
 {
     su_cfg_t s;
-    memset(&s, 0, sizeof s); /* deterministic padding */
-    s.width = c->width;
-    s.height = c->height;
-    s.xy = c->xy;
-    s.z = c->z;
-    s.w = c->w;
-    s.a = c->a;
-    s.h = c->h;
-    s.overflow = c->overflow;
-    s.su_adders = c->su_adders;
-    s.su_stack_depth = c->su_stack_depth;
-    s.su_max_depth = c->su_max_depth;
-    s.su_rounding = c->su_rounding;
-    s.su_flatness_px = c->su_flatness_px;
-    s.su_shade_cycles = c->su_shade_cycles;
-    s.su_cull_backfaces = c->su_cull_backfaces;
-    s.su_projection = c->su_projection;
-    s.su_split_form = c->su_split_form;
-    s.su_multipliers = c->su_multipliers;
-    s.su_div_cycles = c->su_div_cycles;
-    s.shade_model = c->shade_model;
-    s.shade_normal_bits = c->shade_normal_bits;
+    memset(&s, 0, sizeof s);
+    RTL__TAKE(width), RTL__TAKE(height), RTL__TAKE(xy), RTL__TAKE(z), RTL__TAKE(w), RTL__TAKE(a),
+    RTL__TAKE(h), RTL__TAKE(overflow), RTL__TAKE(su_adders), RTL__TAKE(su_stack_depth),
+    RTL__TAKE(su_max_depth), RTL__TAKE(su_rounding), RTL__TAKE(su_flatness_px), RTL__TAKE(su_shade_cycles),
+    RTL__TAKE(su_cull_backfaces), RTL__TAKE(su_projection), RTL__TAKE(su_split_form),
+    RTL__TAKE(su_multipliers), RTL__TAKE(su_div_cycles), RTL__TAKE(shade_model), RTL__TAKE(shade_normal_bits);
     return s;
 }
 
@@ -122,21 +108,7 @@ ps_cfg_t rtl_ps_cfg(const rtl_config_t *c)
 {
     ps_cfg_t s;
     memset(&s, 0, sizeof s);
-    s.height = c->height;
-    s.xy = c->xy;
-    s.h = c->h;
-    s.ps_buffer = c->ps_buffer;
-    s.su_projection = c->su_projection;
-    return s;
-}
-
-lo_cfg_t rtl_lo_cfg(const rtl_config_t *c)
-{
-    lo_cfg_t s;
-    memset(&s, 0, sizeof s);
-    s.width = c->width;
-    s.height = c->height;
-    s.z = c->z;
+    RTL__TAKE(height), RTL__TAKE(xy), RTL__TAKE(h), RTL__TAKE(ps_buffer), RTL__TAKE(su_projection);
     return s;
 }
 
@@ -144,17 +116,9 @@ sg_cfg_t rtl_sg_cfg(const rtl_config_t *c)
 {
     sg_cfg_t s;
     memset(&s, 0, sizeof s);
-    s.width = c->width;
-    s.height = c->height;
-    s.xy = c->xy;
-    s.z = c->z;
-    s.a = c->a;
-    s.sg_max_active = c->sg_max_active;
-    s.sg_setup_cycles = c->sg_setup_cycles;
-    s.sg_frac_bits = c->sg_frac_bits;
-    s.shade_model = c->shade_model;
-    s.shade_normal_bits = c->shade_normal_bits;
-    s.shade_sg_cycles = c->shade_sg_cycles;
+    RTL__TAKE(width), RTL__TAKE(height), RTL__TAKE(xy), RTL__TAKE(z), RTL__TAKE(a), RTL__TAKE(sg_max_active),
+    RTL__TAKE(sg_setup_cycles), RTL__TAKE(sg_frac_bits), RTL__TAKE(shade_model), RTL__TAKE(shade_normal_bits),
+    RTL__TAKE(shade_sg_cycles);
     return s;
 }
 
@@ -162,23 +126,20 @@ zb_cfg_t rtl_zb_cfg(const rtl_config_t *c)
 {
     zb_cfg_t s;
     memset(&s, 0, sizeof s);
-    s.width = c->width;
-    s.height = c->height;
-    s.xy = c->xy;
-    s.z = c->z;
-    s.a = c->a;
-    s.sg_frac_bits = c->sg_frac_bits;
-    s.zb_pixels_per_clock = c->zb_pixels_per_clock;
-    s.zb_setup_cycles = c->zb_setup_cycles;
+    RTL__TAKE(width), RTL__TAKE(height), RTL__TAKE(xy), RTL__TAKE(z), RTL__TAKE(a), RTL__TAKE(sg_frac_bits),
+    RTL__TAKE(zb_pixels_per_clock), RTL__TAKE(zb_setup_cycles), RTL__TAKE(zb_aa_samples),
+    RTL__TAKE(zb_aa_resolve_per_clock), RTL__TAKE(zb_visibility), RTL__TAKE(zb_alpha),
+    RTL__TAKE(zb_span_buffer), RTL__TAKE(zb_sort_cycles), RTL__TAKE(zb_test_cycles),
+    RTL__TAKE(zb_merge_depth), RTL__TAKE(shade_model);
     memcpy(s.colour, c->colour, sizeof s.colour);
-    s.zb_aa_samples = c->zb_aa_samples;
-    s.zb_aa_resolve_per_clock = c->zb_aa_resolve_per_clock;
-    s.zb_visibility = c->zb_visibility;
-    s.zb_alpha = c->zb_alpha;
-    s.zb_span_buffer = c->zb_span_buffer;
-    s.zb_sort_cycles = c->zb_sort_cycles;
-    s.zb_test_cycles = c->zb_test_cycles;
-    s.zb_merge_depth = c->zb_merge_depth;
-    s.shade_model = c->shade_model;
     return s;
 }
+
+lo_cfg_t rtl_lo_cfg(const rtl_config_t *c)
+{
+    lo_cfg_t s;
+    memset(&s, 0, sizeof s);
+    RTL__TAKE(width), RTL__TAKE(height), RTL__TAKE(z);
+    return s;
+}
+#undef RTL__TAKE

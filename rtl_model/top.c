@@ -76,12 +76,13 @@ static void *rtl__carve(unsigned char **at, uint64_t n)
 
 static void rtl__top_free(rtl_top_t *t)
 {
-    if (!t)
-        return;
-    rtl__top_free(t->shadow);
-    free(t->arena);
-    free(t->own);
-    free(t);
+    while (t) { /* the pipeline, then its shadow (lockstep) */
+        rtl_top_t *next = t->shadow;
+        free(t->arena);
+        free(t->own);
+        free(t);
+        t = next;
+    }
 }
 
 /* One pipeline for cfg and f (its slots and framebuffer as given). */

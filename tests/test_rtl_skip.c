@@ -207,39 +207,52 @@ static int rnd(int lo, int hi)
     return lo + (int)((g_rng >> 8) % (uint32_t)(hi - lo + 1));
 }
 
+/* Every block's costs, the FIFO depths, the bus and the on-chip stores, then
+ * one of: nothing more (returns 0), anti-aliasing (1), a shader variant (2),
+ * or nothing more (3). */
+static int draw_config(rtl_config_t *hw, shade_model_t *sm)
+{
+    rtl_config_default(hw);
+    /* one block a line, drawn left to right (the comma operator orders them) */
+    hw->su_adders = rnd(1, 24), hw->su_stack_depth = rnd(1, 16), hw->su_shade_cycles = rnd(1, 6);
+    hw->ps_buffer = rnd(0, 2) == 0 ? 0 : rnd(1, 128);
+    hw->mem_latency = rnd(1, 150), hw->mem_burst = rnd(1, 16), hw->mem_bus_bytes = 4 << rnd(0, 2);
+    hw->fifo_ps_su = rnd(1, 6), hw->fifo_su_ps = rnd(1, 6), hw->fifo_su_sg = rnd(1, 6), hw->fifo_sg_zb = rnd(1, 6);
+    hw->sg_setup_cycles = rnd(1, 4), hw->zb_setup_cycles = rnd(1, 4), hw->zb_pixels_per_clock = rnd(1, 5);
+    hw->su_rounding = (fx_round_t)rnd(0, 2);
+    *sm = SHADE_GOURAUD;
+    int variant = rnd(0, 3);
+    if (variant == 1) {
+        hw->zb_aa_samples = 2;
+        hw->zb_aa_resolve_per_clock = rnd(1, 8);
+    } else if (variant == 2) {
+        *sm = rnd(0, 1) ? SHADE_PHONG : SHADE_BLINN;
+        hw->shade_phong_cycles = rnd(1, 5);
+        hw->shade_blinn_cycles = rnd(1, 5);
+        hw->shade_sg_cycles = rnd(0, 3);
+    }
+    return variant;
+}
+
+/* The two frames (framebuffer and report) are one, byte for byte; frees them. */
+static void check_same_frames(const engine_stats_t st[2], framebuffer_t fb[2], size_t npx)
+{
+    assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+    assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
+    assert_memory_equal(fb[0].mask, fb[1].mask, npx);
+    assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);
+    fb_free(&fb[0]);
+    fb_free(&fb[1]);
+}
+
 static void test_random_configs(void **state)
 {
     (void)state;
     static const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
     for (int k = 0; k < 12; k++) {
         rtl_config_t hw;
-        rtl_config_default(&hw);
-        hw.su_adders = rnd(1, 24);
-        hw.su_stack_depth = rnd(1, 16);
-        hw.su_shade_cycles = rnd(1, 6);
-        hw.ps_buffer = rnd(0, 2) == 0 ? 0 : rnd(1, 128);
-        hw.mem_latency = rnd(1, 150);
-        hw.mem_burst = rnd(1, 16);
-        hw.mem_bus_bytes = 4 << rnd(0, 2);
-        hw.fifo_ps_su = rnd(1, 6);
-        hw.fifo_su_ps = rnd(1, 6);
-        hw.fifo_su_sg = rnd(1, 6);
-        hw.fifo_sg_zb = rnd(1, 6);
-        hw.sg_setup_cycles = rnd(1, 4);
-        hw.zb_setup_cycles = rnd(1, 4);
-        hw.zb_pixels_per_clock = rnd(1, 5);
-        hw.su_rounding = (fx_round_t)rnd(0, 2);
-        shade_model_t sm = SHADE_GOURAUD;
-        int variant = rnd(0, 3);
-        if (variant == 1) {
-            hw.zb_aa_samples = 2;
-            hw.zb_aa_resolve_per_clock = rnd(1, 8);
-        } else if (variant == 2) {
-            sm = rnd(0, 1) ? SHADE_PHONG : SHADE_BLINN;
-            hw.shade_phong_cycles = rnd(1, 5);
-            hw.shade_blinn_cycles = rnd(1, 5);
-            hw.shade_sg_cycles = rnd(0, 3);
-        }
+        shade_model_t sm;
+        draw_config(&hw, &sm);
         const char *scene = scenes[k % 3];
         fixture_t fx;
         int w = 64 + 8 * rnd(0, 6), h = 48 + 8 * rnd(0, 4);
@@ -258,14 +271,8 @@ static void test_random_configs(void **state)
                hw.mem_burst, hw.mem_bus_bytes, hw.fifo_ps_su, hw.fifo_su_ps, hw.fifo_su_sg, hw.fifo_sg_zb,
                hw.sg_setup_cycles, hw.zb_setup_cycles, hw.zb_pixels_per_clock, (int)hw.su_rounding,
                hw.zb_aa_samples, shade_model_name(sm), (unsigned long long)st[1].hw.cycles_total);
-        size_t npx = (size_t)w * (size_t)h;
         assert_true(st[1].covered_pixels > 0);
-        assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
-        assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
-        assert_memory_equal(fb[0].mask, fb[1].mask, npx);
-        assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);
-        fb_free(&fb[0]);
-        fb_free(&fb[1]);
+        check_same_frames(st, fb, (size_t)w * (size_t)h);
         fixture_teardown(&fx);
     }
 }
@@ -426,11 +433,9 @@ static void test_lockstep_refuses_su_ops(void **state)
 static void test_storage_sizes(void **state)
 {
     (void)state;
-    rtl_config_t c;
-    rtl_config_default(&c);
-    c.width = 40;
-    c.height = 30;
     rtl_sizes_t z;
+    rtl_config_t c;
+    lockstep_cfg(&c, 40, 30); /* the defaults at 40 x 30 */
     assert_int_equal(rtl_storage_sizes(&c, 100, &z), 0);
     assert_int_equal(z.n_slots, 64 + 100 + 16384);
     assert_int_equal(z.lines, 30);
@@ -469,46 +474,24 @@ static void test_lockstep_random(void **state)
     static const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
     for (int k = 0; k < 10; k++) {
         rtl_config_t hw;
-        rtl_config_default(&hw);
-        hw.su_adders = rnd(1, 32);
-        hw.su_stack_depth = rnd(1, 16);
-        hw.su_shade_cycles = rnd(1, 8);
+        shade_model_t sm;
+        int variant = draw_config(&hw, &sm);
+        if (hw.zb_aa_samples == 2 && rnd(0, 1))
+            hw.zb_aa_samples = 4;
         hw.su_projection = rnd(0, 1) ? RTL_PROJ_AFFINE : RTL_PROJ_EXACT;
         hw.su_split_form = rnd(0, 1) ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
         hw.su_cull_backfaces = rnd(0, 3) == 0;
         hw.su_multipliers = rnd(1, 64);
         hw.su_div_cycles = rnd(1, 4);
-        hw.ps_buffer = rnd(0, 2) == 0 ? 0 : rnd(1, 128);
         hw.ps_memory_slots = rnd(0, 3) == 0 ? rnd(16, 256) : 16384; /* small: the frame may fail, alike */
-        hw.mem_latency = rnd(0, 200);
-        hw.mem_burst = rnd(1, 16);
-        hw.mem_bus_bytes = 1 << rnd(1, 5);
-        hw.fifo_ps_su = rnd(1, 8);
-        hw.fifo_su_ps = rnd(1, 8);
-        hw.fifo_su_sg = rnd(1, 8);
-        hw.fifo_sg_zb = rnd(1, 8);
-        hw.sg_setup_cycles = rnd(1, 6);
-        hw.zb_setup_cycles = rnd(1, 6);
-        hw.zb_pixels_per_clock = rnd(1, 6);
-        hw.su_rounding = (fx_round_t)rnd(0, 2);
         if (rnd(0, 2) == 0) {
             hw.link_speed = rnd(0, 1) ? RTL_LINK_FULL : RTL_LINK_HIGH;
             hw.link_format = rnd(0, 1) ? RTL_LINK_RGB888 : RTL_LINK_RGB565;
             hw.link_buffer_bytes = rnd(64, 2048);
         }
-        shade_model_t sm = SHADE_GOURAUD;
         vis_mode_t vis = VIS_ZBUFFER;
         double alpha = 1.0;
-        int variant = rnd(0, 3);
-        if (variant == 1) {
-            hw.zb_aa_samples = rnd(0, 1) ? 2 : 4;
-            hw.zb_aa_resolve_per_clock = rnd(1, 16);
-        } else if (variant == 2) {
-            sm = rnd(0, 1) ? SHADE_PHONG : SHADE_BLINN;
-            hw.shade_phong_cycles = rnd(1, 6);
-            hw.shade_blinn_cycles = rnd(1, 6);
-            hw.shade_sg_cycles = rnd(0, 3);
-        } else if (variant == 3) {
+        if (variant == 3) { /* neither anti-aliasing nor a shader variant: a visibility mode */
             vis = rnd(0, 1) ? VIS_X_BEFORE_Z : VIS_Z_BEFORE_X;
             alpha = vis == VIS_Z_BEFORE_X && rnd(0, 1) ? 0.5 : 1.0;
             hw.zb_sort_cycles = rnd(0, 3);
@@ -545,13 +528,7 @@ static void test_lockstep_random(void **state)
         assert_int_equal(rc[0], rc[1]); /* a lockstep difference would be an error of its own */
         if (rc[1] == PL_OK)
             assert_true(st[1].covered_pixels > 0);
-        assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
-        size_t npx = (size_t)w * (size_t)h;
-        assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
-        assert_memory_equal(fb[0].mask, fb[1].mask, npx);
-        assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);
-        fb_free(&fb[0]);
-        fb_free(&fb[1]);
+        check_same_frames(st, fb, (size_t)w * (size_t)h);
         fixture_teardown(&fx);
     }
 }

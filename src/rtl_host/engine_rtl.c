@@ -524,12 +524,12 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
 static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                       engine_stats_t *st, pl_diag_t *d)
 {
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
     host_t h;
     memset(&h, 0, sizeof h);
     h.cam = cam;
     h.st = st;
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
     int rc = configure(&h, o, fb, d);
     if (rc)
         return rc;
