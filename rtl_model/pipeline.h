@@ -7,7 +7,8 @@
  *                    +----su_ps----+   spill (MEM_SPILL)              +--> link --> USB (link.*)
  *
  * All storage is caller-owned (rtl_storage_t), sized from the configuration
- * with rtl_storage_sizes(); nothing here allocates.
+ * with rtl_storage_sizes(); nothing here allocates. top.h makes it:
+ * rtl_pipe_create allocates the storage and calls rtl_pipe_init.
  * Anti-aliasing (zb.aa_samples = N > 1, aa.h): cfg is the pixel frame; PS, SU,
  * SG and ZB get aa_sample_config(cfg) (W*N x H*N), so heads and bucket_n hold
  * H*N entries, the host's patches are in sample coordinates, and LO (and the
@@ -76,7 +77,8 @@ typedef struct rtl_pipe {
     const rtl_su_ops_t *su_ops; /* NULL: su_tick; else the SU block's replacement, on su_ctx */
     void *su_ctx;
     int skip;  /* 1 (rtl_pipe_init's default): rtl_pipe_step may advance a quiet
-                  stretch of cycles at once; 0: it ticks one cycle at a time.
+                  stretch of cycles at once; 0: it ticks one cycle at a time
+                  (rtl_pipe_create sets it from sim.skip, top.h).
                   Every count and pixel is the same either way. */
 } rtl_pipe_t;
 
