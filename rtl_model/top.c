@@ -92,7 +92,7 @@ static int rtl__top_make(const rtl_config_t *cfg, const rtl_frame_t *f, rtl_top_
     rtl_sizes_t z;
     if (aa_check(cfg) || rtl_storage_sizes(cfg, f->n_host, &z))
         return RTL_E_CONFIG;
-    if (z.bytes > SIZE_MAX)
+    if ((uint64_t)(size_t)z.bytes != z.bytes) /* more than the address space */
         return RTL_E_NOMEM;
     rtl_top_t *t = calloc(1, sizeof *t);
     if (!t)

@@ -96,9 +96,10 @@ typedef enum rtl_run {
     RTL_RUN_MISMATCH  /* lockstep: skipping and ticking differ (why) */
 } rtl_run_t;
 
-/* Clocks p until the frame is done or fails. A SU replacement (p->su_ops)
- * cannot run in lockstep (it has one instance): RTL_RUN_MISMATCH saying so.
- * why (may be NULL) gets a description for RTL_RUN_MISMATCH. */
+/* Clocks p (made by rtl_pipe_create) until the frame is done or fails. A SU
+ * replacement (p->su_ops) cannot run in lockstep (it has one instance):
+ * RTL_RUN_MISMATCH saying so. why (may be NULL) gets a description for
+ * RTL_RUN_MISMATCH. */
 rtl_run_t rtl_pipe_run(rtl_pipe_t *p, rtl_step_fn hook, void *ctx, char *why, size_t why_len);
 
 #endif
