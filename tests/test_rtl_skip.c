@@ -426,6 +426,21 @@ static void test_lockstep_refuses_su_ops(void **state)
     assert_int_equal(p->cycle, 0);
     rtl_pipe_destroy(p);
     free(slots);
+    /* and the engine refuses sim.su = verilator with lockstep before any work */
+    fixture_t fx;
+    fixture_setup(&fx, "teapot", 32, 24);
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.sim_su = 1;
+    hw.sim_skip = RTL_SKIP_LOCKSTEP;
+    render_opts_t o;
+    fixture_opts(&o, &hw, 0, NULL, NULL);
+    framebuffer_t fb2;
+    engine_stats_t st;
+    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb2, &st), PL_ERR_USAGE);
+    assert_int_equal(st.has_hw, 0);
+    fb_free(&fb2);
+    fixture_teardown(&fx);
 }
 
 /* rtl_storage_sizes: the patch memory is ps.buffer + n_host +

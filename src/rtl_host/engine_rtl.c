@@ -277,6 +277,10 @@ static int configure(host_t *h, const render_opts_t *o, const framebuffer_t *fb,
     c->colour[2] = to8c(o->colour.z);
     if (o->rtl_tick_each_cycle && c->sim_skip == RTL_SKIP_ON) /* the API's switch for sim.skip = 0 */
         c->sim_skip = RTL_SKIP_OFF;
+    if (c->sim_skip == RTL_SKIP_LOCKSTEP && c->sim_su)
+        return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
+                           "rtl: sim.skip = lockstep runs two C models side by side; it does not combine with "
+                           "sim.su = verilator");
     h->tol = c->su_flatness_px;
     rtl_shade_config(c, o); /* --shading selects ZB's variant */
     /* Anti-aliasing: N x N samples per pixel (rtl_model/aa.h). */
