@@ -1,13 +1,15 @@
 /* su_capture.c - the PS -> SU stream recorder (su_capture.h). */
 #include "su_capture.h"
 
+#include "aa.h"
+
 #include <stdlib.h>
 #include <string.h>
 
 static void su_capture__begin(void *ctx, const rtl_pipe_t *p)
 {
     su_capture_t *c = ctx;
-    c->cfg = p->su.cfg;
+    aa_sample_config(&p->cfg, &c->cfg); /* SU's configuration: the sample grid */
     c->k = p->su.k;
     c->seen = 0;
 }
