@@ -19,6 +19,7 @@
 #include <cmocka.h>
 
 #include "fixture.h"
+#include "fileio.h"
 #include "runcli.h"
 #include "top.h"
 
@@ -556,7 +557,7 @@ static void test_cli_sim_skip(void **state)
     char cli[1024], dir[1024];
     if (runcli_find_cli("test_rtl_skip", cli, sizeof cli))
         fail();
-    assert_int_equal(fixture_tmpdir("test_rtl_skip", dir, sizeof dir), 0);
+    assert_int_equal(pl_make_tmpdir("test_rtl_skip", dir, sizeof dir), 0);
     static const char *const modes[] = {"sim.skip=1", "sim.skip=0", "sim.skip=lockstep"};
     char png[3][1100], cyc[3][128];
     for (int m = 0; m < 3; m++) {
