@@ -66,7 +66,11 @@ if usb_dep.found() and umockdev_dep.found()
   usb_env = environment()
   usb_env.set('PL_CLI', patchline_exe.full_path())
   usb_env.set('PL_BROKEN_HOST', broken_host.full_path())
-  test('usb', executable('test_usb', 'test_usb.c', dependencies : [core_dep, umockdev_dep]),
+  # usb_bridge.c: the bridge to a board process, and the usbdevfs answers
+  # both umockdev devices share (usbdevfs_mock.h)
+  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [core_dep, umockdev_dep])
+  test('usb', executable('test_usb', 'test_usb.c', link_with : usb_bridge_lib,
+      dependencies : [core_dep, umockdev_dep]),
     env : usb_env, timeout : 600, depends : [patchline_exe, broken_host])
 
   # End to end to a board in another process, over the runner's line protocol
@@ -78,7 +82,6 @@ if usb_dep.found() and umockdev_dep.found()
     dependencies : [usb_dep], include_directories : proto_inc)
   plb_linedev = executable('plb_linedev', 'plb_linedev.c', '../firmware/core/plb.c', '../firmware/core/rld565.c',
     '../firmware/core/panel.c', include_directories : fw_inc)
-  usb_bridge_lib = static_library('usb_bridge', 'usb_bridge.c', dependencies : [core_dep, umockdev_dep])
   test_usb_emu = executable('test_usb_emu', 'test_usb_emu.c', link_with : usb_bridge_lib,
     dependencies : [core_dep, cmocka_dep, umockdev_dep, zlib_dep])
   fw_emu_serve = meson.project_source_root() / 'firmware' / 'emu' / 'serve.mjs'

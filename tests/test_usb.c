@@ -29,6 +29,7 @@
 #include "fileio.h"
 #include "image.h"
 #include "plb.h"
+#include "usbdevfs_mock.h"
 
 #define WATCHDOG_S 90
 
@@ -43,9 +44,7 @@ typedef struct mock {
     uint8_t *frame; /* RGB888 of the last frame drawn, fw * fh */
     int fw, fh;
     uint8_t fmt;
-    GList *done;      /* reapable URBs (UMockdevIoctlData *) */
-    GList *flying;    /* accepted, not yet completed (silent device) */
-    GList *discarded; /* to be reaped with -ENOENT */
+    um_urbs_t urbq;   /* reapable, flying (a silent device) and discarded URBs */
     fault_t fault;
     uint64_t fault_after; /* bulk bytes before the fault strikes */
     uint64_t bulk_bytes;
@@ -131,11 +130,6 @@ static void wire_walk(mock_t *m, uint8_t *p, size_t n)
 }
 
 /* ---- usbdevfs ---- */
-static int cmp_addr(const void *data, const void *addr)
-{
-    return ((const UMockdevIoctlData *)data)->client_addr != (gulong)addr;
-}
-
 static void control_urb(mock_t *m, struct usbdevfs_urb *urb, UMockdevIoctlData *buf)
 {
     uint8_t *s = buf->data; /* the 8-byte setup packet, then the data stage */
@@ -169,25 +163,8 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
         return TRUE;
     }
     switch (request) {
-    case USBDEVFS_GET_CAPABILITIES: {
-        UMockdevIoctlData *d = umockdev_ioctl_data_resolve(arg, 0, sizeof(guint32), NULL);
-        *(guint32 *)d->data = USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM |
-                              USBDEVFS_CAP_REAP_AFTER_DISCONNECT | USBDEVFS_CAP_ZERO_PACKET;
-        g_object_unref(d);
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    }
-    case USBDEVFS_CLAIMINTERFACE:
-    case USBDEVFS_RELEASEINTERFACE:
-    case USBDEVFS_CLEAR_HALT:
     case USBDEVFS_RESET:
-    case USBDEVFS_RESETEP:
-    case USBDEVFS_SETCONFIGURATION:
         umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    case USBDEVFS_GETDRIVER:
-    case USBDEVFS_IOCTL:
-        umockdev_ioctl_client_complete(client, -1, ENODATA);
         return TRUE;
     case USBDEVFS_SUBMITURB: {
         UMockdevIoctlData *ud = umockdev_ioctl_data_resolve(arg, 0, sizeof(struct usbdevfs_urb), NULL);
@@ -196,7 +173,7 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
             umockdev_ioctl_data_resolve(ud, G_STRUCT_OFFSET(struct usbdevfs_urb, buffer), urb->buffer_length, NULL);
         if (urb->type == USBDEVFS_URB_TYPE_CONTROL) {
             control_urb(m, urb, buf);
-            m->done = g_list_append(m->done, ud);
+            m->urbq.done = g_list_append(m->urbq.done, ud);
         } else if (urb->type == USBDEVFS_URB_TYPE_BULK && urb->endpoint == 0x01) {
             int strike = m->fault != F_NONE && m->bulk_bytes >= m->fault_after;
             if (strike && m->fault == F_REMOVE) {
@@ -208,18 +185,18 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
                 return TRUE;
             }
             if (strike && m->fault == F_SILENT) {
-                m->flying = g_list_append(m->flying, ud); /* never answered */
+                m->urbq.flying = g_list_append(m->urbq.flying, ud); /* never answered */
             } else if (strike && m->fault == F_STALL) {
                 urb->status = -EPIPE;
                 urb->actual_length = 0;
-                m->done = g_list_append(m->done, ud);
+                m->urbq.done = g_list_append(m->urbq.done, ud);
             } else {
                 wire_walk(m, buf->data, (size_t)urb->buffer_length);
                 plb_feed(&m->board, buf->data, (size_t)urb->buffer_length);
                 m->bulk_bytes += (uint64_t)urb->buffer_length;
                 urb->status = 0;
                 urb->actual_length = urb->buffer_length;
-                m->done = g_list_append(m->done, ud);
+                m->urbq.done = g_list_append(m->urbq.done, ud);
             }
         } else {
             g_object_unref(buf);
@@ -231,37 +208,8 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
         umockdev_ioctl_client_complete(client, 0, 0);
         return TRUE;
     }
-    case USBDEVFS_REAPURB:
-    case USBDEVFS_REAPURBNDELAY: {
-        GList **from = m->discarded ? &m->discarded : m->done ? &m->done : NULL;
-        if (!from) {
-            umockdev_ioctl_client_complete(client, -1, m->removed ? ENODEV : EAGAIN);
-            return TRUE;
-        }
-        UMockdevIoctlData *ud = (*from)->data;
-        if (from == &m->discarded)
-            ((struct usbdevfs_urb *)ud->data)->status = -ENOENT;
-        *from = g_list_delete_link(*from, *from);
-        UMockdevIoctlData *p = umockdev_ioctl_data_resolve(arg, 0, sizeof(gpointer), NULL);
-        umockdev_ioctl_data_set_ptr(p, 0, ud);
-        g_object_unref(p);
-        g_object_unref(ud);
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    }
-    case USBDEVFS_DISCARDURB: {
-        GList *l = g_list_find_custom(m->flying, *(void **)arg->data, cmp_addr);
-        if (l) {
-            m->discarded = g_list_append(m->discarded, l->data);
-            m->flying = g_list_delete_link(m->flying, l);
-            umockdev_ioctl_client_complete(client, 0, 0);
-        } else {
-            umockdev_ioctl_client_complete(client, -1, EINVAL);
-        }
-        return TRUE;
-    }
     default:
-        return FALSE;
+        return um_ioctl(&m->urbq, client, request, arg, m->removed);
     }
 }
 
@@ -307,9 +255,7 @@ static void mock_up(mock_t *m, fault_t fault, uint64_t after)
 
 static void mock_down(mock_t *m)
 {
-    g_list_free_full(m->done, g_object_unref);
-    g_list_free_full(m->flying, g_object_unref);
-    g_list_free_full(m->discarded, g_object_unref);
+    um_urbs_free(&m->urbq);
     g_object_unref(m->handler);
     g_object_unref(m->tb);
     free(m->frame);

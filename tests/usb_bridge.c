@@ -19,6 +19,7 @@
 #include <umockdev.h>
 
 #include "fileio.h"
+#include "usbdevfs_mock.h"
 
 #define UB_SYSFS "/sys/devices/usb1/1-1"
 #define UB_DEVNODE "/dev/bus/usb/001/002"
@@ -384,12 +385,78 @@ int ub_dev_string(ub_dev_t *d, uint8_t index, char *out, size_t cap)
     return UB_OK;
 }
 
-/* ----------------------------------------------------------- the bridge */
+/* ------------------------------------- usbdevfs, both mocks (usbdevfs_mock.h) */
 
 static int cmp_addr(const void *data, const void *addr)
 {
     return ((const UMockdevIoctlData *)data)->client_addr != (gulong)addr;
 }
+
+gboolean um_ioctl(um_urbs_t *q, UMockdevIoctlClient *client, gulong request, UMockdevIoctlData *arg, int gone)
+{
+    switch (request) {
+    case USBDEVFS_GET_CAPABILITIES: {
+        UMockdevIoctlData *d = umockdev_ioctl_data_resolve(arg, 0, sizeof(guint32), NULL);
+        *(guint32 *)d->data = USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM |
+                              USBDEVFS_CAP_REAP_AFTER_DISCONNECT | USBDEVFS_CAP_ZERO_PACKET;
+        g_object_unref(d);
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return TRUE;
+    }
+    case USBDEVFS_CLAIMINTERFACE:
+    case USBDEVFS_RELEASEINTERFACE:
+    case USBDEVFS_CLEAR_HALT:
+    case USBDEVFS_RESETEP:
+    case USBDEVFS_SETCONFIGURATION:
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return TRUE;
+    case USBDEVFS_GETDRIVER:
+    case USBDEVFS_IOCTL:
+        umockdev_ioctl_client_complete(client, -1, ENODATA);
+        return TRUE;
+    case USBDEVFS_REAPURB:
+    case USBDEVFS_REAPURBNDELAY: {
+        GList **from = q->discarded ? &q->discarded : q->done ? &q->done : NULL;
+        if (!from) {
+            umockdev_ioctl_client_complete(client, -1, gone ? ENODEV : EAGAIN);
+            return TRUE;
+        }
+        UMockdevIoctlData *ud = (*from)->data;
+        if (from == &q->discarded)
+            ((struct usbdevfs_urb *)ud->data)->status = -ENOENT;
+        *from = g_list_delete_link(*from, *from);
+        UMockdevIoctlData *p = umockdev_ioctl_data_resolve(arg, 0, sizeof(gpointer), NULL);
+        umockdev_ioctl_data_set_ptr(p, 0, ud);
+        g_object_unref(p);
+        g_object_unref(ud);
+        umockdev_ioctl_client_complete(client, 0, 0);
+        return TRUE;
+    }
+    case USBDEVFS_DISCARDURB: {
+        GList *l = g_list_find_custom(q->flying, *(void **)arg->data, cmp_addr);
+        if (l) {
+            q->discarded = g_list_append(q->discarded, l->data);
+            q->flying = g_list_delete_link(q->flying, l);
+            umockdev_ioctl_client_complete(client, 0, 0);
+        } else {
+            umockdev_ioctl_client_complete(client, -1, EINVAL);
+        }
+        return TRUE;
+    }
+    default:
+        return FALSE;
+    }
+}
+
+void um_urbs_free(um_urbs_t *q)
+{
+    g_list_free_full(q->done, g_object_unref);
+    g_list_free_full(q->flying, g_object_unref);
+    g_list_free_full(q->discarded, g_object_unref);
+    memset(q, 0, sizeof *q);
+}
+
+/* ----------------------------------------------------------- the bridge */
 
 static void queue(GList **l, UMockdevIoctlData *ud) { *l = g_list_append(*l, ud); }
 
@@ -476,33 +543,12 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
     gulong request = umockdev_ioctl_client_get_request(client);
     UMockdevIoctlData *arg = umockdev_ioctl_client_get_arg(client);
     switch (request) {
-    case USBDEVFS_GET_CAPABILITIES: {
-        UMockdevIoctlData *d = umockdev_ioctl_data_resolve(arg, 0, sizeof(guint32), NULL);
-        /* no BULK_SCATTER_GATHER: libusb splits bulk transfers into URBs of
-         * at most 16 KiB, the longest BULKOUT CONTRACT 2 takes */
-        *(guint32 *)d->data = USBDEVFS_CAP_BULK_CONTINUATION | USBDEVFS_CAP_NO_PACKET_SIZE_LIM |
-                              USBDEVFS_CAP_REAP_AFTER_DISCONNECT | USBDEVFS_CAP_ZERO_PACKET;
-        g_object_unref(d);
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    }
     case USBDEVFS_RESET: {
         int rc = b->dev_failed ? UB_FAIL : ub_dev_reset(b->dev);
         b->resets += rc == UB_OK;
         umockdev_ioctl_client_complete(client, rc == UB_OK ? 0 : -1, rc == UB_OK ? 0 : EIO);
         return TRUE;
     }
-    case USBDEVFS_CLAIMINTERFACE:
-    case USBDEVFS_RELEASEINTERFACE:
-    case USBDEVFS_CLEAR_HALT:
-    case USBDEVFS_RESETEP:
-    case USBDEVFS_SETCONFIGURATION:
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    case USBDEVFS_GETDRIVER:
-    case USBDEVFS_IOCTL:
-        umockdev_ioctl_client_complete(client, -1, ENODATA);
-        return TRUE;
     case USBDEVFS_SUBMITURB: {
         UMockdevIoctlData *ud = umockdev_ioctl_data_resolve(arg, 0, sizeof(struct usbdevfs_urb), NULL);
         struct usbdevfs_urb *urb = (struct usbdevfs_urb *)ud->data;
@@ -515,45 +561,17 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
             return TRUE;
         }
         if (forward(b, urb, buf))
-            queue((GList **)&b->done, ud);
+            queue(&b->urbq.done, ud);
         else
-            queue((GList **)&b->flying, ud);
+            queue(&b->urbq.flying, ud);
         g_object_unref(buf);
         umockdev_ioctl_client_complete(client, 0, 0);
         return TRUE;
     }
-    case USBDEVFS_REAPURB:
-    case USBDEVFS_REAPURBNDELAY: {
-        GList **from = b->discarded ? (GList **)&b->discarded : b->done ? (GList **)&b->done : NULL;
-        if (!from) {
-            umockdev_ioctl_client_complete(client, -1, EAGAIN);
-            return TRUE;
-        }
-        UMockdevIoctlData *ud = (*from)->data;
-        if (from == (GList **)&b->discarded)
-            ((struct usbdevfs_urb *)ud->data)->status = -ENOENT;
-        *from = g_list_delete_link(*from, *from);
-        UMockdevIoctlData *p = umockdev_ioctl_data_resolve(arg, 0, sizeof(gpointer), NULL);
-        umockdev_ioctl_data_set_ptr(p, 0, ud);
-        g_object_unref(p);
-        g_object_unref(ud);
-        umockdev_ioctl_client_complete(client, 0, 0);
-        return TRUE;
-    }
-    case USBDEVFS_DISCARDURB: {
-        GList **fl = (GList **)&b->flying;
-        GList *l = g_list_find_custom(*fl, *(void **)arg->data, cmp_addr);
-        if (l) {
-            b->discarded = g_list_append(b->discarded, l->data);
-            *fl = g_list_delete_link(*fl, l);
-            umockdev_ioctl_client_complete(client, 0, 0);
-        } else {
-            umockdev_ioctl_client_complete(client, -1, EINVAL);
-        }
-        return TRUE;
-    }
     default:
-        return FALSE;
+        /* the capabilities (no BULK_SCATTER_GATHER: URBs of at most 16 KiB,
+         * the longest BULKOUT CONTRACT 2 takes), the no-ops, reaping */
+        return um_ioctl(&b->urbq, client, request, arg, 0);
     }
 }
 
@@ -612,10 +630,7 @@ int ub_bridge_up(ub_bridge_t *b, ub_dev_t *dev)
 
 void ub_bridge_down(ub_bridge_t *b)
 {
-    g_list_free_full(b->done, g_object_unref);
-    g_list_free_full(b->flying, g_object_unref);
-    g_list_free_full(b->discarded, g_object_unref);
-    b->done = b->flying = b->discarded = NULL;
+    um_urbs_free(&b->urbq);
     if (b->handler)
         g_object_unref(b->handler);
     if (b->tb)

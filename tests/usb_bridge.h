@@ -22,6 +22,8 @@
 #include <stdint.h>
 #include <sys/types.h>
 
+#include "usbdevfs_mock.h"
+
 #define UB_REPLY_TIMEOUT_S 120 /* wall time the device process may take for one reply */
 #define UB_MSG_MAX 512
 #define UB_LINE_MAX (1u << 20) /* longest reply line accepted */
@@ -83,7 +85,7 @@ typedef struct ub_bridge {
     ub_dev_t *dev;
     void *tb;                 /* UMockdevTestbed * */
     void *handler;            /* UMockdevIoctlBase * */
-    void *done, *flying, *discarded; /* GList * of UMockdevIoctlData * */
+    um_urbs_t urbq;           /* the URBs in flight and to reap (usbdevfs_mock.h) */
     ub_fault_t fault;
     uint64_t fault_after;
     int fault_struck;

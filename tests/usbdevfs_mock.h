@@ -1,0 +1,30 @@
+/* usbdevfs_mock.h - what the two umockdev devices of the tests (the board
+ * model in tests/test_usb.c and the bridge of tests/usb_bridge.c) answer
+ * alike on the usbdevfs ioctls: the capabilities, the requests that only
+ * succeed, and the URB queues (reap, discard). Each device handles its own
+ * requests (SUBMITURB, RESET, ...) first and hands the rest here. */
+#ifndef PL_TESTS_USBDEVFS_MOCK_H
+#define PL_TESTS_USBDEVFS_MOCK_H
+
+#include <umockdev.h>
+
+/* The URBs of a device (GList of UMockdevIoctlData *): completed and waiting
+ * to be reaped, accepted and not answered, discarded and waiting to be reaped
+ * with -ENOENT. */
+typedef struct um_urbs {
+    GList *done, *flying, *discarded;
+} um_urbs_t;
+
+/* Answers request when it is GET_CAPABILITIES (bulk continuation, no packet
+ * size limit, reap after disconnect, zero packet: no scatter-gather, so
+ * libusb splits bulk transfers into URBs of at most 16 KiB), CLAIMINTERFACE,
+ * RELEASEINTERFACE, CLEAR_HALT, RESETEP, SETCONFIGURATION (success),
+ * GETDRIVER, IOCTL (ENODATA: no kernel driver), REAPURB, REAPURBNDELAY
+ * (discarded URBs first; none: ENODEV when gone, else EAGAIN) or DISCARDURB
+ * (of a flying URB; EINVAL otherwise). TRUE when it answered. */
+gboolean um_ioctl(um_urbs_t *q, UMockdevIoctlClient *client, gulong request, UMockdevIoctlData *arg, int gone);
+
+/* Drops every queued URB. */
+void um_urbs_free(um_urbs_t *q);
+
+#endif
