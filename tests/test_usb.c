@@ -167,10 +167,8 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
         umockdev_ioctl_client_complete(client, 0, 0);
         return TRUE;
     case USBDEVFS_SUBMITURB: {
-        UMockdevIoctlData *ud = umockdev_ioctl_data_resolve(arg, 0, sizeof(struct usbdevfs_urb), NULL);
-        struct usbdevfs_urb *urb = (struct usbdevfs_urb *)ud->data;
-        UMockdevIoctlData *buf =
-            umockdev_ioctl_data_resolve(ud, G_STRUCT_OFFSET(struct usbdevfs_urb, buffer), urb->buffer_length, NULL);
+        UMockdevIoctlData *ud, *buf;
+        struct usbdevfs_urb *urb = um_submitted(arg, &ud, &buf);
         if (urb->type == USBDEVFS_URB_TYPE_CONTROL) {
             control_urb(m, urb, buf);
             m->urbq.done = g_list_append(m->urbq.done, ud);

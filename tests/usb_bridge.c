@@ -392,6 +392,14 @@ static int cmp_addr(const void *data, const void *addr)
     return ((const UMockdevIoctlData *)data)->client_addr != (gulong)addr;
 }
 
+struct usbdevfs_urb *um_submitted(UMockdevIoctlData *arg, UMockdevIoctlData **ud, UMockdevIoctlData **buf)
+{
+    *ud = umockdev_ioctl_data_resolve(arg, 0, sizeof(struct usbdevfs_urb), NULL);
+    struct usbdevfs_urb *urb = (struct usbdevfs_urb *)(*ud)->data;
+    *buf = umockdev_ioctl_data_resolve(*ud, G_STRUCT_OFFSET(struct usbdevfs_urb, buffer), urb->buffer_length, NULL);
+    return urb;
+}
+
 gboolean um_ioctl(um_urbs_t *q, UMockdevIoctlClient *client, gulong request, UMockdevIoctlData *arg, int gone)
 {
     switch (request) {
@@ -550,10 +558,8 @@ static gboolean on_ioctl(UMockdevIoctlBase *h, UMockdevIoctlClient *client, gpoi
         return TRUE;
     }
     case USBDEVFS_SUBMITURB: {
-        UMockdevIoctlData *ud = umockdev_ioctl_data_resolve(arg, 0, sizeof(struct usbdevfs_urb), NULL);
-        struct usbdevfs_urb *urb = (struct usbdevfs_urb *)ud->data;
-        UMockdevIoctlData *buf =
-            umockdev_ioctl_data_resolve(ud, G_STRUCT_OFFSET(struct usbdevfs_urb, buffer), urb->buffer_length, NULL);
+        UMockdevIoctlData *ud, *buf;
+        struct usbdevfs_urb *urb = um_submitted(arg, &ud, &buf);
         b->urbs++;
         if (!buf) {
             g_object_unref(ud);

@@ -6,6 +6,7 @@
 #ifndef PL_TESTS_USBDEVFS_MOCK_H
 #define PL_TESTS_USBDEVFS_MOCK_H
 
+#include <linux/usbdevice_fs.h>
 #include <umockdev.h>
 
 /* The URBs of a device (GList of UMockdevIoctlData *): completed and waiting
@@ -23,6 +24,11 @@ typedef struct um_urbs {
  * (discarded URBs first; none: ENODEV when gone, else EAGAIN) or DISCARDURB
  * (of a flying URB; EINVAL otherwise). TRUE when it answered. */
 gboolean um_ioctl(um_urbs_t *q, UMockdevIoctlClient *client, gulong request, UMockdevIoctlData *arg, int gone);
+
+/* The URB of a SUBMITURB (arg: the ioctl's argument) with its data in *ud
+ * (queue it, or unref it) and its buffer in *buf (NULL when it cannot be
+ * resolved; unref it). */
+struct usbdevfs_urb *um_submitted(UMockdevIoctlData *arg, UMockdevIoctlData **ud, UMockdevIoctlData **buf);
 
 /* Drops every queued URB. */
 void um_urbs_free(um_urbs_t *q);
