@@ -43,6 +43,8 @@ core_src = files(
   'src/scene/bezier.c',
   'src/engines/engine.c',
   'src/engines/shading.c',
+  'src/engines/numerics.c',
+  'src/engines/lc_loop.c',
   'src/engines/engine_float.c',
   'src/engines/aa_float.c',
   'src/engines/vis_float.c',
@@ -73,6 +75,13 @@ core_src = files(
   'src/prof/compare.c',
   'src/cli/compare_cmd.c',
   'src/cli/sweep_cmd.c',
+  'src/sweep/sweep_plan.c',
+  'src/sweep/sweep_run.c',
+  'src/sweep/sweep_csv.c',
+  'src/sweep/sweep_table.c',
+  'src/sweep/sweep_plot.c',
+  'src/sweep/sweep_pool.c',
+  'src/sweep/sweep_cluster.c',
   'firmware/core/plb.c',
   'firmware/core/rld565.c',
   'src/stream/stream_enc.c',
@@ -83,7 +92,7 @@ if usb_dep.found()
   core_src += files('src/stream/transport_libusb.c')
 endif
 core_inc = include_directories('src', 'src/scene', 'src/engines', 'src/rtl_host', 'src/prof',
-  'src/stream', 'src/cli', 'src/io')
+  'src/stream', 'src/cli', 'src/io', 'src/sweep')
 fw_inc = include_directories('firmware/include', 'firmware/core')
 core_lib = static_library('patchline_core', core_src,
   include_directories : [core_inc, config_inc, fw_inc],

@@ -1,11 +1,16 @@
 /* fuzz_grid.c - libFuzzer target for sweep's --grid KEY=SPEC parser
- * (sweep_parse_grid, static in src/cli/sweep_cmd.c, included here). Checked: the
+ * (sweep_parse_grid in src/sweep/sweep_plan.c). Checked: the
  * result is an exit code 0, 1 or 2; a spec taken has 1..SWEEP_MAX_CONFIGS
  * values, each one hwcfg takes for the key, none twice. Ranges of more
  * than 1000 values are skipped (only slow). */
-#include "../src/cli/sweep_cmd.c"
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "fuzz_util.h"
+#include "hwcfg.h"
+#include "sweep.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -1,11 +1,14 @@
 /* fuzz_rows.c - libFuzzer target for the sweep row files that --merge reads
- * (sweep_table_read, static in src/cli/sweep_cmd.c, included here), as a
+ * (sweep_table_read in src/sweep/sweep_table.c), as a
  * row-ID.csv (one row, its id the file's) and as a part file (any rows).
  * Checked: a file taken holds a header and rows with distinct ids below
  * SWEEP_MAX_CONFIGS; a refusal names the file. */
-#include "../src/cli/sweep_cmd.c"
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
 
 #include "fuzz_util.h"
+#include "sweep.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

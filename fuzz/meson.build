@@ -18,8 +18,9 @@ executable('fuzz_board', 'fuzz_board.c',
   include_directories : [fw_inc], c_args : fuzz_args, link_args : fuzz_args)
 
 # The command line in-process: the whole host core compiled with the fuzzer's
-# instrumentation. fuzz_grid, fuzz_rows and fuzz_csv include the command's
-# source to reach its static parsers; the archive's copy is then never pulled.
+# instrumentation. fuzz_grid and fuzz_rows call sweep's parsers (src/sweep/)
+# through the core; fuzz_csv includes plot_cmd.c to reach its static parser
+# (the archive's copy is then never pulled).
 # sim.su = verilator is not fuzzed: the core links the build without a
 # Verilated SU (hdl/su_hdl_none.c refuses the key).
 fuzz_hdl_none = static_library('fuzz_hdl_none', files('../hdl/su_hdl_none.c'),

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "numerics.h"
+
 int aaf_valid(int n) { return n == 1 || n == 2 || n == 4 || n == 8 || n == 16; }
 
 int aaf_init(aaf_t *a, int n, int w)
@@ -51,7 +53,6 @@ void aaf_subline(aaf_t *a, const double *zline, const double *iline, const uint8
     }
 }
 
-static uint8_t aaf__to8(double v) { return v <= 0.0 ? 0 : v >= 1.0 ? 255 : (uint8_t)lrint(v * 255.0); }
 
 void aaf_row(aaf_t *a, framebuffer_t *fb, long row)
 {
@@ -60,7 +61,7 @@ void aaf_row(aaf_t *a, framebuffer_t *fb, long row)
     for (int i = 0; i < a->w; i++) {
         if (a->cnt[i]) {
             for (int c = 0; c < 3; c++)
-                fb->rgb[3 * (base + (size_t)i) + (size_t)c] = aaf__to8(a->acc[3 * (size_t)i + (size_t)c] * inv);
+                fb->rgb[3 * (base + (size_t)i) + (size_t)c] = nm_to8(a->acc[3 * (size_t)i + (size_t)c] * inv);
             fb->mask[base + (size_t)i] = 1;
             fb->depth[base + (size_t)i] = (float)a->zmin[i];
         }

@@ -46,6 +46,7 @@
 
 #include "bezier.h"
 #include "grow.h"
+#include "numerics.h"
 
 #define BL_STEP_PX 2.0      /* tracer's step along the curve, in pixels of X */
 #define BL_STEP_MAX (1.0 / 32.0) /* ... and at most this in parameter units */
@@ -1064,29 +1065,11 @@ typedef struct bl_ctx {
     int j;
 } bl_ctx_t;
 
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
-
 /* Pu x Pv of the world patch; where it vanishes (a collapsed edge) the
  * parameters move inward by 1e-6, 1e-5 ... 1e-3 until it does not. */
 static vec3 bl_normal(const vec3 w[4][4], double scale, double u, double v)
 {
-    double tiny = 1e-10 * scale * scale;
-    for (double h = 0.0; h <= 1.001e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
-        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
-        vec3 pu, pv;
-        bz_deriv_grid(w, uu, vv, &pu, &pv);
-        vec3 n = v3_cross(pu, pv);
-        if (v3_len(n) > tiny)
-            return n;
-    }
-    return v3(0, 0, 0);
+    return nm_nudged_normal(w, u, v, 1e-10 * scale * scale, 1.001e-3);
 }
 
 /* bl_pixel_fn of the engine: depth test and shade pixel (i, C->j). */
@@ -1108,9 +1091,7 @@ static void put_pixel(void *ctx, int i, double u, double v)
     vec3 n = bl_normal(w, C->scale[e->pid], u, v);
     double in = C->perpix ? shade_eval(&C->sp, n, C->cam->light_dir, v3_sub(C->cam->v.eye, P))
                           : shade_lambert(C->cam, C->o, n, P);
-    fb->rgb[3 * k + 0] = to8(in * C->o->colour.x);
-    fb->rgb[3 * k + 1] = to8(in * C->o->colour.y);
-    fb->rgb[3 * k + 2] = to8(in * C->o->colour.z);
+    nm_put_rgb(&fb->rgb[3 * k], in, C->o->colour);
     fb->depth[k] = (float)p.z;
     fb->mask[k] = 1;
 }

@@ -34,6 +34,8 @@
 
 #include "bezier.h"
 #include "grow.h"
+#include "lc_loop.h"
+#include "numerics.h"
 #include "engine_float.h"
 #include "ysort.h"
 
@@ -322,6 +324,18 @@ static double curve_d(const double p[4], double t)
     return 3.0 * ((p[1] - p[0]) * s * s + 2.0 * (p[2] - p[1]) * s * t + (p[3] - p[2]) * t * t);
 }
 
+/* The curve's height above the level yc, for nm_bisect. */
+typedef struct comb_level {
+    const double *y;
+    double yc;
+} comb_level_t;
+
+static double comb_level(const void *ctx, double t)
+{
+    const comb_level_t *lv = ctx;
+    return bz_eval_curve(lv->y, t) - lv->yc;
+}
+
 double comb_solve_y(const double y[4], double ta, double tb, double yc, double t0, comb_solve_stats_t *cs)
 {
     const double eps = 1e-9;
@@ -343,19 +357,8 @@ double comb_solve_y(const double y[4], double ta, double tb, double yc, double t
     cs->newton_failures++;
     cs->fallbacks++;
     /* Bisection: y is monotone on [ta, tb] and yc lies between its ends. */
-    double lo = ta, hi = tb, flo = bz_eval_curve(y, ta) - yc;
-    for (int it = 0; it < 200 && hi - lo > 1e-15; it++) {
-        double m = 0.5 * (lo + hi), fm = bz_eval_curve(y, m) - yc;
-        if (fabs(fm) <= eps)
-            return m;
-        if ((fm < 0.0) == (flo < 0.0)) {
-            lo = m;
-            flo = fm;
-        } else {
-            hi = m;
-        }
-    }
-    return 0.5 * (lo + hi);
+    comb_level_t lv = {y, yc};
+    return nm_bisect(comb_level, &lv, ta, tb, eps, 1e-15, 200);
 }
 
 /* ---- the store ---- */
@@ -844,14 +847,8 @@ static void comb_free(comb_t *C)
     ysort_free(&C->ys);
 }
 
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
+/* process_item as lc_loop's process function. */
+static int comb_process(void *ctx, int32_t id, long j) { return process_item(ctx, id, j); }
 
 static int comb_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                        engine_stats_t *st, pl_diag_t *d)
@@ -906,38 +903,15 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
 
     int step = C.h / 100 > 0 ? C.h / 100 : 1;
     for (long j = 0; j < C.h; j++) {
-        int32_t id;
-        while ((id = ysort_pop(&C.ys, (int)j)) >= 0) {
-            if (pl_grow((void **)&C.stack, &C.stack_cap, C.stack_n + 1, sizeof *C.stack))
-                goto nomem;
-            C.stack[C.stack_n++] = id;
-            while (C.stack_n) {
-                rc = process_item(&C, C.stack[--C.stack_n], j);
-                if (rc)
-                    goto nomem;
-            }
-        }
+        if (lc_subdivide_line(&C.ys, j, &C.stack, &C.stack_n, &C.stack_cap, comb_process, &C))
+            goto nomem;
         if (C.ys.count > st->peak_store)
             st->peak_store = C.ys.count;
         if (C.act_n > st->peak_active)
             st->peak_active = C.act_n;
-        for (int i = 0; i < C.w; i++) {
-            C.zline[i] = 1.0;
-            C.iline[i] = 0.0;
-            C.mline[i] = 0;
-        }
+        lc_line_clear(C.zline, C.iline, C.mline, C.w);
         scan_active(&C, j);
-        uint8_t *row = fb->rgb + (size_t)j * (size_t)C.w * 3;
-        for (int i = 0; i < C.w; i++) {
-            if (!C.mline[i])
-                continue;
-            double in = C.iline[i];
-            row[3 * i + 0] = to8(in * o->colour.x);
-            row[3 * i + 1] = to8(in * o->colour.y);
-            row[3 * i + 2] = to8(in * o->colour.z);
-            fb->depth[(size_t)j * C.w + i] = (float)C.zline[i];
-            fb->mask[(size_t)j * C.w + i] = 1;
-        }
+        lc_line_out(fb, j, C.zline, C.iline, C.mline, NULL, o->colour, 0);
         if (o->progress && ((j + 1) % step == 0 || j + 1 == C.h))
             o->progress(o->progress_ctx, (int)j + 1, C.h);
     }

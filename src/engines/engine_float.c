@@ -26,6 +26,8 @@
 #include "aa_float.h"
 #include "bezier.h"
 #include "grow.h"
+#include "lc_loop.h"
+#include "numerics.h"
 #include "vis_float.h"
 #include "ysort.h"
 
@@ -572,6 +574,9 @@ static int process_piece(lcf_t *L, int32_t id, long j)
     return PL_OK;
 }
 
+/* process_piece as lc_loop's process function. */
+static int lcf_process(void *ctx, int32_t id, long j) { return process_piece(ctx, id, j); }
+
 static void lcf_free(lcf_t *L)
 {
     free(L->pool);
@@ -586,15 +591,6 @@ static void lcf_free(lcf_t *L)
     lvis_free(&L->vis);
     ysort_free(&L->ys);
     aaf_free(&L->aaf);
-}
-
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
 }
 
 static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
@@ -681,17 +677,8 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     int step = L.h / 100 > 0 ? L.h / 100 : 1;
     for (long j = 0; j < L.h; j++) {
         /* Step 2: subdivide this line's pieces until they leave it or are flat. */
-        int32_t id;
-        while ((id = ysort_pop(&L.ys, (int)j)) >= 0) {
-            if (pl_grow((void **)&L.stack, &L.stack_cap, L.stack_n + 1, sizeof *L.stack))
-                goto nomem;
-            L.stack[L.stack_n++] = id;
-            while (L.stack_n) {
-                rc = process_piece(&L, L.stack[--L.stack_n], j);
-                if (rc)
-                    goto nomem;
-            }
-        }
+        if (lc_subdivide_line(&L.ys, j, &L.stack, &L.stack_n, &L.stack_cap, lcf_process, &L))
+            goto nomem;
         if (L.ys.count > st->peak_store)
             st->peak_store = L.ys.count;
         if (L.act_n > st->peak_active)
@@ -705,11 +692,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             }
         }
         /* Steps 3-4: scan-convert into the scanline z-buffer, then line out. */
-        for (int i = 0; i < L.w; i++) {
-            L.zline[i] = 1.0;
-            L.iline[i] = 0.0;
-            L.mline[i] = 0;
-        }
+        lc_line_clear(L.zline, L.iline, L.mline, L.w);
         if (L.cline)
             memset(L.cline, 0, (size_t)L.w * 3 * sizeof *L.cline); /* all-zero bits are 0.0 (IEEE 754) */
         scan_active(&L, j);
@@ -728,25 +711,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
             }
             continue;
         }
-        uint8_t *row = fb->rgb + (size_t)j * (size_t)L.w * 3;
-        for (int i = 0; i < L.w; i++) {
-            if (!L.mline[i])
-                continue;
-            double in = L.iline[i];
-            if (L.cline) {
-                row[3 * i + 0] = to8(L.cline[3 * i + 0]);
-                row[3 * i + 1] = to8(L.cline[3 * i + 1]);
-                row[3 * i + 2] = to8(L.cline[3 * i + 2]);
-            } else {
-                row[3 * i + 0] = to8(in * o->colour.x);
-                row[3 * i + 1] = to8(in * o->colour.y);
-                row[3 * i + 2] = to8(in * o->colour.z);
-            }
-            fb->depth[(size_t)j * L.w + i] = (float)L.zline[i];
-            fb->mask[(size_t)j * L.w + i] = 1;
-            if (fb->cov)
-                fb->cov[(size_t)j * L.w + i] = 1.0f;
-        }
+        lc_line_out(fb, j, L.zline, L.iline, L.mline, L.cline, o->colour, 1);
         if (o->progress && ((j + 1) % step == 0 || j + 1 == L.h))
             o->progress(o->progress_ctx, (int)j + 1, L.h);
     }

@@ -49,6 +49,7 @@
 #include <time.h>
 
 #include "bezier.h"
+#include "numerics.h"
 
 #define RC_LEAF_PX 4.0        /* target projected size of a leaf's control hull */
 #define RC_MAX_LEVEL 8        /* levels (a u and a v split each), at most: 4^8 leaves a piece */
@@ -475,27 +476,7 @@ static vec3 ray_dir(const camera_t *cam, int i, int j)
  * Returns the zero vector only when every nudge fails (shaded 0, never NaN). */
 static vec3 true_normal(const vec3 w[4][4], double scale, double u, double v)
 {
-    u = fmin(fmax(u, 0.0), 1.0);
-    v = fmin(fmax(v, 0.0), 1.0);
-    double tiny = 1e-10 * scale * scale;
-    for (double h = 0.0; h <= 1e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
-        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
-        vec3 pu, pv;
-        bz_deriv_grid(w, uu, vv, &pu, &pv);
-        vec3 n = v3_cross(pu, pv);
-        if (v3_len(n) > tiny)
-            return n;
-    }
-    return v3(0, 0, 0);
-}
-
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
+    return nm_nudged_normal(w, fmin(fmax(u, 0.0), 1.0), fmin(fmax(v, 0.0), 1.0), 1e-10 * scale * scale, 1e-3);
 }
 
 int rc_bvh_build(const screen_scene_t *ss, const camera_t *cam, int width, int height, engine_stats_t *st,
@@ -572,9 +553,7 @@ static int rc_render(const screen_scene_t *ss, const camera_t *cam, const render
                 in = shade_lambert(cam, o, tn, p);
             }
             size_t k = (size_t)j * (size_t)fb->width + (size_t)i;
-            fb->rgb[3 * k + 0] = to8(in * o->colour.x);
-            fb->rgb[3 * k + 1] = to8(in * o->colour.y);
-            fb->rgb[3 * k + 2] = to8(in * o->colour.z);
+            nm_put_rgb(&fb->rgb[3 * k], in, o->colour);
             fb->depth[k] = (float)(1.0 - cam->znear / ze);
             fb->mask[k] = 1;
         }

@@ -50,6 +50,7 @@
 
 #include "bezier.h"
 #include "grow.h"
+#include "numerics.h"
 #include "ysort.h"
 
 #define WH_NEWTON_MAX 8
@@ -89,19 +90,10 @@ static void interp4(const double y[4], double c[4])
     c[3] = 4.5 * d3;
 }
 
-static void bernstein(double t, double b[4])
-{
-    double s = 1.0 - t;
-    b[0] = s * s * s;
-    b[1] = 3.0 * s * s * t;
-    b[2] = 3.0 * s * t * t;
-    b[3] = t * t * t;
-}
-
 void wh_iso_curve(const vec3 g[4][4], int dir, double c, double out[3][4])
 {
     double b[4];
-    bernstein(c, b);
+    bz_bernstein(c, b);
     double q[3][4];
     for (int k = 0; k < 4; k++) {
         vec3 acc = v3(0, 0, 0);
@@ -183,6 +175,18 @@ int wh_monotone_split(const double y[4], double t0, double t1, double out[4])
     return k;
 }
 
+/* The cubic's height above the level yc, for nm_bisect. */
+typedef struct wh_level {
+    const double *y;
+    double yc;
+} wh_level_t;
+
+static double wh_level(const void *ctx, double t)
+{
+    const wh_level_t *lv = ctx;
+    return wh_cubic_eval(lv->y, t) - lv->yc;
+}
+
 double wh_solve_y(const double y[4], double t0, double t1, double yc, double seed, wh_count_t *c)
 {
     double t = seed;
@@ -207,23 +211,9 @@ double wh_solve_y(const double y[4], double t0, double t1, double yc, double see
         return t;
     c->newton_failures++;
     c->fallbacks++;
-    /* Binary search on the monotone piece. */
-    double a = t0, b = t1, fa = wh_cubic_eval(y, a) - yc;
-    for (int it = 0; it < WH_BISECT_MAX && b - a > 0.0; it++) {
-        double m = 0.5 * (a + b);
-        if (m <= a || m >= b)
-            break;
-        double fm = wh_cubic_eval(y, m) - yc;
-        if (fm == 0.0)
-            return m;
-        if ((fm < 0.0) == (fa < 0.0)) {
-            a = m;
-            fa = fm;
-        } else {
-            b = m;
-        }
-    }
-    return 0.5 * (a + b);
+    /* Binary search on the monotone piece, to an exact zero or adjacent doubles. */
+    wh_level_t lv = {y, yc};
+    return nm_bisect(wh_level, &lv, t0, t1, 0.0, 0.0, WH_BISECT_MAX);
 }
 
 /* ---- the silhouette generator ---- */
@@ -471,18 +461,9 @@ typedef struct wh {
  * fails (then shaded 0). */
 static vec3 world_normal(const vec3 w[4][4], double tiny, double u, double v)
 {
-    u = fmin(fmax(u, 0.0), 1.0);
-    v = fmin(fmax(v, 0.0), 1.0);
-    for (double h = 0.0; h <= 1e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
-        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
-        vec3 pu, pv;
-        bz_deriv_grid(w, uu, vv, &pu, &pv);
-        vec3 n = v3_cross(pu, pv);
-        double l = v3_len(n);
-        if (l > tiny && isfinite(l))
-            return v3_scale(n, 1.0 / l);
-    }
-    return v3(0, 0, 0);
+    vec3 n = nm_nudged_normal(w, fmin(fmax(u, 0.0), 1.0), fmin(fmax(v, 0.0), 1.0), tiny, 1e-3);
+    double l = v3_len(n);
+    return l > 0.0 ? v3_scale(n, 1.0 / l) : n;
 }
 
 /* A new edge: its curve p, and the parameter path it follows on the patch
@@ -1004,15 +985,6 @@ static void draw_seg(wh_t *W, const wh_seg_t *s, double yc)
     }
 }
 
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
-
 static int scan(wh_t *W, framebuffer_t *fb)
 {
     ysort_t ys;
@@ -1085,9 +1057,7 @@ static int scan(wh_t *W, framebuffer_t *fb)
                 continue;
             size_t k = (size_t)j * (size_t)W->w + (size_t)i;
             double in = W->iline[i];
-            fb->rgb[3 * k + 0] = to8(in * W->o->colour.x);
-            fb->rgb[3 * k + 1] = to8(in * W->o->colour.y);
-            fb->rgb[3 * k + 2] = to8(in * W->o->colour.z);
+            nm_put_rgb(&fb->rgb[3 * k], in, W->o->colour);
             fb->depth[k] = (float)W->zline[i];
             fb->mask[k] = 1;
         }

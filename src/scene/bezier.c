@@ -51,7 +51,7 @@ void bz_split_grid(const vec3 g[4][4], int dir, vec3 lo[4][4], vec3 hi[4][4])
     }
 }
 
-static void bernstein(double t, double b[4])
+void bz_bernstein(double t, double b[4])
 {
     double s = 1.0 - t;
     b[0] = s * s * s;
@@ -81,16 +81,16 @@ static vec3 combine(const vec3 g[4][4], const double bu[4], const double bv[4])
 vec3 bz_eval_grid(const vec3 g[4][4], double u, double v)
 {
     double bu[4], bv[4];
-    bernstein(u, bu);
-    bernstein(v, bv);
+    bz_bernstein(u, bu);
+    bz_bernstein(v, bv);
     return combine(g, bu, bv);
 }
 
 void bz_deriv_grid(const vec3 g[4][4], double u, double v, vec3 *du, vec3 *dv)
 {
     double bu[4], bv[4], du_[4], dv_[4];
-    bernstein(u, bu);
-    bernstein(v, bv);
+    bz_bernstein(u, bu);
+    bz_bernstein(v, bv);
     bernstein_d(u, du_);
     bernstein_d(v, dv_);
     *du = combine(g, du_, bv);

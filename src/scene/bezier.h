@@ -12,6 +12,8 @@
  * q and r may not alias p. */
 void bz_split_curve(const double p[4], double q[4], double r[4]);
 double bz_eval_curve(const double p[4], double t);
+/* The four cubic Bernstein weights at t: (1-t)^3, 3(1-t)^2 t, 3(1-t) t^2, t^3. */
+void bz_bernstein(double t, double b[4]);
 
 /* Split a 4x4 grid of vec3 (g[i][j], i = u index) at 1/2: dir 0 splits u, dir 1 splits v.
  * lo gets the half with the smaller parameter. */
