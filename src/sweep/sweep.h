@@ -85,6 +85,9 @@ void sweep_decode(const sweep_plan_t *p, long id, int *si, int *zi, long *gi);
 int sweep_make_header(sweep_plan_t *p);
 /* "SCENE WxH key=value ...", the configuration's canonical label. */
 void sweep_label(const sweep_plan_t *p, long id, char *out, size_t cap);
+/* A row's first columns, config_id,scene,width,height and the grid values,
+ * onto f (no comma after the last). */
+void sweep_put_key(FILE *f, const sweep_plan_t *p, long id);
 
 /* Run configuration id; *row gets its CSV row (owned, no newline). Returns 0
  * when it compared, 1 when the row is an error row, -1 out of memory. */

@@ -225,6 +225,20 @@ int sweep_make_header(sweep_plan_t *p)
     return 0;
 }
 
+void sweep_put_key(FILE *f, const sweep_plan_t *p, long id)
+{
+    int si, zi;
+    long gi[SWEEP_MAX_GRIDS];
+    sweep_decode(p, id, &si, &zi, gi);
+    fprintf(f, "%ld,", id);
+    csv_put(f, p->scene[si].name);
+    fprintf(f, ",%d,%d", p->w[zi], p->h[zi]);
+    for (int g = 0; g < p->ngrid; g++) {
+        fputc(',', f);
+        csv_put(f, p->grid[g].val[gi[g]]);
+    }
+}
+
 /* "SCENE WxH key=value ...", the configuration's canonical label. */
 void sweep_label(const sweep_plan_t *p, long id, char *out, size_t cap)
 {

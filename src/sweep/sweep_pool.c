@@ -318,24 +318,13 @@ int sweep_local(const sweep_plan_t *p, int jobs, const char *dir, int quiet, swe
             continue;
         /* No row: make an error row that says why. */
         char *row = NULL;
-        char label[512];
-        sweep_label(p, id, label, sizeof label);
-        int si, zi;
-        long gi[SWEEP_MAX_GRIDS];
-        sweep_decode(p, id, &si, &zi, gi);
         size_t len = 0;
         FILE *f = open_memstream(&row, &len);
         if (!f) {
             status = 1;
             continue;
         }
-        fprintf(f, "%ld,", id);
-        csv_put(f, p->scene[si].name);
-        fprintf(f, ",%d,%d", p->w[zi], p->h[zi]);
-        for (int g = 0; g < p->ngrid; g++) {
-            fputc(',', f);
-            csv_put(f, p->grid[g].val[gi[g]]);
-        }
+        sweep_put_key(f, p, id);
         for (int k = 0; k <= p->ncompare; k++)
             fputc(',', f);
         csv_put(f, lost[id] ? lost[id] : "not run (no worker left)");

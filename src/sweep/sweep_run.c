@@ -97,13 +97,7 @@ int sweep_run_one(const sweep_plan_t *p, long id, char **row)
         free(cmp);
         return -1;
     }
-    fprintf(f, "%ld,", id);
-    csv_put(f, p->scene[si].name);
-    fprintf(f, ",%d,%d", p->w[zi], p->h[zi]);
-    for (int g = 0; g < p->ngrid; g++) {
-        fputc(',', f);
-        csv_put(f, p->grid[g].val[gi[g]]);
-    }
+    sweep_put_key(f, p, id);
     if (rc == PL_OK) {
         fprintf(f, ",%s,", cmp);
     } else {
