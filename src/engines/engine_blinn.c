@@ -151,6 +151,21 @@ static int step2(double a, double b, double c, double d, double f0, double f1, d
     return finite2(*du, *dv);
 }
 
+/* One counted Newton iteration: the step2 step applied to (u, v), *last its
+ * size. 0 when J is singular or (u, v) leaves the square's neighbourhood. */
+static int step2_apply(double a, double b, double c, double d, double f0, double f1, double scale, double *u,
+                       double *v, double *last, bl_count_t *cnt)
+{
+    double du, dv;
+    cnt->iters++;
+    if (!step2(a, b, c, d, f0, f1, scale, &du, &dv))
+        return 0;
+    *u += du;
+    *v += dv;
+    *last = fmax(fabs(du), fabs(dv));
+    return near_square(*u, *v);
+}
+
 int bl_newton_xscan(const bl_surf_t *s, double xs, double ys, double *u, double *v, bl_count_t *c)
 {
     for (int it = 0; it <= BL_NEWTON_MAX; it++) {
@@ -161,15 +176,8 @@ int bl_newton_xscan(const bl_surf_t *s, double xs, double ys, double *u, double 
             break;
         if (fabs(fx) <= BL_TOL_PX && fabs(fy) <= BL_TOL_PX)
             return 1;
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv, sc = (fabs(p.xu) + fabs(p.xv)) * (fabs(p.yu) + fabs(p.yv));
-        if (!step2(p.xu, p.xv, p.yu, p.yv, fx, fy, sc, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        if (!near_square(*u, *v))
+        double sc = (fabs(p.xu) + fabs(p.xv)) * (fabs(p.yu) + fabs(p.yv)), last;
+        if (it == BL_NEWTON_MAX || !step2_apply(p.xu, p.xv, p.yu, p.yv, fx, fy, sc, u, v, &last, c))
             break;
     }
     c->failures++;
@@ -199,16 +207,8 @@ int bl_newton_silhouette(const bl_surf_t *s, double ys, double *u, double *v, bl
          * within 1e-10 in the parameters and the last step no longer moves. */
         if (fabs(fy) <= BL_TOL_PX && fabs(p.zn) <= 1e-10 * (fabs(znu) + fabs(znv)) && last < 1e-9)
             return 1;
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv, sc2 = (fabs(p.yu) + fabs(p.yv)) * (fabs(znu) + fabs(znv));
-        if (!step2(p.yu, p.yv, znu, znv, fy, p.zn, sc2, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        last = fmax(fabs(du), fabs(dv));
-        if (!near_square(*u, *v))
+        double sc2 = (fabs(p.yu) + fabs(p.yv)) * (fabs(znu) + fabs(znv));
+        if (it == BL_NEWTON_MAX || !step2_apply(p.yu, p.yv, znu, znv, fy, p.zn, sc2, u, v, &last, c))
             break;
     }
     c->failures++;
@@ -257,16 +257,8 @@ int bl_newton_extremum(const bl_surf_t *s, double *u, double *v, int *kind, bl_c
                 *kind = H[0][0] > 0.0 ? 1 : -1;
             return 1;
         }
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv;
-        if (!step2(H[0][0], H[0][1], H[1][0], H[1][1], p.yu, p.yv, hs * hs, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        last = fmax(fabs(du), fabs(dv));
-        if (!near_square(*u, *v))
+        if (it == BL_NEWTON_MAX ||
+            !step2_apply(H[0][0], H[0][1], H[1][0], H[1][1], p.yu, p.yv, hs * hs, u, v, &last, c))
             break;
     }
     c->failures++;

@@ -5,6 +5,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
+
 #define VIS_EPS 1e-9
 #define LVIS_NONE LONG_MAX
 
@@ -34,14 +36,8 @@ void lvis_free(lvis_t *v)
 int lvis_push(lvis_t *v, long i0, long i1, double z0, double dz, double in0, double di, const double n0[3],
               const double dn[3])
 {
-    if (v->n == v->cap) {
-        size_t nc = v->cap ? v->cap * 2 : 256;
-        lvis_span_t *np = realloc(v->sp, nc * sizeof *np);
-        if (!np)
-            return PL_ERR_NOMEM;
-        v->sp = np;
-        v->cap = nc;
-    }
+    if (pl_grow((void **)&v->sp, &v->cap, v->n + 1, sizeof *v->sp))
+        return PL_ERR_NOMEM;
     if (v->ocap < v->cap) {
         long *a = realloc(v->order, v->cap * sizeof *a);
         if (a)

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "bezier.h"
+#include "grow.h"
 
 static int finite3(vec3 a) { return isfinite(a.x) && isfinite(a.y) && isfinite(a.z); }
 static int bounded3(vec3 a, double m) { return fabs(a.x) <= m && fabs(a.y) <= m && fabs(a.z) <= m; }
@@ -202,14 +203,8 @@ typedef struct {
 
 static int sp_push(sp_vec *v, const spatch_t *p)
 {
-    if (v->n == v->cap) {
-        size_t nc = v->cap ? v->cap * 2 : 64;
-        spatch_t *na = realloc(v->a, nc * sizeof *na);
-        if (!na)
-            return PL_ERR_NOMEM;
-        v->a = na;
-        v->cap = nc;
-    }
+    if (pl_grow((void **)&v->a, &v->cap, v->n + 1, sizeof *v->a))
+        return PL_ERR_NOMEM;
     v->a[v->n++] = *p;
     return PL_OK;
 }

@@ -287,17 +287,22 @@ static int vu_flush(plt_t *t, int timeout_ms)
     return u->error;
 }
 
-static int vu_control_in(plt_t *t, uint8_t request, uint8_t *buf, uint16_t len)
+/* One vendor control transfer of the interface; the bytes moved, or the
+ * failure (recorded, naming the request and its direction). */
+static int vu_control(vusb_t *u, uint8_t type, uint8_t request, uint8_t *buf, uint16_t len)
 {
-    vusb_t *u = (vusb_t *)t;
-    int e = libusb_control_transfer(u->h, PLP_REQ_TYPE_IN, request, 0, (uint16_t)u->iface, buf, len,
-                                    PLT_CONTROL_TIMEOUT_MS);
+    int e = libusb_control_transfer(u->h, type, request, 0, (uint16_t)u->iface, buf, len, PLT_CONTROL_TIMEOUT_MS);
     if (e < 0) {
         char what[48];
-        snprintf(what, sizeof what, "control request %u (IN)", request);
+        snprintf(what, sizeof what, "control request %u (%s)", request, type == PLP_REQ_TYPE_IN ? "IN" : "OUT");
         return fail(u, usb_err(e), what, e);
     }
     return e;
+}
+
+static int vu_control_in(plt_t *t, uint8_t request, uint8_t *buf, uint16_t len)
+{
+    return vu_control((vusb_t *)t, PLP_REQ_TYPE_IN, request, buf, len);
 }
 
 static int vu_control_out(plt_t *t, uint8_t request, const uint8_t *buf, uint16_t len)
@@ -308,14 +313,8 @@ static int vu_control_out(plt_t *t, uint8_t request, const uint8_t *buf, uint16_
         return fail(u, PLT_E_IO, "control request too long", 0);
     if (len)
         memcpy(tmp, buf, len); /* libusb takes a non-const buffer */
-    int e = libusb_control_transfer(u->h, PLP_REQ_TYPE_OUT, request, 0, (uint16_t)u->iface, tmp, len,
-                                    PLT_CONTROL_TIMEOUT_MS);
-    if (e < 0) {
-        char what[48];
-        snprintf(what, sizeof what, "control request %u (OUT)", request);
-        return fail(u, usb_err(e), what, e);
-    }
-    return PLT_OK;
+    int e = vu_control(u, PLP_REQ_TYPE_OUT, request, tmp, len);
+    return e < 0 ? e : PLT_OK;
 }
 
 static int vu_get_info(plt_t *t, plp_info_t *info)
