@@ -290,27 +290,9 @@ int comb_monotone_cuts(const double y[4], double t[4])
     double d0 = y[1] - y[0], d1 = y[2] - y[1], d2 = y[3] - y[2];
     double A = d0 - 2.0 * d1 + d2, B = 2.0 * (d1 - d0), C = d0;
     double r[2];
-    int nr = 0;
-    double scale = fabs(d0) + fabs(d1) + fabs(d2);
-    if (fabs(A) <= 1e-12 * scale) {
-        if (fabs(B) > 1e-12 * scale)
-            r[nr++] = -C / B;
-    } else {
-        double disc = B * B - 4.0 * A * C;
-        if (disc > 0.0) {
-            double q = -0.5 * (B + copysign(sqrt(disc), B)); /* no cancellation */
-            r[nr++] = q / A;
-            if (q != 0.0)
-                r[nr++] = C / q;
-        }
-    }
+    int nr = nm_quad_roots(A, B, C, 1e-12 * (fabs(d0) + fabs(d1) + fabs(d2)), r);
     int n = 0;
     t[n++] = 0.0;
-    if (nr == 2 && r[1] < r[0]) {
-        double x = r[0];
-        r[0] = r[1];
-        r[1] = x;
-    }
     for (int k = 0; k < nr; k++)
         if (r[k] > 1e-12 && r[k] < 1.0 - 1e-12 && r[k] > t[n - 1])
             t[n++] = r[k];
@@ -322,18 +304,6 @@ static double curve_d(const double p[4], double t)
 {
     double s = 1.0 - t;
     return 3.0 * ((p[1] - p[0]) * s * s + 2.0 * (p[2] - p[1]) * s * t + (p[3] - p[2]) * t * t);
-}
-
-/* The curve's height above the level yc, for nm_bisect. */
-typedef struct comb_level {
-    const double *y;
-    double yc;
-} comb_level_t;
-
-static double comb_level(const void *ctx, double t)
-{
-    const comb_level_t *lv = ctx;
-    return bz_eval_curve(lv->y, t) - lv->yc;
 }
 
 double comb_solve_y(const double y[4], double ta, double tb, double yc, double t0, comb_solve_stats_t *cs)
@@ -357,8 +327,7 @@ double comb_solve_y(const double y[4], double ta, double tb, double yc, double t
     cs->newton_failures++;
     cs->fallbacks++;
     /* Bisection: y is monotone on [ta, tb] and yc lies between its ends. */
-    comb_level_t lv = {y, yc};
-    return nm_bisect(comb_level, &lv, ta, tb, eps, 1e-15, 200);
+    return nm_bisect(bz_eval_curve, y, yc, ta, tb, eps, 1e-15, 200);
 }
 
 /* ---- the store ---- */

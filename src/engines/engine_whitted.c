@@ -143,29 +143,8 @@ int wh_monotone_split(const double y[4], double t0, double t1, double out[4])
 {
     /* y'(t) = 3 c3 t^2 + 2 c2 t + c1 = A t^2 + B t + C. */
     double A = 3.0 * y[3], B = 2.0 * y[2], C = y[1], r[2];
-    int nr = 0;
-    double scale = fabs(A) + fabs(B) + fabs(C);
-    if (scale > 0.0) {
-        if (fabs(A) <= 1e-14 * scale) {
-            if (fabs(B) > 1e-14 * scale)
-                r[nr++] = -C / B;
-        } else {
-            double disc = B * B - 4.0 * A * C;
-            if (disc > 0.0) {
-                /* The stable form: q = -(B + sgn(B) sqrt(disc)) / 2, roots q/A and C/q. */
-                double q = -0.5 * (B + (B >= 0.0 ? 1.0 : -1.0) * sqrt(disc));
-                r[nr++] = q / A;
-                if (q != 0.0)
-                    r[nr++] = C / q;
-            }
-            /* disc <= 0: y' keeps its sign (a double root is an inflection, not an extremum). */
-        }
-    }
-    if (nr == 2 && r[1] < r[0]) {
-        double t = r[0];
-        r[0] = r[1];
-        r[1] = t;
-    }
+    /* A double root of y' is an inflection, not an extremum: no cut. */
+    int nr = nm_quad_roots(A, B, C, 1e-14 * (fabs(A) + fabs(B) + fabs(C)), r);
     int k = 0;
     out[k++] = t0;
     for (int i = 0; i < nr; i++)
@@ -173,18 +152,6 @@ int wh_monotone_split(const double y[4], double t0, double t1, double out[4])
             out[k++] = r[i];
     out[k++] = t1;
     return k;
-}
-
-/* The cubic's height above the level yc, for nm_bisect. */
-typedef struct wh_level {
-    const double *y;
-    double yc;
-} wh_level_t;
-
-static double wh_level(const void *ctx, double t)
-{
-    const wh_level_t *lv = ctx;
-    return wh_cubic_eval(lv->y, t) - lv->yc;
 }
 
 double wh_solve_y(const double y[4], double t0, double t1, double yc, double seed, wh_count_t *c)
@@ -212,8 +179,7 @@ double wh_solve_y(const double y[4], double t0, double t1, double yc, double see
     c->newton_failures++;
     c->fallbacks++;
     /* Binary search on the monotone piece, to an exact zero or adjacent doubles. */
-    wh_level_t lv = {y, yc};
-    return nm_bisect(wh_level, &lv, t0, t1, 0.0, 0.0, WH_BISECT_MAX);
+    return nm_bisect(wh_cubic_eval, y, yc, t0, t1, 0.0, 0.0, WH_BISECT_MAX);
 }
 
 /* ---- the silhouette generator ---- */

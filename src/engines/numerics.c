@@ -21,15 +21,38 @@ void nm_put_rgb(uint8_t px[3], double in, vec3 colour)
     px[2] = nm_to8(in * colour.z);
 }
 
-double nm_bisect(double (*f)(const void *ctx, double t), const void *ctx, double lo, double hi, double ftol,
-                 double width, int max_iter)
+int nm_quad_roots(double a, double b, double c, double tiny, double r[2])
 {
-    double flo = f(ctx, lo);
+    int n = 0;
+    if (fabs(a) <= tiny) {
+        if (fabs(b) > tiny)
+            r[n++] = -c / b;
+        return n;
+    }
+    double disc = b * b - 4.0 * a * c;
+    if (disc > 0.0) {
+        double q = -0.5 * (b + (b >= 0.0 ? 1.0 : -1.0) * sqrt(disc)); /* no cancellation */
+        r[n++] = q / a;
+        if (q != 0.0)
+            r[n++] = c / q;
+    }
+    if (n == 2 && r[1] < r[0]) {
+        double x = r[0];
+        r[0] = r[1];
+        r[1] = x;
+    }
+    return n;
+}
+
+double nm_bisect(double (*eval)(const double c[4], double t), const double c[4], double level, double lo,
+                 double hi, double ftol, double width, int max_iter)
+{
+    double flo = eval(c, lo) - level;
     for (int it = 0; it < max_iter && hi - lo > width; it++) {
         double m = 0.5 * (lo + hi);
         if (m <= lo || m >= hi)
             break; /* no double strictly inside: m is the answer either way */
-        double fm = f(ctx, m);
+        double fm = eval(c, m) - level;
         if (fabs(fm) <= ftol)
             return m;
         if ((fm < 0.0) == (flo < 0.0)) {

@@ -14,12 +14,19 @@ uint8_t nm_to8(double v);
 /* px[0..2] = nm_to8 of intensity in times each of colour's channels. */
 void nm_put_rgb(uint8_t px[3], double in, vec3 colour);
 
-/* A root of f on [lo, hi], where f is monotone and f(lo), f(hi) bracket 0:
- * halve while the bracket is wider than width, at most max_iter times, and
- * while a double lies strictly inside it. Returns the first midpoint with
- * |f| <= ftol (ftol 0: an exact zero only), else the last bracket's midpoint. */
-double nm_bisect(double (*f)(const void *ctx, double t), const void *ctx, double lo, double hi, double ftol,
-                 double width, int max_iter);
+/* The real roots of a t^2 + b t + c, ascending, into r; returns their count
+ * (0..2). Linear when |a| <= tiny (no root when also |b| <= tiny); a double
+ * root (disc <= 0) counts as none, the sign does not change there. The
+ * stable form: q = -(b + sgn(b) sqrt(disc)) / 2, the roots q/a and c/q. */
+int nm_quad_roots(double a, double b, double c, double tiny, double r[2]);
+
+/* Where the cubic eval(c, t) crosses level on [lo, hi], by bisection: f(t) =
+ * eval(c, t) - level is monotone there and f(lo), f(hi) bracket 0. Halves
+ * while the bracket is wider than width, at most max_iter times, and while a
+ * double lies strictly inside it. Returns the first midpoint with |f| <= ftol
+ * (ftol 0: an exact zero only), else the last bracket's midpoint. */
+double nm_bisect(double (*eval)(const double c[4], double t), const double c[4], double level, double lo,
+                 double hi, double ftol, double width, int max_iter);
 
 /* Pu x Pv of the bicubic patch w at (u, v). Where |Pu x Pv| <= tiny or is not
  * finite (a collapsed edge, a pole) the parameters step towards the centre by
