@@ -854,8 +854,8 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     for (size_t k = 0; k < ss->count; k++) {
         double x0, x1, y0, y1;
         grid_bounds((const vec3(*)[4])ss->patches[k].s, &x0, &x1, &y0, &y1);
-        long line = ysort_line_of(y0);
-        if (x1 < 0.5 || x0 > C.w - 0.5 || y1 < 0.5 || line >= C.h) {
+        long line = lc_first_line(x0, x1, y0, y1, C.w, C.h);
+        if (line < 0) {
             st->culled_pieces++;
             continue;
         }

@@ -651,8 +651,8 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
         double x0, x1, y0, y1;
         piece_bounds(&ss->patches[k], &x0, &x1, &y0, &y1);
         x0 *= L.aa, x1 *= L.aa, y0 *= L.aa, y1 *= L.aa; /* anti-aliasing: sample grid (exact) */
-        long line = ysort_line_of(y0);
-        if (x1 < 0.5 || x0 > L.w - 0.5 || y1 < 0.5 || line >= L.h) {
+        long line = lc_first_line(x0, x1, y0, y1, L.w, L.h);
+        if (line < 0) {
             st->culled_pieces++;
             continue;
         }

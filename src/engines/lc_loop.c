@@ -5,6 +5,14 @@
 #include "numerics.h"
 #include "pl_error.h"
 
+long lc_first_line(double x0, double x1, double y0, double y1, int w, int h)
+{
+    long line = ysort_line_of(y0);
+    if (x1 < 0.5 || x0 > w - 0.5 || y1 < 0.5 || line >= h)
+        return -1;
+    return line;
+}
+
 int lc_subdivide_line(ysort_t *ys, long j, int32_t **stack, size_t *stack_n, size_t *stack_cap,
                       lc_process_fn process, void *ctx)
 {

@@ -1,5 +1,7 @@
 /* lc_loop.h - the steps of the Lane-Carpenter scan-line loop (paper sec. 5)
- * that engines float and combined share. Per scan line j an engine:
+ * that engines float and combined share. Before the loop, each patch whose
+ * bounds cover a sample (lc_first_line) goes into the Y-sorted store at its
+ * first line. Then per scan line j an engine:
  *   1. lc_subdivide_line: pops the line's records from the Y-sorted store and
  *      subdivides each through a work stack (its process function splits a
  *      record, pushes the halves, or makes it active) until the stack is empty;
@@ -16,6 +18,12 @@
 
 #include "engine.h"
 #include "ysort.h"
+
+/* The first scan line of a piece with screen bounds [x0, x1] x [y0, y1] on
+ * a w x h sample grid (sample centres at i + 0.5, j + 0.5), as ysort_line_of;
+ * -1 when it covers no sample line: off either side, above the first line
+ * or below the last. */
+long lc_first_line(double x0, double x1, double y0, double y1, int w, int h);
 
 /* Process record id on line j: may push further ids onto the work stack.
  * Returns PL_OK or an error code. */
