@@ -33,8 +33,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     const char *eq = strchr(arg, '=');
     const char *dots = eq ? strstr(eq + 1, "..") : NULL; /* in the SPEC, as the parser looks */
     if (dots) {
-        long a = strtol(eq + 1, NULL, 10), b = strtol(dots + 2, NULL, 10);
-        if (b - a > 1000 || b - a < -1000) {
+        /* strtol saturates at LONG_MIN and LONG_MAX: the span in double. */
+        double a = (double)strtol(eq + 1, NULL, 10), b = (double)strtol(dots + 2, NULL, 10);
+        if (b - a > 1000.0 || b - a < -1000.0) {
             free(arg);
             return 0;
         }
