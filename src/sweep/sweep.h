@@ -145,6 +145,8 @@ int sweep_local(const sweep_plan_t *p, int jobs, const char *dir, int quiet, swe
 void sweep_rm_parts(const char *dir);
 /* mkdir DIR unless it is a directory already; 1 (said why) on failure. */
 int sweep_mkdir(const char *dir);
+/* path made absolute against the working directory (owned), or NULL with errno. */
+char *sweep_abs(const char *path);
 /* --job ID: configuration id into DIR/row-ID.csv. */
 int sweep_job(const sweep_plan_t *p, long id, const char *dir, int quiet);
 /* --emit-jobs FILE: one shell command per configuration, rows to dir_arg. */

@@ -86,8 +86,7 @@ static int sweep_close_bad(FILE *f)
     return fclose(f) != 0 || bad;
 }
 
-/* path made absolute against the working directory (owned), or NULL. */
-static char *sweep_abs(const char *path)
+char *sweep_abs(const char *path)
 {
     if (path[0] == '/')
         return strdup(path);
