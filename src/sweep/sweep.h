@@ -28,8 +28,9 @@
  * Fields are quoted (RFC 4180) where they hold a comma, a quote or edge
  * blanks; CR and LF never appear inside a field, so every row is one line.
  *
- * Return values follow the command's exit codes: 0, 1 failure, 2
- * (EXIT_USAGE) for text that is not of the form; messages go to stderr. */
+ * A function that returns "the exit code" returns the command's: 0, 1 for a
+ * failure, 2 (EXIT_USAGE) for text that is not of the form, its message on
+ * stderr. */
 #ifndef PL_SWEEP_H
 #define PL_SWEEP_H
 
@@ -147,11 +148,13 @@ void sweep_rm_parts(const char *dir);
 int sweep_mkdir(const char *dir);
 /* path made absolute against the working directory (owned), or NULL with errno. */
 char *sweep_abs(const char *path);
-/* --job ID: configuration id into DIR/row-ID.csv. */
+/* --job ID: configuration id into DIR/row-ID.csv; the exit code. */
 int sweep_job(const sweep_plan_t *p, long id, const char *dir, int quiet);
-/* --emit-jobs FILE: one shell command per configuration, rows to dir_arg. */
+/* --emit-jobs FILE: one shell command per configuration, rows to dir_arg;
+ * the exit code. */
 int sweep_emit(const sweep_plan_t *p, const char *jobs_path, const char *dir_arg, int quiet);
-/* --merge DIR: DIR/row-*.csv by config id into out (and the plot). */
+/* --merge DIR: DIR/row-*.csv by config id into out (and the plot); the exit
+ * code. */
 int sweep_merge(const char *dir, const char *out, const char *plot, int quiet);
 
 #endif
