@@ -46,6 +46,7 @@
 
 #include "bezier.h"
 #include "grow.h"
+#include "numerics.h"
 
 #define BL_STEP_PX 2.0      /* tracer's step along the curve, in pixels of X */
 #define BL_STEP_MAX (1.0 / 32.0) /* ... and at most this in parameter units */
@@ -150,6 +151,21 @@ static int step2(double a, double b, double c, double d, double f0, double f1, d
     return finite2(*du, *dv);
 }
 
+/* One counted Newton iteration: the step2 step applied to (u, v), *last its
+ * size. 0 when J is singular or (u, v) leaves the square's neighbourhood. */
+static int step2_apply(double a, double b, double c, double d, double f0, double f1, double scale, double *u,
+                       double *v, double *last, bl_count_t *cnt)
+{
+    double du, dv;
+    cnt->iters++;
+    if (!step2(a, b, c, d, f0, f1, scale, &du, &dv))
+        return 0;
+    *u += du;
+    *v += dv;
+    *last = fmax(fabs(du), fabs(dv));
+    return near_square(*u, *v);
+}
+
 int bl_newton_xscan(const bl_surf_t *s, double xs, double ys, double *u, double *v, bl_count_t *c)
 {
     for (int it = 0; it <= BL_NEWTON_MAX; it++) {
@@ -160,15 +176,8 @@ int bl_newton_xscan(const bl_surf_t *s, double xs, double ys, double *u, double 
             break;
         if (fabs(fx) <= BL_TOL_PX && fabs(fy) <= BL_TOL_PX)
             return 1;
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv, sc = (fabs(p.xu) + fabs(p.xv)) * (fabs(p.yu) + fabs(p.yv));
-        if (!step2(p.xu, p.xv, p.yu, p.yv, fx, fy, sc, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        if (!near_square(*u, *v))
+        double sc = (fabs(p.xu) + fabs(p.xv)) * (fabs(p.yu) + fabs(p.yv)), last;
+        if (it == BL_NEWTON_MAX || !step2_apply(p.xu, p.xv, p.yu, p.yv, fx, fy, sc, u, v, &last, c))
             break;
     }
     c->failures++;
@@ -198,16 +207,8 @@ int bl_newton_silhouette(const bl_surf_t *s, double ys, double *u, double *v, bl
          * within 1e-10 in the parameters and the last step no longer moves. */
         if (fabs(fy) <= BL_TOL_PX && fabs(p.zn) <= 1e-10 * (fabs(znu) + fabs(znv)) && last < 1e-9)
             return 1;
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv, sc2 = (fabs(p.yu) + fabs(p.yv)) * (fabs(znu) + fabs(znv));
-        if (!step2(p.yu, p.yv, znu, znv, fy, p.zn, sc2, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        last = fmax(fabs(du), fabs(dv));
-        if (!near_square(*u, *v))
+        double sc2 = (fabs(p.yu) + fabs(p.yv)) * (fabs(znu) + fabs(znv));
+        if (it == BL_NEWTON_MAX || !step2_apply(p.yu, p.yv, znu, znv, fy, p.zn, sc2, u, v, &last, c))
             break;
     }
     c->failures++;
@@ -256,16 +257,8 @@ int bl_newton_extremum(const bl_surf_t *s, double *u, double *v, int *kind, bl_c
                 *kind = H[0][0] > 0.0 ? 1 : -1;
             return 1;
         }
-        if (it == BL_NEWTON_MAX)
-            break;
-        c->iters++;
-        double du, dv;
-        if (!step2(H[0][0], H[0][1], H[1][0], H[1][1], p.yu, p.yv, hs * hs, &du, &dv))
-            break;
-        *u += du;
-        *v += dv;
-        last = fmax(fabs(du), fabs(dv));
-        if (!near_square(*u, *v))
+        if (it == BL_NEWTON_MAX ||
+            !step2_apply(H[0][0], H[0][1], H[1][0], H[1][1], p.yu, p.yv, hs * hs, u, v, &last, c))
             break;
     }
     c->failures++;
@@ -1064,29 +1057,11 @@ typedef struct bl_ctx {
     int j;
 } bl_ctx_t;
 
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
-
 /* Pu x Pv of the world patch; where it vanishes (a collapsed edge) the
  * parameters move inward by 1e-6, 1e-5 ... 1e-3 until it does not. */
 static vec3 bl_normal(const vec3 w[4][4], double scale, double u, double v)
 {
-    double tiny = 1e-10 * scale * scale;
-    for (double h = 0.0; h <= 1.001e-3; h = h == 0.0 ? 1e-6 : h * 10.0) {
-        double uu = u < 0.5 ? u + h : u - h, vv = v < 0.5 ? v + h : v - h;
-        vec3 pu, pv;
-        bz_deriv_grid(w, uu, vv, &pu, &pv);
-        vec3 n = v3_cross(pu, pv);
-        if (v3_len(n) > tiny)
-            return n;
-    }
-    return v3(0, 0, 0);
+    return nm_nudged_normal(w, u, v, 1e-10 * scale * scale, 1.001e-3);
 }
 
 /* bl_pixel_fn of the engine: depth test and shade pixel (i, C->j). */
@@ -1108,9 +1083,7 @@ static void put_pixel(void *ctx, int i, double u, double v)
     vec3 n = bl_normal(w, C->scale[e->pid], u, v);
     double in = C->perpix ? shade_eval(&C->sp, n, C->cam->light_dir, v3_sub(C->cam->v.eye, P))
                           : shade_lambert(C->cam, C->o, n, P);
-    fb->rgb[3 * k + 0] = to8(in * C->o->colour.x);
-    fb->rgb[3 * k + 1] = to8(in * C->o->colour.y);
-    fb->rgb[3 * k + 2] = to8(in * C->o->colour.z);
+    nm_put_rgb(&fb->rgb[3 * k], in, C->o->colour);
     fb->depth[k] = (float)p.z;
     fb->mask[k] = 1;
 }

@@ -34,6 +34,8 @@
 
 #include "bezier.h"
 #include "grow.h"
+#include "lc_loop.h"
+#include "numerics.h"
 #include "engine_float.h"
 #include "ysort.h"
 
@@ -288,27 +290,9 @@ int comb_monotone_cuts(const double y[4], double t[4])
     double d0 = y[1] - y[0], d1 = y[2] - y[1], d2 = y[3] - y[2];
     double A = d0 - 2.0 * d1 + d2, B = 2.0 * (d1 - d0), C = d0;
     double r[2];
-    int nr = 0;
-    double scale = fabs(d0) + fabs(d1) + fabs(d2);
-    if (fabs(A) <= 1e-12 * scale) {
-        if (fabs(B) > 1e-12 * scale)
-            r[nr++] = -C / B;
-    } else {
-        double disc = B * B - 4.0 * A * C;
-        if (disc > 0.0) {
-            double q = -0.5 * (B + copysign(sqrt(disc), B)); /* no cancellation */
-            r[nr++] = q / A;
-            if (q != 0.0)
-                r[nr++] = C / q;
-        }
-    }
+    int nr = nm_quad_roots(A, B, C, 1e-12 * (fabs(d0) + fabs(d1) + fabs(d2)), r);
     int n = 0;
     t[n++] = 0.0;
-    if (nr == 2 && r[1] < r[0]) {
-        double x = r[0];
-        r[0] = r[1];
-        r[1] = x;
-    }
     for (int k = 0; k < nr; k++)
         if (r[k] > 1e-12 && r[k] < 1.0 - 1e-12 && r[k] > t[n - 1])
             t[n++] = r[k];
@@ -343,19 +327,7 @@ double comb_solve_y(const double y[4], double ta, double tb, double yc, double t
     cs->newton_failures++;
     cs->fallbacks++;
     /* Bisection: y is monotone on [ta, tb] and yc lies between its ends. */
-    double lo = ta, hi = tb, flo = bz_eval_curve(y, ta) - yc;
-    for (int it = 0; it < 200 && hi - lo > 1e-15; it++) {
-        double m = 0.5 * (lo + hi), fm = bz_eval_curve(y, m) - yc;
-        if (fabs(fm) <= eps)
-            return m;
-        if ((fm < 0.0) == (flo < 0.0)) {
-            lo = m;
-            flo = fm;
-        } else {
-            hi = m;
-        }
-    }
-    return 0.5 * (lo + hi);
+    return nm_bisect(bz_eval_curve, y, yc, ta, tb, eps, 1e-15, 200);
 }
 
 /* ---- the store ---- */
@@ -844,14 +816,8 @@ static void comb_free(comb_t *C)
     ysort_free(&C->ys);
 }
 
-static uint8_t to8(double v)
-{
-    if (!(v > 0.0))
-        return 0;
-    if (v >= 1.0)
-        return 255;
-    return (uint8_t)lrint(v * 255.0);
-}
+/* process_item as lc_loop's process function. */
+static int comb_process(void *ctx, int32_t id, long j) { return process_item(ctx, id, j); }
 
 static int comb_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                        engine_stats_t *st, pl_diag_t *d)
@@ -888,8 +854,8 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     for (size_t k = 0; k < ss->count; k++) {
         double x0, x1, y0, y1;
         grid_bounds((const vec3(*)[4])ss->patches[k].s, &x0, &x1, &y0, &y1);
-        long line = ysort_line_of(y0);
-        if (x1 < 0.5 || x0 > C.w - 0.5 || y1 < 0.5 || line >= C.h) {
+        long line = lc_first_line(x0, x1, y0, y1, C.w, C.h);
+        if (line < 0) {
             st->culled_pieces++;
             continue;
         }
@@ -906,38 +872,15 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
 
     int step = C.h / 100 > 0 ? C.h / 100 : 1;
     for (long j = 0; j < C.h; j++) {
-        int32_t id;
-        while ((id = ysort_pop(&C.ys, (int)j)) >= 0) {
-            if (pl_grow((void **)&C.stack, &C.stack_cap, C.stack_n + 1, sizeof *C.stack))
-                goto nomem;
-            C.stack[C.stack_n++] = id;
-            while (C.stack_n) {
-                rc = process_item(&C, C.stack[--C.stack_n], j);
-                if (rc)
-                    goto nomem;
-            }
-        }
+        if (lc_subdivide_line(&C.ys, j, &C.stack, &C.stack_n, &C.stack_cap, comb_process, &C))
+            goto nomem;
         if (C.ys.count > st->peak_store)
             st->peak_store = C.ys.count;
         if (C.act_n > st->peak_active)
             st->peak_active = C.act_n;
-        for (int i = 0; i < C.w; i++) {
-            C.zline[i] = 1.0;
-            C.iline[i] = 0.0;
-            C.mline[i] = 0;
-        }
+        lc_line_clear(C.zline, C.iline, C.mline, C.w);
         scan_active(&C, j);
-        uint8_t *row = fb->rgb + (size_t)j * (size_t)C.w * 3;
-        for (int i = 0; i < C.w; i++) {
-            if (!C.mline[i])
-                continue;
-            double in = C.iline[i];
-            row[3 * i + 0] = to8(in * o->colour.x);
-            row[3 * i + 1] = to8(in * o->colour.y);
-            row[3 * i + 2] = to8(in * o->colour.z);
-            fb->depth[(size_t)j * C.w + i] = (float)C.zline[i];
-            fb->mask[(size_t)j * C.w + i] = 1;
-        }
+        lc_line_out(fb, j, C.zline, C.iline, C.mline, NULL, o->colour, 0);
         if (o->progress && ((j + 1) % step == 0 || j + 1 == C.h))
             o->progress(o->progress_ctx, (int)j + 1, C.h);
     }
