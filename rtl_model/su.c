@@ -664,18 +664,15 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
      * su_init limits cfg.w to 31 bits, so differences are < 2^32. */
     if ((ci != 0 && ci != 3) || (cj != 0 && cj != 3))
         return 0;
-    fx_t W[4][4][3];
     fx_t wlo = fx_min(&cfg->w), whi = fx_max(&cfg->w);
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++)
-            for (int c = 0; c < 3; c++) /* fx_fit, saturating, counting nothing */
-                W[i][j][c] = clampv(p->p[i][j][C_WX + c], wlo, whi);
+    /* W[i][j][c]: fx_fit, saturating, counting nothing; formed where read. */
+#define W(i, j, c) clampv(p->p[i][j][C_WX + (c)], wlo, whi)
     int si = ci == 0 ? 1 : -1, sj = cj == 0 ? 1 : -1;
     fx_t du[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, n[3], t[3];
 #define DIFF(out, ia, ja, ib, jb, s)                                                                     \
     do {                                                                                                 \
         for (int c_ = 0; c_ < 3; c_++)                                                                   \
-            (out)[c_] = (W[ia][ja][c_] - W[ib][jb][c_]) * (s);                                           \
+            (out)[c_] = (W(ia, ja, c_) - W(ib, jb, c_)) * (s);                                           \
     } while (0)
     /* 1. tangents: the first difference beyond the rounding noise, the
      * corner's own edge first. A collapsed edge (the teapot lid's pole) stops
@@ -722,7 +719,8 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
     /* 4. orientation: towards the eye (|eye - W| < 2^32, |n| < 2^20). */
     fx_t o = 0;
     for (int c = 0; c < 3; c++)
-        o += (clampv(k->eye[c], wlo, whi) - W[ci][cj][c]) * n[c];
+        o += (clampv(k->eye[c], wlo, whi) - W(ci, cj, c)) * n[c];
+#undef W
     if (o < 0)
         for (int c = 0; c < 3; c++)
             n[c] = -n[c];
@@ -878,9 +876,15 @@ static void finish_test(su_t *s)
     int cull, ret, dir = 0, flat, back = 0;
     if (is_exact(&s->cfg)) {
         exact_bounds(&s->cur, &s->cfg, s->line, &cull, &ret);
-        flat = flat_exact(&s->cur, &s->cfg, s->tol9, &dir);
-        if (s->cfg.su_cull_backfaces)
-            back = su_backfacing_exact(&s->cur);
+        /* The datapath forms every result; the model computes only those
+         * the decision below reads: a culled or returned piece needs neither
+         * the flatness test nor the back-face test. */
+        flat = 0;
+        if (!cull && !ret) {
+            flat = flat_exact(&s->cur, &s->cfg, s->tol9, &dir);
+            if (s->cfg.su_cull_backfaces)
+                back = su_backfacing_exact(&s->cur);
+        }
         s->st.adds += s->test_adds;
         s->st.muls += s->test_muls;
     } else {
@@ -892,11 +896,16 @@ static void finish_test(su_t *s)
                gt_half(y0, s->cfg.height, f);
         ret = gt_half(y0, (int64_t)s->line + 1, f);
         adds += 5;
-        flat = flat_core(&s->cur, s->tol9, &dir, &adds);
-        if (s->cfg.su_cull_backfaces) {
-            back = su_backfacing(&s->cur);
-            adds += SU_CULL_ADDS;
+        flat = 0;
+        if (!cull && !ret) {
+            flat = flat_core(&s->cur, s->tol9, &dir, &adds);
+            if (s->cfg.su_cull_backfaces)
+                back = su_backfacing(&s->cur);
+        } else {
+            adds += SU_TEST_ADDS - 65; /* flat_core's count */
         }
+        if (s->cfg.su_cull_backfaces)
+            adds += SU_CULL_ADDS;
         s->st.adds += adds;
     }
     if (cull) {
