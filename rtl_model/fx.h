@@ -40,27 +40,37 @@ static inline fx_t fx_one(const fx_fmt_t *f) { return (fx_t)1 << f->frac_bits; }
 static inline fx_t fx_max(const fx_fmt_t *f) { return ((fx_t)1 << (f->int_bits + f->frac_bits)) - 1; }
 static inline fx_t fx_min(const fx_fmt_t *f) { return f->is_signed ? -((fx_t)1 << (f->int_bits + f->frac_bits)) : 0; }
 
+/* floor(v / 2^s), s in 0..62. Where the compiler shifts a negative value
+ * arithmetically (GCC and Clang document it; checked here as a constant),
+ * one shift; else without right-shifting a negative value (implementation-
+ * defined in C): for v < 0, ~v = -v - 1 >= 0 and floor(v / d) =
+ * -floor((-v - 1) / d) - 1 = ~(~v >> s). No overflow for any v. */
+static inline fx_t fx_floor_shr(fx_t v, unsigned s)
+{
+    if (((fx_t)-1 >> 1) == (fx_t)-1 && ((fx_t)-5 >> 1) == (fx_t)-3)
+        return v >> s;
+    fx_t sm = -(fx_t)(v < 0); /* 0, or all ones for v < 0 (then v ^ sm = ~v) */
+    return ((v ^ sm) >> s) ^ sm;
+}
+
 /* v / 2^s with the given rounding; s in 0..62. Exact for s == 0.
  * Inline: the subdivision datapath does six per curve split. */
 static inline fx_t fx_shr(fx_t v, unsigned s, fx_round_t r)
 {
     if (s == 0)
         return v;
-    /* q = floor(v / 2^s) without right-shifting a negative value
-     * (implementation-defined in C): for v < 0, ~v = -v - 1 >= 0 and
-     * floor(v / d) = -floor((-v - 1) / d) - 1 = ~(~v >> s). No overflow for
-     * any v. The remainder v - q 2^s in [0, 2^s) is v's low s bits. */
-    fx_t sm = -(fx_t)(v < 0); /* 0, or all ones for v < 0 (then v ^ sm = ~v) */
-    fx_t q = ((v ^ sm) >> s) ^ sm;
+    fx_t q = fx_floor_shr(v, s);
     if (r == FX_TRUNC)
         return q;
-    /* Round up by one when the remainder is above half, or at half for
-     * FX_HALF_UP, or at half with q odd (ties to even). Written without
-     * branches: the remainder is data, so branches on it mispredict. */
-    uint64_t rem = (uint64_t)v & (((uint64_t)1 << s) - 1);
-    uint64_t half = (uint64_t)1 << (s - 1);
+    /* Round up by one when the remainder v - q 2^s (v's low s bits) is
+     * above half, or at half for FX_HALF_UP, or at half with q odd (ties to
+     * even). Written without branches: the remainder is data, so branches
+     * on it mispredict. The remainder's top bit (v's bit s - 1) says "at
+     * least half"; its other bits, "above half" if any is set. */
+    uint64_t uv = (uint64_t)v, half_bit = (uv >> (s - 1)) & 1u;
+    uint64_t above = (uv & ((((uint64_t)1 << s) >> 1) - 1u)) != 0; /* bits below s - 1 */
     uint64_t tie_up = r == FX_HALF_UP ? 1u : ((uint64_t)q & 1u);
-    return q + (fx_t)((rem > half) | ((rem == half) & tie_up));
+    return q + (fx_t)(half_bit & (above | tie_up));
 }
 
 /* n / d rounded to nearest, ties away from zero; a quotient beyond int64

@@ -116,6 +116,8 @@ uint32_t rtl_piece_bytes(const rtl_config_t *cfg)
     return 16u * (2u * bxy + bz + 3u * bw) + bz + 1u + 4u;
 }
 
+static int is_exact(const rtl_config_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
+
 /* ---- split ---- */
 
 /* One curve; every computed value is fitted to [lo, hi] by fx_fit's rule (f,
@@ -200,6 +202,88 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
     }
 }
 
+/* The fast path of split_curves: the same 24 curves as lanes, each shift
+ * rounded by rnd (a constant in every caller), nothing fitted. Lane n reads
+ * a0[n] .. a3[n] and writes q0..q3[n], r0..r3[n] (arrays apart from the
+ * inputs). Returns nonzero if any computed value lies outside its lane's
+ * range [lo[n], lo[n] + span[n]]; then the caller discards the lanes and
+ * runs split_curves, whose fitting is the identity on in-range values, so
+ * both give the same integers whenever this one is kept. */
+static inline uint64_t split_lanes(const fx_t *a0, const fx_t *a1, const fx_t *a2, const fx_t *a3, fx_t *q0,
+                                   fx_t *q1, fx_t *q2, fx_t *q3, fx_t *r0, fx_t *r1, fx_t *r2, fx_t *r3, int nl,
+                                   const fx_t *lo, const uint64_t *span, fx_round_t rnd, int halves)
+{
+    uint64_t bad = 0;
+#define SU_OUT(v) ((uint64_t)(v) - (uint64_t)lo[n] > span[n])
+    for (int n = 0; n < nl; n++) {
+        fx_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
+        fx_t vq1 = fx_shr(p0 + p1, 1, rnd), vr2 = fx_shr(p2 + p3, 1, rnd), m, vq2, vr1;
+        if (halves) {
+            m = fx_shr(p1 + p2, 1, rnd);
+            vq2 = fx_shr(vq1 + m, 1, rnd);
+            vr1 = fx_shr(m + vr2, 1, rnd);
+        } else {
+            m = fx_shr(p1 + p2, 2, rnd);
+            vq2 = fx_shr(vq1, 1, rnd) + m;
+            vr1 = m + fx_shr(vr2, 1, rnd);
+        }
+        fx_t vq3 = fx_shr(vq2 + vr1, 1, rnd);
+        bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+        q0[n] = p0;
+        q1[n] = vq1;
+        q2[n] = vq2;
+        q3[n] = vq3;
+        r0[n] = vq3;
+        r1[n] = vr1;
+        r2[n] = vr2;
+        r3[n] = p3;
+    }
+#undef SU_OUT
+    return bad;
+}
+
+/* All 24 curves of direction dir by split_lanes into lo and hi (which may
+ * alias in: the results go to locals first); 0 if kept, else nonzero and
+ * lo, hi and in untouched. Direction u: curve (t, c) is [k][t][c], k = 0..3,
+ * so the lanes are the 24 values of each row p[k]; direction v: [t][k][c],
+ * four groups of 6 lanes. */
+static inline int split_fast(const rtl_piece_t *in, int dir, fx_round_t rnd, int halves, rtl_piece_t *lo,
+                             rtl_piece_t *hi, const fx_t lo6[RTL_NCOMP], const uint64_t span6[RTL_NCOMP])
+{
+    fx_t q[4][4][RTL_NCOMP], r[4][4][RTL_NCOMP];
+    uint64_t bad = 0;
+    if (dir == 0) {
+        fx_t lo24[4 * RTL_NCOMP];
+        uint64_t span24[4 * RTL_NCOMP];
+        for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+            lo24[n] = lo6[n % RTL_NCOMP];
+            span24[n] = span6[n % RTL_NCOMP];
+        }
+        bad = split_lanes(in->p[0][0], in->p[1][0], in->p[2][0], in->p[3][0], q[0][0], q[1][0], q[2][0], q[3][0],
+                          r[0][0], r[1][0], r[2][0], r[3][0], 4 * RTL_NCOMP, lo24, span24, rnd, halves);
+    } else {
+        for (int t = 0; t < 4; t++)
+            bad |= split_lanes(in->p[t][0], in->p[t][1], in->p[t][2], in->p[t][3], q[t][0], q[t][1], q[t][2],
+                               q[t][3], r[t][0], r[t][1], r[t][2], r[t][3], RTL_NCOMP, lo6, span6, rnd, halves);
+    }
+    if (bad)
+        return 1;
+    memcpy(lo->p, q, sizeof q);
+    memcpy(hi->p, r, sizeof r);
+    return 0;
+}
+
+/* split_fast for a constant rounding and form, then split_curves if needed. */
+static inline void split_dispatch(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
+                                  const rtl_config_t *cfg, uint64_t *ovf, const fx_t lo6[RTL_NCOMP],
+                                  const uint64_t span6[RTL_NCOMP])
+{
+    int halves = cfg && cfg->su_split_form == RTL_SPLIT_HALVES;
+    int bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, lo6, span6) : split_fast(in, dir, rnd, 0, lo, hi, lo6, span6);
+    if (bad)
+        split_curves(in, dir, rnd, lo, hi, cfg, ovf);
+}
+
 /* cfg == NULL: no fitting. Every control point of lo and hi is written by the
  * curves; the fields before them (kind, depth, line, ztol, the sideband and the
  * padding) are copied from in, as a whole-struct copy would. The sideband's
@@ -215,10 +299,24 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
         memcpy(lo, in, offsetof(rtl_piece_t, p));
     if (hi != in)
         memcpy(hi, in, offsetof(rtl_piece_t, p));
+    /* The lanes' ranges: each component's format (split_curves), or the
+     * whole int64 range without cfg. */
+    fx_t lo6[RTL_NCOMP];
+    uint64_t span6[RTL_NCOMP];
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        if (cfg) {
+            const fx_fmt_t *f = c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
+            lo6[c] = fx_min(f);
+            span6[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
+        } else {
+            lo6[c] = INT64_MIN;
+            span6[c] = UINT64_MAX;
+        }
+    }
     switch (rnd) {
-    case FX_TRUNC: split_curves(in, dir, FX_TRUNC, lo, hi, cfg, ovf); break;
-    case FX_HALF_UP: split_curves(in, dir, FX_HALF_UP, lo, hi, cfg, ovf); break;
-    default: split_curves(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf); break; /* fx_shr's rule for any other value */
+    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, lo6, span6); break;
+    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, lo6, span6); break;
+    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, lo6, span6); break; /* fx_shr's rule for any other value */
     }
     lo->kind = hi->kind = K_ITEM;
     lo->depth = hi->depth = depth;
@@ -360,8 +458,6 @@ int su_flat(const rtl_piece_t *p, fx_t tol9, int *dir)
 #define SU_CULL_ADDS_EXACT (9u * 6u)
 #define SU_CULL_MULS_EXACT (9u * 10u)
 #define SU_PROJECT_QUOTIENTS 28u
-
-static int is_exact(const rtl_config_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
 
 void su_test_ops(const rtl_config_t *c, uint32_t *adds, uint32_t *muls)
 {
