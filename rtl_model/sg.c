@@ -30,6 +30,9 @@ typedef sg_i128 sg__i128;
 
 fx_t sg_div(sg_i128 n, fx_t d) { return fx_div_round(n, d); }
 
+/* sg_div, inline for the set-up below. */
+static inline fx_t sg__div(sg__i128 n, fx_t d) { return fx_div_round(n, d); }
+
 static int sg__sign(sg__i128 v) { return (v > 0) - (v < 0); }
 
 void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
@@ -76,8 +79,8 @@ void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
         fx_t v0[3], dv[3];
         for (int c = 0; c < 3; c++) {
             sg__i128 d = (sg__i128)(vu[c] - vt[c]);
-            dv[c] = sg_div(d * pfe, dy);
-            v0[c] = vt[c] * pe + sg_div(d * oy2 * pe, 2 * dy);
+            dv[c] = sg__div(d * pfe, dy);
+            v0[c] = vt[c] * pe + sg__div(d * oy2 * pe, 2 * dy);
         }
         ed->x = v0[0], ed->z = v0[1], ed->a = v0[2];
         ed->dx = dv[0], ed->dz = dv[1], ed->da = dv[2];
@@ -88,8 +91,8 @@ void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
                 ed->n[c] = q->n[t][c] * pe;
                 continue;
             }
-            ed->dn[c] = sg_div(d * pfe, dy);
-            ed->n[c] = q->n[t][c] * pe + sg_div(d * oy2 * pe, 2 * dy);
+            ed->dn[c] = sg__div(d * pfe, dy);
+            ed->n[c] = q->n[t][c] * pe + sg__div(d * oy2 * pe, 2 * dy);
         }
         /* Edge cover: out is the x direction away from the centroid. */
         sg__i128 D = (sg__i128)(4 * xa - sx) * (yb - ya) + (sg__i128)(sy - 4 * ya) * (xb - xa);
@@ -102,7 +105,7 @@ void sg_setup(const rtl_config_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
             c1 = px > c1 ? px : c1;
             /* h: horizontal offset of p from the chord at p's height (rounded
              * by sg_div), E extra fraction bits. */
-            sg__i128 h = (sg__i128)(px - xa) * pe - sg_div((sg__i128)(py - ya) * (xb - xa) * pe, yb - ya);
+            sg__i128 h = (sg__i128)(px - xa) * pe - sg__div((sg__i128)(py - ya) * (xb - xa) * pe, yb - ya);
             sg__i128 o = dir * h;
             if (o > emax)
                 emax = o;

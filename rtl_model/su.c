@@ -499,8 +499,10 @@ static void exact_bounds(const rtl_piece_t *p, const rtl_config_t *cfg, int32_t 
     if (w64) {
         int64_t cl = 1, cr = 2 * (int64_t)cfg->width - 1, cy = 2 * (int64_t)line + 1, cb = 2 * (int64_t)cfg->height - 1;
         int64_t ux = (int64_t)1 << (fh + 1), uh = (int64_t)1 << fx;
-        for (int n = 0; n < 16; n++) {
-            const fx_t *q = p->p[n / 4][n % 4];
+        /* Once every flag is 0 the rest of the points cannot change them
+         * (the datapath compares all 16; the model stops at the answer). */
+        for (unsigned n = 0; n < 16 && (all_l | all_r | all_a | all_below | all_b); n++) {
+            const fx_t *q = p->p[n >> 2][n & 3];
             int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh;
             all_l &= X < cl * Hs;
             all_r &= X > cr * Hs;
@@ -608,9 +610,92 @@ static inline su_i128 abs128(su_i128 v) { return v < 0 ? -v : v; }
         *dir = dm[0] >= dm[1] ? 0 : 1;                                                                       \
     return 0;
 
+/* The int64 instance written out: the same integers as the body above in
+ * the same order of decisions, with the constant weights in the code (shift
+ * and add) rather than read from flat_pts, and S's maxima formed as S is. */
 static int flat_exact64(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, int *dir)
 {
-    SU_FLAT_EXACT_BODY(int64_t)
+    unsigned fh = cfg->h.frac_bits, fz = cfg->z.frac_bits;
+    int64_t Sx[4][4], Sy[4][4], Hh[4][4];
+    fx_t H00 = p->p[0][0][C_Z], hmin = H00;
+    fx_t X00 = p->p[0][0][C_X], Y00 = p->p[0][0][C_Y];
+    int64_t mSx = 0, mSy = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            const fx_t *q = p->p[i][j];
+            fx_t H = q[C_Z];
+            hmin = H < hmin ? H : hmin;
+            int64_t sx = H00 * q[C_X] - X00 * H, sy = H00 * q[C_Y] - Y00 * H;
+            Sx[i][j] = sx;
+            Sy[i][j] = sy;
+            Hh[i][j] = H;
+            sx = SU_ABS(sx);
+            sy = SU_ABS(sy);
+            mSx = sx > mSx ? sx : mSx; /* S00 = 0 does not change a maximum of |S| */
+            mSy = sy > mSy ? sy : mSy;
+        }
+    fx_t hc = H00;
+    hc = Hh[3][0] < hc ? Hh[3][0] : hc;
+    hc = Hh[0][3] < hc ? Hh[0][3] : hc;
+    hc = Hh[3][3] < hc ? Hh[3][3] : hc;
+    int64_t dSx = 0, dSy = 0, dH = 0, d;
+    /* point (i, j) with corner weights w00, w30, w03, w33 (flat_pts); S00 = 0 */
+#define SU_DEV(i, j, w00, w30, w03, w33)                                                                     \
+    d = 9 * Sx[i][j] - (w30 * Sx[3][0] + w03 * Sx[0][3] + w33 * Sx[3][3]);                                   \
+    d = SU_ABS(d);                                                                                           \
+    dSx = d > dSx ? d : dSx;                                                                                 \
+    d = 9 * Sy[i][j] - (w30 * Sy[3][0] + w03 * Sy[0][3] + w33 * Sy[3][3]);                                   \
+    d = SU_ABS(d);                                                                                           \
+    dSy = d > dSy ? d : dSy;                                                                                 \
+    d = 9 * Hh[i][j] - (w00 * Hh[0][0] + w30 * Hh[3][0] + w03 * Hh[0][3] + w33 * Hh[3][3]);                  \
+    d = SU_ABS(d);                                                                                           \
+    dH = d > dH ? d : dH;
+    SU_DEV(0, 1, 6, 0, 3, 0)
+    SU_DEV(0, 2, 3, 0, 6, 0)
+    SU_DEV(1, 0, 6, 3, 0, 0)
+    SU_DEV(1, 1, 4, 2, 2, 1)
+    SU_DEV(1, 2, 2, 1, 4, 2)
+    SU_DEV(1, 3, 0, 0, 6, 3)
+    SU_DEV(2, 0, 3, 6, 0, 0)
+    SU_DEV(2, 1, 2, 4, 1, 2)
+    SU_DEV(2, 2, 1, 2, 2, 4)
+    SU_DEV(2, 3, 0, 0, 3, 6)
+    SU_DEV(3, 1, 0, 6, 0, 3)
+    SU_DEV(3, 2, 0, 3, 0, 6)
+#undef SU_DEV
+    /* Left sides carry 2^(fx + 2 fh), the right side 2^(fx + 3 fh). */
+    su_i128 rhs = (su_i128)tol9 * H00 * hc * hmin;
+    int xy_ok = mul2k((su_i128)dSx * hmin + (su_i128)mSx * dH, fh) <= rhs &&
+                mul2k((su_i128)dSy * hmin + (su_i128)mSy * dH, fh) <= rhs;
+    int z_ok = mul2k((su_i128)dH * p->hn, fz) <= (su_i128)(9 * p->ztol) * hmin * hc;
+    if (xy_ok && z_ok)
+        return 1;
+    /* Direction: the chords' deviations of both families, on S_x, S_y when
+     * x,y failed, else on H. */
+    int64_t dm0 = 0, dm1 = 0;
+#define SU_CHORDS(A)                                                                                         \
+    for (int b = 0; b < 4; b++) {                                                                            \
+        int64_t du1 = 3 * A[1][b] - (2 * A[0][b] + A[3][b]), du2 = 3 * A[2][b] - (A[0][b] + 2 * A[3][b]);   \
+        int64_t dv1 = 3 * A[b][1] - (2 * A[b][0] + A[b][3]), dv2 = 3 * A[b][2] - (A[b][0] + 2 * A[b][3]);   \
+        du1 = SU_ABS(du1);                                                                                   \
+        du2 = SU_ABS(du2);                                                                                   \
+        dv1 = SU_ABS(dv1);                                                                                   \
+        dv2 = SU_ABS(dv2);                                                                                   \
+        dm0 = du1 > dm0 ? du1 : dm0;                                                                         \
+        dm0 = du2 > dm0 ? du2 : dm0;                                                                         \
+        dm1 = dv1 > dm1 ? dv1 : dm1;                                                                         \
+        dm1 = dv2 > dm1 ? dv2 : dm1;                                                                         \
+    }
+    if (xy_ok) {
+        SU_CHORDS(Hh)
+    } else {
+        SU_CHORDS(Sx)
+        SU_CHORDS(Sy)
+    }
+#undef SU_CHORDS
+    if (dir)
+        *dir = dm0 >= dm1 ? 0 : 1;
+    return 0;
 }
 
 static int flat_exact128(const rtl_piece_t *p, const rtl_config_t *cfg, fx_t tol9, int *dir)
