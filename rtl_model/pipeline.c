@@ -95,7 +95,9 @@ void rtl_pipe_tick(rtl_pipe_t *p)
  * rtl_pipe_done read of it stays as well. */
 static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p)
 {
-    uint64_t q = p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su), t;
+    /* SG and ZB first: they are the blocks most often not quiet (SG scanning
+     * its table, ZB taking spans), so most steps stop at one of them. */
+    uint64_t q = sg_quiet(&p->sg), t;
     if (q == 0)
         return 0;
 #define RTL__MIN_QUIET(expr)                                                                             \
@@ -108,7 +110,7 @@ static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p)
         }                                                                                                \
     } while (0)
     RTL__MIN_QUIET(zb_quiet(&p->zb));
-    RTL__MIN_QUIET(sg_quiet(&p->sg));
+    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
     RTL__MIN_QUIET(ps_quiet(&p->ps));
     RTL__MIN_QUIET(lo_quiet(&p->lo));
     RTL__MIN_QUIET(mem_quiet(&p->mem));

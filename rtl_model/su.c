@@ -336,6 +336,15 @@ void su_split_piece(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t 
     split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL);
 }
 
+void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg, rtl_piece_t *lo, rtl_piece_t *hi,
+                        uint64_t *ovf)
+{
+    uint64_t n = 0;
+    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, cfg, &n);
+    if (ovf)
+        *ovf += n;
+}
+
 /* ---- test ---- */
 
 static void hull_core(const rtl_piece_t *p, fx_t *x0, fx_t *x1, fx_t *y0, fx_t *y1, uint32_t *adds)

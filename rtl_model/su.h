@@ -157,6 +157,11 @@ void su_skip(su_t *s, uint64_t k);
 void su_split_curve(const fx_t p[4], fx_t q[4], fx_t r[4], fx_round_t rnd);
 /* Split a piece in direction dir (0 = u, 1 = v) into lo and hi (depth + 1). */
 void su_split_piece(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi);
+/* The block's SPLIT as cfg configures it: su.rounding, su.split_form, every
+ * value fitted to its component's format by fmt.overflow and counted into
+ * *ovf (may be NULL). */
+void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg, rtl_piece_t *lo, rtl_piece_t *hi,
+                        uint64_t *ovf);
 /* The flatness test; returns 1 if flat, else 0 and sets *dir. tol9 = T above. */
 int su_flat(const rtl_piece_t *p, fx_t tol9, int *dir);
 /* Adds the TEST phase performs (bounds compares + flatness), a constant. */

@@ -360,6 +360,222 @@ static void test_split_bitexact(void **state)
     }
 }
 
+/* ---- split as the block does it: every value fitted (su_split_piece_cfg) ----
+ * The model splits without fitting and redoes a piece with fitting only when
+ * a value leaves its format; this checks the outcome against a third typing
+ * of the network that fits every value as it is formed, in the order of
+ * su.h, and counts the values that did not fit. Pieces are random in their
+ * formats, some with components pushed to the formats' ends so that sums
+ * and rounding leave the range; random formats, rounding, form, overflow. */
+static i128 ref_fit(i128 v, const fx_fmt_t *f, fx_overflow_t ovp, uint64_t *n)
+{
+    i128 lo = fx_min(f), hi = fx_max(f);
+    if (v >= lo && v <= hi)
+        return v;
+    (*n)++;
+    if (ovp == FX_SATURATE)
+        return v < lo ? lo : hi;
+    i128 m = (i128)1 << fx_width(f), u = ((v % m) + m) % m;
+    if (f->is_signed && u >= m / 2)
+        u -= m;
+    return u;
+}
+
+static void ref_split_curve_fit(const fx_t p[4], fx_t q[4], fx_t r[4], fx_round_t rnd, int halves, const fx_fmt_t *f,
+                                fx_overflow_t ovp, uint64_t *n)
+{
+    i128 q1 = ref_fit(ref_round((i128)p[0] + p[1], 1, rnd), f, ovp, n);
+    i128 r2 = ref_fit(ref_round((i128)p[2] + p[3], 1, rnd), f, ovp, n);
+    i128 m, q2, r1;
+    if (halves) {
+        m = ref_fit(ref_round((i128)p[1] + p[2], 1, rnd), f, ovp, n);
+        q2 = ref_fit(ref_round(q1 + m, 1, rnd), f, ovp, n);
+        r1 = ref_fit(ref_round(m + r2, 1, rnd), f, ovp, n);
+    } else {
+        m = ref_fit(ref_round((i128)p[1] + p[2], 2, rnd), f, ovp, n);
+        q2 = ref_fit(ref_round(q1, 1, rnd) + m, f, ovp, n);
+        r1 = ref_fit(m + ref_round(r2, 1, rnd), f, ovp, n);
+    }
+    i128 q3 = ref_fit(ref_round(q2 + r1, 1, rnd), f, ovp, n);
+    q[0] = p[0], q[1] = (fx_t)q1, q[2] = (fx_t)q2, q[3] = (fx_t)q3;
+    r[0] = (fx_t)q3, r[1] = (fx_t)r1, r[2] = (fx_t)r2, r[3] = p[3];
+}
+
+static void test_split_fit_random(void **state)
+{
+    (void)state;
+    int n_over = 0, n_clean = 0;
+    for (int n = 0; n < 4000; n++) {
+        rtl_config_t c;
+        random_formats(&c);
+        c.su_projection = rnd_int(0, 1) ? RTL_PROJ_EXACT : RTL_PROJ_AFFINE;
+        c.su_rounding = (fx_round_t)rnd_int(FX_TRUNC, FX_HALF_EVEN);
+        c.su_split_form = rnd_int(0, 1) ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
+        c.overflow = rnd_int(0, 1) ? FX_WRAP : FX_SATURATE;
+        c.h = (fx_fmt_t){1, (uint8_t)rnd_int(12, 25), 0};
+        rtl_piece_t p, lo, hi, a;
+        random_piece(&p, &c);
+        int exact = c.su_projection == RTL_PROJ_EXACT;
+        const fx_fmt_t *fmt[RTL_NCOMP] = {&c.xy, &c.xy, exact ? &c.h : &c.z, &c.w, &c.w, &c.w};
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++)
+                for (int k = 0; k < RTL_NCOMP; k++) {
+                    p.p[i][j][k] = rnd_in(fmt[k]);
+                    if (n % 3 == 0 && rnd_int(0, 3) > 0) /* at the format's top, where rounding overflows */
+                        p.p[i][j][k] = fx_max(fmt[k]) - rnd_int(0, 1);
+                    else if (n % 3 == 1 && rnd_int(0, 3) == 0) /* at its bottom */
+                        p.p[i][j][k] = fx_min(fmt[k]) + rnd_int(0, 1);
+                }
+        int dir = rnd_int(0, 1);
+        uint64_t ovf = 0, ref_ovf = 0;
+        su_split_piece_cfg(&p, dir, &c, &lo, &hi, &ovf);
+        for (int k = 0; k < RTL_NCOMP; k++)
+            for (int t = 0; t < 4; t++) {
+                fx_t cv[4], q[4], rr[4];
+                for (int e = 0; e < 4; e++)
+                    cv[e] = dir == 0 ? p.p[e][t][k] : p.p[t][e][k];
+                ref_split_curve_fit(cv, q, rr, c.su_rounding, c.su_split_form == RTL_SPLIT_HALVES, fmt[k], c.overflow,
+                                    &ref_ovf);
+                for (int e = 0; e < 4; e++) {
+                    fx_t gl = dir == 0 ? lo.p[e][t][k] : lo.p[t][e][k];
+                    fx_t gh = dir == 0 ? hi.p[e][t][k] : hi.p[t][e][k];
+                    if (gl != q[e] || gh != rr[e])
+                        fail_msg("piece %d dir %d curve %d comp %d point %d: lo %lld/%lld hi %lld/%lld", n, dir, t, k,
+                                 e, (long long)gl, (long long)q[e], (long long)gh, (long long)rr[e]);
+                }
+            }
+        assert_int_equal(ovf, ref_ovf);
+        n_over += ovf > 0;
+        n_clean += ovf == 0;
+        /* in place, as the block splits its current piece */
+        a = p;
+        su_split_piece_cfg(&a, dir, &c, &a, &hi, NULL);
+        assert_memory_equal(a.p, lo.p, sizeof a.p);
+    }
+    print_message("# fitted split: %d pieces with values out of their format, %d without\n", n_over, n_clean);
+    assert_true(n_over > 200 && n_clean > 200);
+}
+
+/* ---- exact flatness test against a typing of su.h's rule in 128 bits ----
+ * Random rational pieces (X, Y in cfg.xy, H in (0, 1] of cfg.h, n' and
+ * ztol random) at random formats, narrow ones (the model's int64 path) and
+ * wide ones (its 128-bit path): the same verdict and split direction. */
+static i128 iabs(i128 v) { return v < 0 ? -v : v; }
+
+static int ref_flat_exact(const rtl_piece_t *p, const rtl_config_t *c, int *dir)
+{
+    i128 tol9 = 9 * (i128)llround(ldexp(c->su_flatness_px, c->xy.frac_bits));
+    i128 S[2][4][4], Hh[4][4];
+    i128 H00 = p->p[0][0][C_Z], hmin = H00, hc = H00;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            Hh[i][j] = p->p[i][j][C_Z];
+            hmin = Hh[i][j] < hmin ? Hh[i][j] : hmin;
+            for (int k = 0; k < 2; k++)
+                S[k][i][j] = H00 * p->p[i][j][k] - (i128)p->p[0][0][k] * p->p[i][j][C_Z];
+        }
+    for (int t = 1; t < 4; t++) {
+        i128 h = Hh[t == 2 ? 0 : 3][t == 1 ? 0 : 3];
+        hc = h < hc ? h : hc;
+    }
+    i128 dS[2] = {0, 0}, mS[2] = {0, 0}, dH = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            for (int k = 0; k < 2; k++)
+                mS[k] = iabs(S[k][i][j]) > mS[k] ? iabs(S[k][i][j]) : mS[k];
+            if ((i == 0 || i == 3) && (j == 0 || j == 3))
+                continue;
+            for (int k = 0; k < 3; k++) {
+                i128(*A)[4] = k < 2 ? S[k] : Hh;
+                i128 d = 9 * A[i][j] - ((3 - i) * (3 - j) * A[0][0] + i * (3 - j) * A[3][0] + (3 - i) * j * A[0][3] +
+                                        i * j * A[3][3]);
+                if (k < 2)
+                    dS[k] = iabs(d) > dS[k] ? iabs(d) : dS[k];
+                else
+                    dH = iabs(d) > dH ? iabs(d) : dH;
+            }
+        }
+    i128 rhs = tol9 * H00 * hc * hmin;
+    int xy_ok = 1;
+    for (int k = 0; k < 2; k++)
+        xy_ok &= (dS[k] * hmin + mS[k] * dH) * ((i128)1 << c->h.frac_bits) <= rhs;
+    int z_ok = dH * p->hn * ((i128)1 << c->z.frac_bits) <= 9 * (i128)p->ztol * hmin * hc;
+    if (xy_ok && z_ok)
+        return 1;
+    i128 du = 0, dv = 0;
+    for (int k = xy_ok ? 2 : 0; k <= (xy_ok ? 2 : 1); k++) {
+        i128(*A)[4] = k < 2 ? S[k] : Hh;
+        for (int a = 1; a <= 2; a++)
+            for (int b = 0; b < 4; b++) {
+                i128 u = iabs(3 * A[a][b] - ((3 - a) * A[0][b] + a * A[3][b]));
+                i128 v = iabs(3 * A[b][a] - ((3 - a) * A[b][0] + a * A[b][3]));
+                du = u > du ? u : du;
+                dv = v > dv ? v : dv;
+            }
+    }
+    *dir = du >= dv ? 0 : 1;
+    return 0;
+}
+
+static void test_flat_exact_random(void **state)
+{
+    (void)state;
+    int nflat = 0, nsplit = 0, nwide = 0;
+    for (int n = 0; n < 6000; n++) {
+        rtl_config_t c;
+        cfg_default(&c);
+        c.su_projection = RTL_PROJ_EXACT;
+        /* wide: xy width + h width > 56 (and <= 60, su_init's limit) */
+        int wide = n % 2;
+        int xyi = wide ? rnd_int(18, 22) : rnd_int(10, 16), xyf = wide ? rnd_int(12, 16) : rnd_int(4, 12);
+        int xyw = xyi + xyf + 1, hf = rnd_int(12, 25);
+        if (wide)
+            hf = rnd_int(56 - xyw > 12 ? 56 - xyw : 12, 59 - xyw < 25 ? 59 - xyw : 25);
+        else if (xyw + hf + 1 > 56)
+            hf = 55 - xyw;
+        c.xy = (fx_fmt_t){(uint8_t)xyi, (uint8_t)xyf, 1};
+        c.h = (fx_fmt_t){1, (uint8_t)hf, 0};
+        c.z = (fx_fmt_t){0, (uint8_t)rnd_int(16, 28), 0};
+        c.su_flatness_px = ldexp(1.0, rnd_int(-6, 3));
+        nwide += fx_width(&c.xy) + fx_width(&c.h) > 56;
+        rtl_piece_t p;
+        memset(&p, 0, sizeof p);
+        p.kind = K_ITEM;
+        /* a small curved piece somewhere on screen, seen at a random depth */
+        double x0 = (double)rnd_int(-50, 500), y0 = (double)rnd_int(-50, 500), sz = ldexp(1.0, rnd_int(-3, 6));
+        double bow = (double)rnd_int(0, 1000) / 1000.0 * sz, h0 = (double)rnd_int(50, 1000) / 1000.0;
+        double dh = (double)rnd_int(-200, 200) / 1000.0 * h0;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++) {
+                double b = ((i == 1 || i == 2) + (j == 1 || j == 2)) * bow;
+                double h = h0 + dh * (i + j) / 6.0 + (double)rnd_int(-3, 3) * 1e-4;
+                h = h > 1.0 ? 1.0 : h < 0.01 ? 0.01 : h;
+                fx_t H = fx_from_double(h, &c.h, c.overflow, NULL);
+                double x = x0 + sz * i / 3.0 + b, y = y0 + sz * j / 3.0 + b * (double)rnd_int(-1, 1);
+                p.p[i][j][C_X] = fx_from_double(x * h, &c.xy, c.overflow, NULL) + rnd_int(-2, 2);
+                p.p[i][j][C_Y] = fx_from_double(y * h, &c.xy, c.overflow, NULL) + rnd_int(-2, 2);
+                p.p[i][j][C_Z] = H > 0 ? H : 1;
+            }
+        if (n % 5 == 0) /* fully random values in range */
+            for (int i = 0; i < 4; i++)
+                for (int j = 0; j < 4; j++) {
+                    p.p[i][j][C_X] = rnd_in(&c.xy);
+                    p.p[i][j][C_Y] = rnd_in(&c.xy);
+                    p.p[i][j][C_Z] = 1 + (rnd_in(&c.h) % fx_max(&c.h));
+                }
+        p.hn = rnd_in(&c.h) >> rnd_int(0, 12);
+        p.ztol = rnd_in(&c.z) >> rnd_int(0, 16);
+        int d = -1, dr = -1;
+        int f = su_flat_exact(&p, &c, &d), fr = ref_flat_exact(&p, &c, &dr);
+        if (f != fr || (!f && d != dr))
+            fail_msg("piece %d: model flat %d dir %d, reference flat %d dir %d", n, f, d, fr, dr);
+        nflat += f;
+        nsplit += !f;
+    }
+    print_message("# exact flatness against the reference: %d flat, %d split (%d wide formats)\n", nflat, nsplit, nwide);
+    assert_true(nflat > 300 && nsplit > 300 && nwide > 1000);
+}
+
 /* ---- split: against the exact rational de Casteljau ----
  * A different formulation: the exact halves, 8 times over so that they are
  * integers (Q1 = (P0 + P1)/2, Q2 = (P0 + 2 P1 + P2)/4, Q3 = (P0 + 3 P1 + 3 P2
@@ -1320,6 +1536,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_test_adds),
         cmocka_unit_test(test_split_bitexact),
+        cmocka_unit_test(test_split_fit_random),
+        cmocka_unit_test(test_flat_exact_random),
         cmocka_unit_test(test_split_exact_rational),
         cmocka_unit_test(test_exact_decisions),
         cmocka_unit_test(test_exact_flat_piece),
