@@ -80,20 +80,24 @@ __extension__ typedef __int128 ps_i128;
 
 static int32_t top_line_exact(const rtl_config_t *cfg, const rtl_piece_t *pc)
 {
-    int k = 0;
-    for (int n = 1; n < 16; n++) {
-        const fx_t *a = pc->p[n / 4][n % 4], *b = pc->p[k / 4][k % 4];
+    unsigned k = 0;
+    for (unsigned n = 1; n < 16; n++) {
+        const fx_t *a = pc->p[n >> 2][n & 3], *b = pc->p[k >> 2][k & 3];
         if ((ps_i128)a[C_Y] * b[C_Z] < (ps_i128)b[C_Y] * a[C_Z])
             k = n;
     }
-    fx_t Y = pc->p[k / 4][k % 4][C_Y], H = pc->p[k / 4][k % 4][C_Z];
+    fx_t Y = pc->p[k >> 2][k & 3][C_Y], H = pc->p[k >> 2][k & 3][C_Z];
     if (H < 1)
         H = 1; /* the divider's rule (su.c) */
     ps_i128 num = (ps_i128)Y * ((ps_i128)1 << (cfg->h.frac_bits + 1u)) - (ps_i128)H * ((ps_i128)1 << cfg->xy.frac_bits);
     ps_i128 den = (ps_i128)H * ((ps_i128)1 << (cfg->xy.frac_bits + 1u));
     if (num <= 0)
         return 0;
-    ps_i128 line = (num + den - 1) / den; /* ceil, num > 0 */
+    ps_i128 line;
+    if (num <= INT64_MAX - den) /* both within int64: one 64-bit division, the same quotient */
+        line = ((int64_t)num + (int64_t)den - 1) / (int64_t)den;
+    else
+        line = (num + den - 1) / den; /* ceil, num > 0 */
     return line > INT32_MAX ? INT32_MAX : (int32_t)line;
 }
 

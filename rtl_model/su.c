@@ -787,12 +787,12 @@ static void cross3(const fx_t a[3], const fx_t b[3], fx_t n[3])
     n[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/* Any |v[c]| > noise (noise > 0, |v| < 2^33 here): v + noise outside
+ * [0, 2 noise], one unsigned compare a component. */
 static int big3(const fx_t v[3], fx_t noise)
 {
-    for (int c = 0; c < 3; c++)
-        if (v[c] > noise || v[c] < -noise)
-            return 1;
-    return 0;
+    uint64_t w = 2u * (uint64_t)noise;
+    return ((uint64_t)(v[0] + noise) > w) | ((uint64_t)(v[1] + noise) > w) | ((uint64_t)(v[2] + noise) > w);
 }
 
 static int nz3(const fx_t v[3]) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
@@ -870,12 +870,16 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
      * the splits' accumulated error, at most 1/2 + 2 depth LSB (docs/fixed-point.md),
      * so a difference within 4 (depth + 1) LSB counts as none. */
     fx_t noise = 4 * ((fx_t)p->depth + 1);
-    for (int r = 0; r < 4 && !big3(du, noise); r++)
-        for (int q = 1; q < 4 && !big3(du, noise); q++)
+    for (int r = 0, found = 0; r < 4 && !found; r++)
+        for (int q = 1; q < 4 && !found; q++) {
             DIFF(du, ci + si * q, cj + sj * r, ci, cj + sj * r, si);
-    for (int r = 0; r < 4 && !big3(dv, noise); r++)
-        for (int q = 1; q < 4 && !big3(dv, noise); q++)
+            found = big3(du, noise);
+        }
+    for (int r = 0, found = 0; r < 4 && !found; r++)
+        for (int q = 1; q < 4 && !found; q++) {
             DIFF(dv, ci + si * r, cj + sj * q, ci + si * r, cj, sj);
+            found = big3(dv, noise);
+        }
     /* 2. normal, with the fallbacks of a degenerate corner. */
     cross3(du, dv, n);
     for (int r = 1; r < 4 && !nz3(n); r++) {
