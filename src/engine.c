@@ -1,9 +1,35 @@
+#if defined(__linux__) && !defined(_DEFAULT_SOURCE)
+#define _DEFAULT_SOURCE /* madvise(MADV_HUGEPAGE) for the framebuffer planes */
+#endif
 #include "engine.h"
 
 #include "hwcfg.h"
 
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+/* A framebuffer plane of n bytes. A large one (4 MiB and more: 2048 x 2048
+ * RGB is 12 MiB) is 2 MiB aligned and asks Linux for transparent huge pages,
+ * so that the engine's first touch of its pages costs a fault per 2 MiB, not
+ * per 4 KiB: in a virtual machine those faults were a third of `render`'s
+ * time at 2048 x 2048. Freed with free(). */
+static void *fb__plane(size_t n)
+{
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    const size_t huge = (size_t)2 << 20;
+    if (n >= 2 * huge) {
+        size_t sz = (n + huge - 1) / huge * huge;
+        void *p = aligned_alloc(huge, sz);
+        if (p)
+            (void)madvise(p, sz, MADV_HUGEPAGE); /* advice only: without it, ordinary pages */
+        return p;
+    }
+#endif
+    return malloc(n);
+}
 
 const engine_t *const engine_list[] = {&engine_rtl,     &engine_float,   &engine_raycast,
                                        &engine_blinn,   &engine_whitted, &engine_combined, NULL};
@@ -66,9 +92,9 @@ int fb_alloc_uninit(framebuffer_t *fb, int width, int height)
     if (width < 1 || height < 1 || width > VIEW_MAX_SIZE || height > VIEW_MAX_SIZE)
         return PL_ERR_RANGE;
     size_t n = (size_t)width * (size_t)height;
-    fb->rgb = malloc(n * 3);
-    fb->depth = malloc(n * sizeof *fb->depth);
-    fb->mask = malloc(n);
+    fb->rgb = fb__plane(n * 3);
+    fb->depth = fb__plane(n * sizeof *fb->depth);
+    fb->mask = fb__plane(n);
     if (!fb->rgb || !fb->depth || !fb->mask) {
         fb_free(fb);
         return PL_ERR_NOMEM;
