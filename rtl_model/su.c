@@ -537,8 +537,6 @@ static void exact_bounds(const rtl_piece_t *p, const rtl_config_t *cfg, int32_t 
     *ret = all_below;
 }
 
-static inline su_i128 abs128(su_i128 v) { return v < 0 ? -v : v; }
-
 /* The exact flatness test and split direction (su.h, docs/fixed-point.md).
  * S = H00 P - P00 H (x and y) is the piece in homogeneous screen coordinates
  * translated to its corner 00 and scaled by H00: S_ij = H00 H_ij (x_ij - x00).
