@@ -116,6 +116,8 @@ uint32_t rtl_piece_bytes(const rtl_config_t *cfg)
     return 16u * (2u * bxy + bz + 3u * bw) + bz + 1u + 4u;
 }
 
+static int is_exact(const su_cfg_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
+
 /* ---- split ---- */
 
 /* One curve; every computed value is fitted to [lo, hi] by fx_fit's rule (f,
@@ -200,6 +202,88 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
     }
 }
 
+/* The fast path of split_curves: the same 24 curves as lanes, each shift
+ * rounded by rnd (a constant in every caller), nothing fitted. Lane n reads
+ * a0[n] .. a3[n] and writes q0..q3[n], r0..r3[n] (arrays apart from the
+ * inputs). Returns nonzero if any computed value lies outside its lane's
+ * range [lo[n], lo[n] + span[n]]; then the caller discards the lanes and
+ * runs split_curves, whose fitting is the identity on in-range values, so
+ * both give the same integers whenever this one is kept. */
+static inline uint64_t split_lanes(const fx_t *a0, const fx_t *a1, const fx_t *a2, const fx_t *a3, fx_t *q0,
+                                   fx_t *q1, fx_t *q2, fx_t *q3, fx_t *r0, fx_t *r1, fx_t *r2, fx_t *r3, int nl,
+                                   const fx_t *lo, const uint64_t *span, fx_round_t rnd, int halves)
+{
+    uint64_t bad = 0;
+#define SU_OUT(v) ((uint64_t)(v) - (uint64_t)lo[n] > span[n])
+    for (int n = 0; n < nl; n++) {
+        fx_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
+        fx_t vq1 = fx_shr(p0 + p1, 1, rnd), vr2 = fx_shr(p2 + p3, 1, rnd), m, vq2, vr1;
+        if (halves) {
+            m = fx_shr(p1 + p2, 1, rnd);
+            vq2 = fx_shr(vq1 + m, 1, rnd);
+            vr1 = fx_shr(m + vr2, 1, rnd);
+        } else {
+            m = fx_shr(p1 + p2, 2, rnd);
+            vq2 = fx_shr(vq1, 1, rnd) + m;
+            vr1 = m + fx_shr(vr2, 1, rnd);
+        }
+        fx_t vq3 = fx_shr(vq2 + vr1, 1, rnd);
+        bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+        q0[n] = p0;
+        q1[n] = vq1;
+        q2[n] = vq2;
+        q3[n] = vq3;
+        r0[n] = vq3;
+        r1[n] = vr1;
+        r2[n] = vr2;
+        r3[n] = p3;
+    }
+#undef SU_OUT
+    return bad;
+}
+
+/* All 24 curves of direction dir by split_lanes into lo and hi (which may
+ * alias in: the results go to locals first); 0 if kept, else nonzero and
+ * lo, hi and in untouched. Direction u: curve (t, c) is [k][t][c], k = 0..3,
+ * so the lanes are the 24 values of each row p[k]; direction v: [t][k][c],
+ * four groups of 6 lanes. */
+static inline int split_fast(const rtl_piece_t *in, int dir, fx_round_t rnd, int halves, rtl_piece_t *lo,
+                             rtl_piece_t *hi, const fx_t lo6[RTL_NCOMP], const uint64_t span6[RTL_NCOMP])
+{
+    fx_t q[4][4][RTL_NCOMP], r[4][4][RTL_NCOMP];
+    uint64_t bad = 0;
+    if (dir == 0) {
+        fx_t lo24[4 * RTL_NCOMP];
+        uint64_t span24[4 * RTL_NCOMP];
+        for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+            lo24[n] = lo6[n % RTL_NCOMP];
+            span24[n] = span6[n % RTL_NCOMP];
+        }
+        bad = split_lanes(in->p[0][0], in->p[1][0], in->p[2][0], in->p[3][0], q[0][0], q[1][0], q[2][0], q[3][0],
+                          r[0][0], r[1][0], r[2][0], r[3][0], 4 * RTL_NCOMP, lo24, span24, rnd, halves);
+    } else {
+        for (int t = 0; t < 4; t++)
+            bad |= split_lanes(in->p[t][0], in->p[t][1], in->p[t][2], in->p[t][3], q[t][0], q[t][1], q[t][2],
+                               q[t][3], r[t][0], r[t][1], r[t][2], r[t][3], RTL_NCOMP, lo6, span6, rnd, halves);
+    }
+    if (bad)
+        return 1;
+    memcpy(lo->p, q, sizeof q);
+    memcpy(hi->p, r, sizeof r);
+    return 0;
+}
+
+/* split_fast for a constant rounding and form, then split_curves if needed. */
+static inline void split_dispatch(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
+                                  const su_cfg_t *cfg, uint64_t *ovf, const fx_t lo6[RTL_NCOMP],
+                                  const uint64_t span6[RTL_NCOMP])
+{
+    int halves = cfg && cfg->su_split_form == RTL_SPLIT_HALVES;
+    int bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, lo6, span6) : split_fast(in, dir, rnd, 0, lo, hi, lo6, span6);
+    if (bad)
+        split_curves(in, dir, rnd, lo, hi, cfg, ovf);
+}
+
 /* cfg == NULL: no fitting. Every control point of lo and hi is written by the
  * curves; the fields before them (kind, depth, line, ztol, the sideband and the
  * padding) are copied from in, as a whole-struct copy would. The sideband's
@@ -215,10 +299,24 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
         memcpy(lo, in, offsetof(rtl_piece_t, p));
     if (hi != in)
         memcpy(hi, in, offsetof(rtl_piece_t, p));
+    /* The lanes' ranges: each component's format (split_curves), or the
+     * whole int64 range without cfg. */
+    fx_t lo6[RTL_NCOMP];
+    uint64_t span6[RTL_NCOMP];
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        if (cfg) {
+            const fx_fmt_t *f = c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
+            lo6[c] = fx_min(f);
+            span6[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
+        } else {
+            lo6[c] = INT64_MIN;
+            span6[c] = UINT64_MAX;
+        }
+    }
     switch (rnd) {
-    case FX_TRUNC: split_curves(in, dir, FX_TRUNC, lo, hi, cfg, ovf); break;
-    case FX_HALF_UP: split_curves(in, dir, FX_HALF_UP, lo, hi, cfg, ovf); break;
-    default: split_curves(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf); break; /* fx_shr's rule for any other value */
+    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, lo6, span6); break;
+    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, lo6, span6); break;
+    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, lo6, span6); break; /* fx_shr's rule for any other value */
     }
     lo->kind = hi->kind = K_ITEM;
     lo->depth = hi->depth = depth;
@@ -236,6 +334,16 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
 void su_split_piece(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi)
 {
     split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL);
+}
+
+void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg, rtl_piece_t *lo, rtl_piece_t *hi,
+                        uint64_t *ovf)
+{
+    uint64_t n = 0;
+    su_cfg_t sc = rtl_su_cfg(cfg);
+    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, &sc, &n);
+    if (ovf)
+        *ovf += n;
 }
 
 /* ---- test ---- */
@@ -361,8 +469,6 @@ int su_flat(const rtl_piece_t *p, fx_t tol9, int *dir)
 #define SU_CULL_MULS_EXACT (9u * 10u)
 #define SU_PROJECT_QUOTIENTS 28u
 
-static int is_exact(const su_cfg_t *c) { return c->su_projection == RTL_PROJ_EXACT; }
-
 void su_test_ops(const rtl_config_t *c, uint32_t *adds, uint32_t *muls)
 {
     if (c->su_projection == RTL_PROJ_EXACT) {
@@ -403,8 +509,10 @@ static void exact_bounds(const rtl_piece_t *p, const su_cfg_t *cfg, int32_t line
     if (w64) {
         int64_t cl = 1, cr = 2 * (int64_t)cfg->width - 1, cy = 2 * (int64_t)line + 1, cb = 2 * (int64_t)cfg->height - 1;
         int64_t ux = (int64_t)1 << (fh + 1), uh = (int64_t)1 << fx;
-        for (int n = 0; n < 16; n++) {
-            const fx_t *q = p->p[n / 4][n % 4];
+        /* Once every flag is 0 the rest of the points cannot change them
+         * (the datapath compares all 16; the model stops at the answer). */
+        for (unsigned n = 0; n < 16 && (all_l | all_r | all_a | all_below | all_b); n++) {
+            const fx_t *q = p->p[n >> 2][n & 3];
             int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh;
             all_l &= X < cl * Hs;
             all_r &= X > cr * Hs;
@@ -429,8 +537,6 @@ static void exact_bounds(const rtl_piece_t *p, const su_cfg_t *cfg, int32_t line
     *cull = all_l | all_r | all_a | all_b;
     *ret = all_below;
 }
-
-static inline su_i128 abs128(su_i128 v) { return v < 0 ? -v : v; }
 
 /* The exact flatness test and split direction (su.h, docs/fixed-point.md).
  * S = H00 P - P00 H (x and y) is the piece in homogeneous screen coordinates
@@ -512,9 +618,92 @@ static inline su_i128 abs128(su_i128 v) { return v < 0 ? -v : v; }
         *dir = dm[0] >= dm[1] ? 0 : 1;                                                                       \
     return 0;
 
+/* The int64 instance written out: the same integers as the body above in
+ * the same order of decisions, with the constant weights in the code (shift
+ * and add) rather than read from flat_pts, and S's maxima formed as S is. */
 static int flat_exact64(const rtl_piece_t *p, const su_cfg_t *cfg, fx_t tol9, int *dir)
 {
-    SU_FLAT_EXACT_BODY(int64_t)
+    unsigned fh = cfg->h.frac_bits, fz = cfg->z.frac_bits;
+    int64_t Sx[4][4], Sy[4][4], Hh[4][4];
+    fx_t H00 = p->p[0][0][C_Z], hmin = H00;
+    fx_t X00 = p->p[0][0][C_X], Y00 = p->p[0][0][C_Y];
+    int64_t mSx = 0, mSy = 0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            const fx_t *q = p->p[i][j];
+            fx_t H = q[C_Z];
+            hmin = H < hmin ? H : hmin;
+            int64_t sx = H00 * q[C_X] - X00 * H, sy = H00 * q[C_Y] - Y00 * H;
+            Sx[i][j] = sx;
+            Sy[i][j] = sy;
+            Hh[i][j] = H;
+            sx = SU_ABS(sx);
+            sy = SU_ABS(sy);
+            mSx = sx > mSx ? sx : mSx; /* S00 = 0 does not change a maximum of |S| */
+            mSy = sy > mSy ? sy : mSy;
+        }
+    fx_t hc = H00;
+    hc = Hh[3][0] < hc ? Hh[3][0] : hc;
+    hc = Hh[0][3] < hc ? Hh[0][3] : hc;
+    hc = Hh[3][3] < hc ? Hh[3][3] : hc;
+    int64_t dSx = 0, dSy = 0, dH = 0, d;
+    /* point (i, j) with corner weights w00, w30, w03, w33 (flat_pts); S00 = 0 */
+#define SU_DEV(i, j, w00, w30, w03, w33)                                                                     \
+    d = 9 * Sx[i][j] - (w30 * Sx[3][0] + w03 * Sx[0][3] + w33 * Sx[3][3]);                                   \
+    d = SU_ABS(d);                                                                                           \
+    dSx = d > dSx ? d : dSx;                                                                                 \
+    d = 9 * Sy[i][j] - (w30 * Sy[3][0] + w03 * Sy[0][3] + w33 * Sy[3][3]);                                   \
+    d = SU_ABS(d);                                                                                           \
+    dSy = d > dSy ? d : dSy;                                                                                 \
+    d = 9 * Hh[i][j] - (w00 * Hh[0][0] + w30 * Hh[3][0] + w03 * Hh[0][3] + w33 * Hh[3][3]);                  \
+    d = SU_ABS(d);                                                                                           \
+    dH = d > dH ? d : dH;
+    SU_DEV(0, 1, 6, 0, 3, 0)
+    SU_DEV(0, 2, 3, 0, 6, 0)
+    SU_DEV(1, 0, 6, 3, 0, 0)
+    SU_DEV(1, 1, 4, 2, 2, 1)
+    SU_DEV(1, 2, 2, 1, 4, 2)
+    SU_DEV(1, 3, 0, 0, 6, 3)
+    SU_DEV(2, 0, 3, 6, 0, 0)
+    SU_DEV(2, 1, 2, 4, 1, 2)
+    SU_DEV(2, 2, 1, 2, 2, 4)
+    SU_DEV(2, 3, 0, 0, 3, 6)
+    SU_DEV(3, 1, 0, 6, 0, 3)
+    SU_DEV(3, 2, 0, 3, 0, 6)
+#undef SU_DEV
+    /* Left sides carry 2^(fx + 2 fh), the right side 2^(fx + 3 fh). */
+    su_i128 rhs = (su_i128)tol9 * H00 * hc * hmin;
+    int xy_ok = mul2k((su_i128)dSx * hmin + (su_i128)mSx * dH, fh) <= rhs &&
+                mul2k((su_i128)dSy * hmin + (su_i128)mSy * dH, fh) <= rhs;
+    int z_ok = mul2k((su_i128)dH * p->hn, fz) <= (su_i128)(9 * p->ztol) * hmin * hc;
+    if (xy_ok && z_ok)
+        return 1;
+    /* Direction: the chords' deviations of both families, on S_x, S_y when
+     * x,y failed, else on H. */
+    int64_t dm0 = 0, dm1 = 0;
+#define SU_CHORDS(A)                                                                                         \
+    for (int b = 0; b < 4; b++) {                                                                            \
+        int64_t du1 = 3 * A[1][b] - (2 * A[0][b] + A[3][b]), du2 = 3 * A[2][b] - (A[0][b] + 2 * A[3][b]);   \
+        int64_t dv1 = 3 * A[b][1] - (2 * A[b][0] + A[b][3]), dv2 = 3 * A[b][2] - (A[b][0] + 2 * A[b][3]);   \
+        du1 = SU_ABS(du1);                                                                                   \
+        du2 = SU_ABS(du2);                                                                                   \
+        dv1 = SU_ABS(dv1);                                                                                   \
+        dv2 = SU_ABS(dv2);                                                                                   \
+        dm0 = du1 > dm0 ? du1 : dm0;                                                                         \
+        dm0 = du2 > dm0 ? du2 : dm0;                                                                         \
+        dm1 = dv1 > dm1 ? dv1 : dm1;                                                                         \
+        dm1 = dv2 > dm1 ? dv2 : dm1;                                                                         \
+    }
+    if (xy_ok) {
+        SU_CHORDS(Hh)
+    } else {
+        SU_CHORDS(Sx)
+        SU_CHORDS(Sy)
+    }
+#undef SU_CHORDS
+    if (dir)
+        *dir = dm0 >= dm1 ? 0 : 1;
+    return 0;
 }
 
 static int flat_exact128(const rtl_piece_t *p, const su_cfg_t *cfg, fx_t tol9, int *dir)
@@ -598,12 +787,12 @@ static void cross3(const fx_t a[3], const fx_t b[3], fx_t n[3])
     n[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+/* Any |v[c]| > noise (noise > 0, |v| < 2^33 here): v + noise outside
+ * [0, 2 noise], one unsigned compare a component. */
 static int big3(const fx_t v[3], fx_t noise)
 {
-    for (int c = 0; c < 3; c++)
-        if (v[c] > noise || v[c] < -noise)
-            return 1;
-    return 0;
+    uint64_t w = 2u * (uint64_t)noise;
+    return ((uint64_t)(v[0] + noise) > w) | ((uint64_t)(v[1] + noise) > w) | ((uint64_t)(v[2] + noise) > w);
 }
 
 static int nz3(const fx_t v[3]) { return v[0] != 0 || v[1] != 0 || v[2] != 0; }
@@ -666,18 +855,15 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
      * su_init limits cfg.w to 31 bits, so differences are < 2^32. */
     if ((ci != 0 && ci != 3) || (cj != 0 && cj != 3))
         return 0;
-    fx_t W[4][4][3];
     fx_t wlo = fx_min(&cfg->w), whi = fx_max(&cfg->w);
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++)
-            for (int c = 0; c < 3; c++) /* fx_fit, saturating, counting nothing */
-                W[i][j][c] = clampv(p->p[i][j][C_WX + c], wlo, whi);
+    /* W[i][j][c]: fx_fit, saturating, counting nothing; formed where read. */
+#define W(i, j, c) clampv(p->p[i][j][C_WX + (c)], wlo, whi)
     int si = ci == 0 ? 1 : -1, sj = cj == 0 ? 1 : -1;
     fx_t du[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, n[3], t[3];
 #define DIFF(out, ia, ja, ib, jb, s)                                                                     \
     do {                                                                                                 \
         for (int c_ = 0; c_ < 3; c_++)                                                                   \
-            (out)[c_] = (W[ia][ja][c_] - W[ib][jb][c_]) * (s);                                           \
+            (out)[c_] = (W(ia, ja, c_) - W(ib, jb, c_)) * (s);                                           \
     } while (0)
     /* 1. tangents: the first difference beyond the rounding noise, the
      * corner's own edge first. A collapsed edge (the teapot lid's pole) stops
@@ -685,12 +871,16 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
      * the splits' accumulated error, at most 1/2 + 2 depth LSB (docs/fixed-point.md),
      * so a difference within 4 (depth + 1) LSB counts as none. */
     fx_t noise = 4 * ((fx_t)p->depth + 1);
-    for (int r = 0; r < 4 && !big3(du, noise); r++)
-        for (int q = 1; q < 4 && !big3(du, noise); q++)
+    for (int r = 0, found = 0; r < 4 && !found; r++)
+        for (int q = 1; q < 4 && !found; q++) {
             DIFF(du, ci + si * q, cj + sj * r, ci, cj + sj * r, si);
-    for (int r = 0; r < 4 && !big3(dv, noise); r++)
-        for (int q = 1; q < 4 && !big3(dv, noise); q++)
+            found = big3(du, noise);
+        }
+    for (int r = 0, found = 0; r < 4 && !found; r++)
+        for (int q = 1; q < 4 && !found; q++) {
             DIFF(dv, ci + si * r, cj + sj * q, ci + si * r, cj, sj);
+            found = big3(dv, noise);
+        }
     /* 2. normal, with the fallbacks of a degenerate corner. */
     cross3(du, dv, n);
     for (int r = 1; r < 4 && !nz3(n); r++) {
@@ -724,7 +914,8 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
     /* 4. orientation: towards the eye (|eye - W| < 2^32, |n| < 2^20). */
     fx_t o = 0;
     for (int c = 0; c < 3; c++)
-        o += (clampv(k->eye[c], wlo, whi) - W[ci][cj][c]) * n[c];
+        o += (clampv(k->eye[c], wlo, whi) - W(ci, cj, c)) * n[c];
+#undef W
     if (o < 0)
         for (int c = 0; c < 3; c++)
             n[c] = -n[c];
@@ -881,9 +1072,15 @@ static void finish_test(su_t *s)
     int cull, ret, dir = 0, flat, back = 0;
     if (is_exact(&s->cfg)) {
         exact_bounds(&s->cur, &s->cfg, s->line, &cull, &ret);
-        flat = flat_exact(&s->cur, &s->cfg, s->tol9, &dir);
-        if (s->cfg.su_cull_backfaces)
-            back = su_backfacing_exact(&s->cur);
+        /* The datapath forms every result; the model computes only those
+         * the decision below reads: a culled or returned piece needs neither
+         * the flatness test nor the back-face test. */
+        flat = 0;
+        if (!cull && !ret) {
+            flat = flat_exact(&s->cur, &s->cfg, s->tol9, &dir);
+            if (s->cfg.su_cull_backfaces)
+                back = su_backfacing_exact(&s->cur);
+        }
         s->st.adds += s->test_adds;
         s->st.muls += s->test_muls;
     } else {
@@ -895,11 +1092,16 @@ static void finish_test(su_t *s)
                gt_half(y0, s->cfg.height, f);
         ret = gt_half(y0, (int64_t)s->line + 1, f);
         adds += 5;
-        flat = flat_core(&s->cur, s->tol9, &dir, &adds);
-        if (s->cfg.su_cull_backfaces) {
-            back = su_backfacing(&s->cur);
-            adds += SU_CULL_ADDS;
+        flat = 0;
+        if (!cull && !ret) {
+            flat = flat_core(&s->cur, s->tol9, &dir, &adds);
+            if (s->cfg.su_cull_backfaces)
+                back = su_backfacing(&s->cur);
+        } else {
+            adds += SU_TEST_ADDS - 65; /* flat_core's count */
         }
+        if (s->cfg.su_cull_backfaces)
+            adds += SU_CULL_ADDS;
         s->st.adds += adds;
     }
     if (cull) {
