@@ -38,7 +38,7 @@
 
 #include "camera.h"
 #include "compare.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "hwcfg.h"
 #include "image.h"
 #include "scene.h"
@@ -170,7 +170,9 @@ static int render_once(const engine_t *e, const screen_scene_t *ss, const camera
     rtl_config_default(&hw);
     hw.su_flatness_px = g_tol;
     o.flat_tol = g_tol;
-    o.hw = &hw;
+    rtl_opts_t x;
+    rtl_opts_init(&x, &hw);
+    o.ext = &x.ext;
     pl_diag_t d = {0};
     memset(st, 0, sizeof *st);
     int rc = e->render(ss, cam, &o, fb, st, &d);

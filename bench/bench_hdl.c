@@ -15,7 +15,7 @@
 #include <time.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "lockstep.h"
 #include "pipeline.h"
 #include "scene.h"
@@ -105,9 +105,11 @@ int main(int argc, char **argv)
     hw.su_projection = RTL_PROJ_AFFINE; /* the RTL's datapath (docs/hdl.md) */
     render_opts_t o;
     render_opts_default(&o);
-    o.hw = &hw;
-    o.projection = RTL_PROJ_AFFINE;
-    o.observers[0] = &ob;
+    rtl_opts_t x;
+    rtl_opts_init(&x, &hw);
+    x.observers[0] = &ob;
+    o.ext = &x.ext;
+    o.projection = RENDER_PROJ_AFFINE;
     engine_stats_t st;
     memset(&st, 0, sizeof st);
     if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL) || c.bad) {

@@ -13,7 +13,7 @@
 #include <string.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 
 static int cmp_u64(const void *a, const void *b)
@@ -48,12 +48,15 @@ static int run(const char *name, int size, int reps)
     uint64_t t_rtl[64], t_flt[64], cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
+        rtl_stats_t rs;
         memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
         if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL))
             return 1;
         t_rtl[r] = st.time_ns;
-        cycles = st.hw.cycles_total;
+        cycles = rs.hw.cycles_total;
         memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
         if (engine_float.render(&ss, &cam, &o, &fb, &st, NULL))
             return 1;
         t_flt[r] = st.time_ns;

@@ -36,7 +36,7 @@
 #include <unistd.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "gnuplot.h"
 #include "scene.h"
 
@@ -82,12 +82,15 @@ static int speed_row(FILE *csv, const char *name, int size, int reps, double *ra
     uint64_t cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
+        rtl_stats_t rs;
         memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
         if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL))
             return -1;
         tr[r] = (double)st.time_ns * 1e-9;
-        cycles = st.hw.cycles_total;
+        cycles = rs.hw.cycles_total;
         memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
         if (engine_float.render(&ss, &cam, &o, &fb, &st, NULL))
             return -1;
         tf[r] = (double)st.time_ns * 1e-9;

@@ -30,7 +30,7 @@
 #include <unistd.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 #include "synth.h"
 
@@ -133,46 +133,51 @@ static int measure(const scene_t *s, const char *label, int size, int reps, cons
     }
     render_opts_t o;
     render_opts_default(&o);
-    o.hw = cfg;
+    rtl_opts_t x;
+    rtl_opts_init(&x, cfg);
+    o.ext = &x.ext;
     double t_rtl[MAX_REPS], t_flt[MAX_REPS];
     int rc = 0;
     for (int k = 0; k < reps && !rc; k++) {
         engine_stats_t st;
+        rtl_stats_t rs;
         memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
         if (engine_rtl.render(&ss, &cam, &o, &fb, &st, &d)) {
             fprintf(stderr, "bench_suite: %s at %d: engine rtl: %s\n", label, size, d.msg);
             rc = 1;
             break;
         }
         t_rtl[k] = (double)st.time_ns * 1e-6;
-        if (k > 0 && st.hw.cycles_total != r->cycles) {
+        if (k > 0 && rs.hw.cycles_total != r->cycles) {
             fprintf(stderr, "bench_suite: %s at %d: cycles differ between repeats (%llu, %llu)\n", label, size,
-                    (unsigned long long)r->cycles, (unsigned long long)st.hw.cycles_total);
+                    (unsigned long long)r->cycles, (unsigned long long)rs.hw.cycles_total);
             rc = 1;
             break;
         }
         r->patches = st.patches;
-        r->cycles = st.hw.cycles_total;
-        r->lower_bound = st.hw.lower_bound;
-        r->bound_unit = st.hw.bound_unit;
+        r->cycles = rs.hw.cycles_total;
+        r->lower_bound = rs.hw.lower_bound;
+        r->bound_unit = rs.hw.bound_unit;
         r->covered = st.covered_pixels;
         for (int p = 0; p < MEM_NPORTS; p++) {
-            r->rd[p] = st.hw.mem[p].read_bytes;
-            r->wr[p] = st.hw.mem[p].write_bytes;
+            r->rd[p] = rs.hw.mem[p].read_bytes;
+            r->wr[p] = rs.hw.mem[p].write_bytes;
         }
-        r->piece_bytes = rtl_piece_bytes(&st.hw_cfg);
-        r->sorted = st.hw.ps.sorted;
-        r->patch_reads = st.hw.ps.patch_reads;
-        r->written_back = st.hw.ps.written_back;
-        r->returned = st.hw.ps.returned;
-        r->onchip_inserts = st.hw.ps.onchip_inserts;
-        r->spills = st.hw.su.spills;
-        r->fills = st.hw.su.fills;
-        r->ps_buffer = st.hw_cfg.ps_buffer;
-        r->stack_depth = st.hw_cfg.su_stack_depth;
-        r->clock_hz = st.hw_cfg.clock_hz;
+        r->piece_bytes = rtl_piece_bytes(&rs.hw_cfg);
+        r->sorted = rs.hw.ps.sorted;
+        r->patch_reads = rs.hw.ps.patch_reads;
+        r->written_back = rs.hw.ps.written_back;
+        r->returned = rs.hw.ps.returned;
+        r->onchip_inserts = rs.hw.ps.onchip_inserts;
+        r->spills = rs.hw.su.spills;
+        r->fills = rs.hw.su.fills;
+        r->ps_buffer = rs.hw_cfg.ps_buffer;
+        r->stack_depth = rs.hw_cfg.su_stack_depth;
+        r->clock_hz = rs.hw_cfg.clock_hz;
         if (with_float) {
             memset(&st, 0, sizeof st);
+        rtl_stats_attach(&st, &rs);
             if (engine_float.render(&ss, &cam, &o, &fb, &st, &d)) {
                 fprintf(stderr, "bench_suite: %s at %d: engine float: %s\n", label, size, d.msg);
                 rc = 1;

@@ -11,7 +11,7 @@
 #include <string.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 
 static int cmp_u64(const void *a, const void *b)
@@ -54,17 +54,19 @@ static int run(int size, int reps)
         o.alpha = modes[m].alpha;
         uint64_t tr[64], tf[64];
         engine_stats_t st, sf;
+        rtl_stats_t rs;
         for (int r = 0; r < reps; r++) {
             memset(&st, 0, sizeof st);
+            rtl_stats_attach(&st, &rs);
             memset(&sf, 0, sizeof sf);
             if (engine_rtl.render(&ss, &cam, &o, &fb, &st, NULL) || engine_float.render(&ss, &cam, &o, &fb, &sf, NULL))
                 return 1;
             tr[r] = st.time_ns;
             tf[r] = sf.time_ns;
         }
-        const zb_vis_stats_t *z = &st.hw.zb.vis;
+        const zb_vis_stats_t *z = &rs.hw.zb.vis;
         printf("%-17s %9llu %8llu %8llu %8llu %8llu %8llu %8llu %8llu %9.1f %9.1f\n", modes[m].name,
-               (unsigned long long)st.hw.cycles_total, (unsigned long long)st.hw.unit[U_ZB].busy,
+               (unsigned long long)rs.hw.cycles_total, (unsigned long long)rs.hw.unit[U_ZB].busy,
                (unsigned long long)z->resolve_cycles, (unsigned long long)st.pixels_written,
                (unsigned long long)st.vis_sort_compares, (unsigned long long)z->isect_tests,
                (unsigned long long)(modes[m].vis == VIS_ZBUFFER ? st.span_pixels : z->depth_compares),

@@ -47,21 +47,40 @@ void fixture_teardown(fixture_t *fx)
 void fixture_opts(render_opts_t *o, const rtl_config_t *hw, int tick_each_cycle, const rtl_observer_t *o0,
                   const rtl_observer_t *o1)
 {
+    static rtl_opts_t ring[FIXTURE_RING];
+    static unsigned next;
+    rtl_opts_t *x = &ring[next++ % FIXTURE_RING];
     render_opts_default(o);
-    o->hw = hw;
+    rtl_opts_init(x, hw);
+    o->ext = &x->ext;
     if (hw) {
         o->flat_tol = hw->su_flatness_px;
-        o->projection = hw->su_projection; /* the twin subdivides the same points */
+        o->projection = (render_proj_t)hw->su_projection; /* the twin subdivides the same points */
     }
-    o->rtl_tick_each_cycle = tick_each_cycle;
-    o->observers[0] = o0;
-    o->observers[1] = o1;
+    x->tick_each_cycle = tick_each_cycle;
+    x->observers[0] = o0;
+    x->observers[1] = o1;
+}
+
+void fixture_stats(engine_stats_t *st)
+{
+    static rtl_stats_t ring[FIXTURE_RING];
+    static unsigned next;
+    memset(st, 0, sizeof *st);
+    rtl_stats_attach(st, &ring[next++ % FIXTURE_RING]);
+}
+
+const rtl_stats_t *fixture_rtl(const engine_stats_t *st)
+{
+    const rtl_stats_t *rs = rtl_stats_of(st);
+    assert_non_null(rs);
+    return rs;
 }
 
 int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
                         engine_stats_t *st)
 {
-    memset(st, 0, sizeof *st);
+    fixture_stats(st);
     assert_int_equal(fb_alloc(fb, fx->view.width, fx->view.height), PL_OK);
     pl_diag_t d = {0};
     int rc = eng->render(&fx->ss, &fx->cam, o, fb, st, &d);

@@ -6,7 +6,7 @@
 #include <stddef.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 
 typedef struct {
@@ -35,13 +35,22 @@ void fixture_teardown(fixture_t *fx);
 int fixture_tmpdir(const char *name, char *dir, size_t cap);
 
 /* render_opts_default's options with hw (NULL: engine rtl's defaults; when
- * given, its flatness is also flat_tol, as the CLI does), rtl_tick_each_cycle
- * and the observers o0, o1 (either may be NULL). */
+ * given, its flatness is also flat_tol, as the CLI does), tick_each_cycle
+ * and the observers o0, o1 (either may be NULL). Engine rtl's options
+ * (rtl_opts_t at o->ext) live in a ring of FIXTURE_RING slots here: o stays
+ * good for the next FIXTURE_RING - 1 calls. */
+#define FIXTURE_RING 16
 void fixture_opts(render_opts_t *o, const rtl_config_t *hw, int tick_each_cycle, const rtl_observer_t *o0,
                   const rtl_observer_t *o1);
 
+/* st zeroed, with storage for engine rtl's counters (rtl_stats_t at st->ext)
+ * from a ring of FIXTURE_RING slots, as fixture_opts keeps the options. */
+void fixture_stats(engine_stats_t *st);
+/* st's rtl counters; fails the test when engine rtl did not fill them. */
+const rtl_stats_t *fixture_rtl(const engine_stats_t *st);
+
 /* Renders fx with eng and options o into fb, allocated here at the view's
- * size, with st zeroed first. Returns the engine's status and prints its
+ * size, with st zeroed first (fixture_stats). Returns the engine's status and prints its
  * message when that is not PL_OK. */
 int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
                         engine_stats_t *st);

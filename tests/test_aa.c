@@ -224,7 +224,7 @@ static void test_teapot_area(void **state)
                 assert_true(fabs(a - aprev) <= 0.002 * aref);
             aprev = a;
             if (engs[e] == &engine_rtl && n > 1) /* the counter is the same area */
-                assert_true(fabs((double)st.hw.zb.aa.samples_covered / (n * n) - a) < 1e-6);
+                assert_true(fabs((double)fixture_rtl(&st)->hw.zb.aa.samples_covered / (n * n) - a) < 1e-6);
             fb_free(&fb);
         }
     }
@@ -280,7 +280,7 @@ static void test_rtl_costs(void **state)
         framebuffer_t fb;
         rtl_config_t hw;
         render_cov(&engine_rtl, &g_fx.ss, &g_fx.cam, W, H, n, &hw, &fb, &s[e]);
-        const rtl_report_t *r = &s[e].hw;
+        const rtl_report_t *r = &fixture_rtl(&s[e])->hw;
         printf("# teapot %dx%d --aa %d: %llu cycles, zb busy %llu, pixel cycles %llu, samples tested %llu, resolve "
                "%llu cycles, sg busy %llu, su busy %llu, buffer %llu bits\n",
                W, H, n, (unsigned long long)r->cycles_total, (unsigned long long)r->unit[U_ZB].busy,
@@ -300,7 +300,7 @@ static void test_rtl_costs(void **state)
             assert_int_equal(r->zb.aa.sublines, (uint64_t)H * n);
             /* N x N samples for each pixel: the sample tests grow as N^2
              * (within the silhouette's share), each pixel cycle takes 1..N of them. */
-            double ratio = (double)r->zb.pixels_tested / (double)s[0].hw.zb.pixels_tested / ((double)n * n);
+            double ratio = (double)r->zb.pixels_tested / (double)fixture_rtl(&s[0])->hw.zb.pixels_tested / ((double)n * n);
             assert_true(ratio > 0.9 && ratio < 1.15);
             assert_true(r->zb.aa.pixel_cycles * (uint64_t)n >= r->zb.pixels_tested);
             assert_true(r->zb.aa.pixel_cycles <= r->zb.pixels_tested);
@@ -313,7 +313,7 @@ static void test_rtl_costs(void **state)
             uint64_t bits = (uint64_t)W * n * 49 + (uint64_t)W * (3 * (8 + 2 * sh) + 2 * sh + 1 + 24);
             assert_int_equal(aa_buffer_bits(&hw), bits);
             assert_true(r->unit[U_ZB].busy > prev_busy);
-            assert_true(r->unit[U_SG].busy > s[e - 1].hw.unit[U_SG].busy);
+            assert_true(r->unit[U_SG].busy > fixture_rtl(&s[e - 1])->hw.unit[U_SG].busy);
         }
         prev_busy = r->unit[U_ZB].busy;
         /* the four states still account for every cycle */
@@ -523,7 +523,7 @@ static void test_off_unchanged(void **state)
     engine_stats_t sa, sb;
     render_cov(&engine_rtl, &g_fx.ss, &g_fx.cam, 128, 128, 1, NULL, &a, &sa);
     fixture_render(&g_fx, &engine_rtl, NULL, 0, NULL, NULL, &b, &sb);
-    assert_memory_equal(&sa.hw, &sb.hw, sizeof sa.hw);
+    assert_memory_equal(&fixture_rtl(&sa)->hw, &fixture_rtl(&sb)->hw, sizeof fixture_rtl(&sa)->hw);
     assert_memory_equal(a.rgb, b.rgb, 128 * 128 * 3);
     fb_free(&a);
     fb_free(&b);
@@ -547,9 +547,9 @@ static void test_api(void **state)
     fixture_opts(&o, NULL, 0, NULL, NULL);
     o.aa = 2;
     assert_int_equal(fixture_render_opts(&g_fx, &engine_rtl, &o, &b, &sb), PL_OK);
-    assert_int_equal(sb.hw_cfg.zb_aa_samples, 2);
+    assert_int_equal(fixture_rtl(&sb)->hw_cfg.zb_aa_samples, 2);
     assert_memory_equal(a.rgb, b.rgb, 128 * 128 * 3);
-    assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+    assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
     fb_free(&b);
     rtl_config_t hw;
     rtl_config_default(&hw);

@@ -91,8 +91,8 @@ static int fake_eng(const screen_scene_t *ss, const camera_t *cam, const render_
     return PL_OK;
 }
 
-static const engine_t fake_engine = {"fake", "test frame", fake_eng};
-static const engine_t fake_reference = {"fake-ref", "test frame", fake_ref};
+static const engine_t fake_engine = {"fake", "test frame", 0, fake_eng};
+static const engine_t fake_reference = {"fake-ref", "test frame", 0, fake_ref};
 
 static void heat_px(const uint8_t *px, int w, int x, int y, int r, int g, int b)
 {
@@ -121,7 +121,7 @@ static void test_metric_definitions(void **state)
     assert_true(fabs(r.psnr_db - psnr) < 1e-9);
     assert_true(r.seconds > 0.0);
     /* Not rtl: no hardware, no bound. */
-    assert_false(r.st.has_hw);
+    assert_false(r.rtl.ext.filled);
     assert_true(r.vertex_err_bound_px == 0.0 && r.vertex_err_bound_z == 0.0);
 
     int w, h;
@@ -155,8 +155,8 @@ static void test_rtl_vs_float(void **state)
     assert_true(r.covered_pixels > 10000);
     assert_true(r.mismatch_pixels * 1000 <= r.covered_pixels);
     assert_int_equal(r.crack_pixels, 0);
-    assert_true(r.st.has_hw);
-    assert_true(r.st.hw.cycles_total > 0);
+    assert_true(r.rtl.ext.filled);
+    assert_true(r.rtl.hw.cycles_total > 0);
 }
 
 /* The acceptance bounds at the default design, teapot 512x512. */

@@ -225,10 +225,10 @@ static void sphere_rtl(int size)
     framebuffer_t ft;
     raycast(&fx, &ft);
     uint64_t dp = check_images(&f0, &f1, &ft);
-    const su_stats_t *a = &s0.hw.su, *b = &s1.hw.su;
+    const su_stats_t *a = &fixture_rtl(&s0)->hw.su, *b = &fixture_rtl(&s1)->hw.su;
     printf("# rtl sphere %d: cycles %llu -> %llu, SU busy %llu -> %llu, splits %llu -> %llu, flat %llu -> %llu, "
            "backface_culled %llu, pixels only without culling (outside the true image) %llu\n",
-           size, (unsigned long long)s0.hw.cycles_total, (unsigned long long)s1.hw.cycles_total,
+           size, (unsigned long long)fixture_rtl(&s0)->hw.cycles_total, (unsigned long long)fixture_rtl(&s1)->hw.cycles_total,
            (unsigned long long)a->u.busy, (unsigned long long)b->u.busy, (unsigned long long)a->splits,
            (unsigned long long)b->splits, (unsigned long long)a->flat, (unsigned long long)b->flat,
            (unsigned long long)b->backface_culled, (unsigned long long)dp);
@@ -239,7 +239,7 @@ static void sphere_rtl(int size)
     assert_true(b->splits * 10 < a->splits * 7);
     assert_true(b->flat < a->flat);
     assert_true(b->u.busy < a->u.busy);
-    assert_true(s1.hw.cycles_total < s0.hw.cycles_total);
+    assert_true(fixture_rtl(&s1)->hw.cycles_total < fixture_rtl(&s0)->hw.cycles_total);
     /* Adds: every TEST costs 519 (+ 72 with culling), every SPLIT 144. */
     uint64_t tests0 = a->flat + a->culled + a->returned, tests1 = b->flat + b->culled + b->returned + b->backface_culled;
     tests0 += a->splits;
@@ -284,11 +284,11 @@ static void test_teapot_report(void **state)
         dp += f0.mask[k] != f1.mask[k] || memcmp(f0.rgb + 3 * k, f1.rgb + 3 * k, 3) != 0;
     printf("# rtl teapot 256: cycles %llu -> %llu, splits %llu -> %llu, backface_culled %llu, pixels differing "
            "%llu, covered %llu -> %llu\n",
-           (unsigned long long)s0.hw.cycles_total, (unsigned long long)s1.hw.cycles_total,
-           (unsigned long long)s0.hw.su.splits, (unsigned long long)s1.hw.su.splits,
-           (unsigned long long)s1.hw.su.backface_culled, (unsigned long long)dp,
+           (unsigned long long)fixture_rtl(&s0)->hw.cycles_total, (unsigned long long)fixture_rtl(&s1)->hw.cycles_total,
+           (unsigned long long)fixture_rtl(&s0)->hw.su.splits, (unsigned long long)fixture_rtl(&s1)->hw.su.splits,
+           (unsigned long long)fixture_rtl(&s1)->hw.su.backface_culled, (unsigned long long)dp,
            (unsigned long long)s0.covered_pixels, (unsigned long long)s1.covered_pixels);
-    assert_true(s1.hw.su.backface_culled > 0);
+    assert_true(fixture_rtl(&s1)->hw.su.backface_culled > 0);
     fb_free(&f0);
     fb_free(&f1);
     fixture_teardown(&fx);

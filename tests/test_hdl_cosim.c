@@ -45,7 +45,7 @@ static void same_frame(const char *scene, int shading)
     assert_memory_equal(fc.rgb, fv.rgb, npx * 3);
     assert_memory_equal(fc.depth, fv.depth, npx * sizeof *fc.depth);
     assert_memory_equal(fc.mask, fv.mask, npx);
-    const rtl_report_t *a = &sc.hw, *b = &sv.hw;
+    const rtl_report_t *a = &fixture_rtl(&sc)->hw, *b = &fixture_rtl(&sv)->hw;
     printf("%s: %llu cycles; SU busy %llu stall_in %llu stall_out %llu idle %llu (both)\n", scene,
            (unsigned long long)a->cycles_total, (unsigned long long)a->unit[U_SU].busy,
            (unsigned long long)a->unit[U_SU].stall_in, (unsigned long long)a->unit[U_SU].stall_out,

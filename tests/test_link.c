@@ -237,14 +237,14 @@ static void test_teapot_320x240(void **state)
 
     /* Bytes: every line, every covered run, the frame's begin and end. */
     uint64_t spans, want = expected_bytes(&rf.fb, 2, &spans), spans8, want8 = expected_bytes(&r8.fb, 3, &spans8);
-    const rtl_report_t *f = &rf.st.hw, *h = &rh.st.hw, *n = &rn.st.hw;
+    const rtl_report_t *f = &fixture_rtl(&rf.st)->hw, *h = &fixture_rtl(&rh.st)->hw, *n = &fixture_rtl(&rn.st)->hw;
     printf("# teapot 320x240: %llu link bytes (rgb565, %llu spans), %llu (rgb888)\n", (unsigned long long)want,
            (unsigned long long)spans, (unsigned long long)want8);
     assert_int_equal(f->link.bytes, want);
     assert_int_equal(f->link.spans, spans);
     assert_int_equal(f->link.lines, 240);
     assert_int_equal(h->link.bytes, want);
-    assert_int_equal(r8.st.hw.link.bytes, want8);
+    assert_int_equal(fixture_rtl(&r8.st)->hw.link.bytes, want8);
     assert_int_equal(n->link.bytes, 0);
 
     /* Full speed: link-bound. */
@@ -312,8 +312,8 @@ static void test_none_is_golden(void **state)
                                        "link.efficiency=0.01"};
     run_t r;
     run_teapot(&fx, none, 4, &r);
-    assert_int_equal(r.st.hw.cycles_total, 296806u);
-    assert_int_equal(r.st.hw.link.busy + r.st.hw.link.idle + r.st.hw.link.bytes + r.st.hw.link_stall, 0);
+    assert_int_equal(fixture_rtl(&r.st)->hw.cycles_total, 296806u);
+    assert_int_equal(fixture_rtl(&r.st)->hw.link.busy + fixture_rtl(&r.st)->hw.link.idle + fixture_rtl(&r.st)->hw.link.bytes + fixture_rtl(&r.st)->hw.link_stall, 0);
     fb_free(&r.fb);
     fixture_teardown(&fx);
 }
@@ -344,13 +344,13 @@ static void test_skip_equal(void **state)
         assert_int_equal(render(&fx, &hw, 1, &fa, &sa), PL_OK);
         assert_int_equal(render(&fx, &hw, 0, &fb, &sb), PL_OK);
         printf("# skip %zu (%s ...): %llu cycles, link busy %llu, LO waited %llu\n", k, cfgs[k][0],
-               (unsigned long long)sa.hw.cycles_total, (unsigned long long)sa.hw.link.busy,
-               (unsigned long long)sa.hw.link_stall);
-        assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
-        assert_memory_equal(&sa.hw, &sb.hw, sizeof sa.hw);
+               (unsigned long long)fixture_rtl(&sa)->hw.cycles_total, (unsigned long long)fixture_rtl(&sa)->hw.link.busy,
+               (unsigned long long)fixture_rtl(&sa)->hw.link_stall);
+        assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
+        assert_memory_equal(&fixture_rtl(&sa)->hw, &fixture_rtl(&sb)->hw, sizeof fixture_rtl(&sa)->hw);
         assert_memory_equal(fa.rgb, fb.rgb, npx * 3);
         assert_memory_equal(fa.mask, fb.mask, npx);
-        assert_true(sa.hw.link.bytes > 0);
+        assert_true(fixture_rtl(&sa)->hw.link.bytes > 0);
         fb_free(&fa);
         fb_free(&fb);
     }

@@ -117,8 +117,8 @@ static uint64_t column_sum(const profile_t *p, int c)
 
 static void check_sums(const profile_t *p)
 {
-    const rtl_report_t *hw = &p->st.hw;
-    assert_true(p->st.has_hw);
+    const rtl_report_t *hw = &fixture_rtl(&p->st)->hw;
+    assert_true((rtl_stats_of(&p->st) != NULL));
     static const int unit_col[RTL_NUNITS] = {[U_PS] = C_PS, [U_SU] = C_SU, [U_SG] = C_SG, [U_ZB] = C_ZB,
                                              [U_LO] = C_LO};
     for (int u = 0; u < RTL_NUNITS; u++)

@@ -184,10 +184,10 @@ static void test_golden(void **state)
         uint32_t sum = fnv1a(fb.rgb, (size_t)256 * 256 * 3);
         printf("# golden %s %s 256x256: checksum 0x%08x, cycles %llu (PL_GOLDEN_PRINT=1 prints without checking)\n",
                golden[g].scene, golden[g].proj == RTL_PROJ_EXACT ? "exact" : "affine", sum,
-               (unsigned long long)st.hw.cycles_total);
+               (unsigned long long)fixture_rtl(&st)->hw.cycles_total);
         if (!regen) {
             assert_int_equal(sum, golden[g].checksum);
-            assert_int_equal(st.hw.cycles_total, golden[g].cycles);
+            assert_int_equal(fixture_rtl(&st)->hw.cycles_total, golden[g].cycles);
         }
         fb_free(&fb);
         fixture_teardown(&fx);
@@ -202,8 +202,8 @@ static void test_accounting(void **state)
     framebuffer_t fb, fb2;
     engine_stats_t st, st2;
     render(&fx, &engine_rtl, NULL, &fb, &st);
-    const rtl_report_t *r = &st.hw;
-    assert_int_equal(st.has_hw, 1);
+    const rtl_report_t *r = &fixture_rtl(&st)->hw;
+    assert_int_equal((rtl_stats_of(&st) != NULL), 1);
     for (int u = 0; u < RTL_NUNITS; u++) {
         const unit_stats_t *x = &r->unit[u];
         assert_int_equal(x->busy + x->stall_in + x->stall_out + x->idle, r->cycles_total);
@@ -224,7 +224,7 @@ static void test_accounting(void **state)
     /* Deterministic: the same frame twice gives the same image and the same counts. */
     render(&fx, &engine_rtl, NULL, &fb2, &st2);
     assert_memory_equal(fb.rgb, fb2.rgb, (size_t)320 * 240 * 3);
-    assert_memory_equal(&st.hw, &st2.hw, sizeof st.hw);
+    assert_memory_equal(&fixture_rtl(&st)->hw, &fixture_rtl(&st2)->hw, sizeof fixture_rtl(&st)->hw);
     fb_free(&fb);
     fb_free(&fb2);
     fixture_teardown(&fx);
@@ -247,26 +247,26 @@ static void test_sensitivity(void **state)
     more.su_adders *= 2;
     render(&fx, &engine_rtl, &more, &fb, &s1);
     fb_free(&fb);
-    double r_su = (double)s1.hw.unit[U_SU].busy / (double)s0.hw.unit[U_SU].busy;
+    double r_su = (double)fixture_rtl(&s1)->hw.unit[U_SU].busy / (double)fixture_rtl(&s0)->hw.unit[U_SU].busy;
     printf("# su.adders %d -> %d: SU busy %llu -> %llu (x%.3f), frame %llu -> %llu cycles\n", base.su_adders,
-           more.su_adders, (unsigned long long)s0.hw.unit[U_SU].busy, (unsigned long long)s1.hw.unit[U_SU].busy, r_su,
-           (unsigned long long)s0.hw.cycles_total, (unsigned long long)s1.hw.cycles_total);
-    assert_int_equal(s0.hw.su.splits, s1.hw.su.splits); /* same work */
+           more.su_adders, (unsigned long long)fixture_rtl(&s0)->hw.unit[U_SU].busy, (unsigned long long)fixture_rtl(&s1)->hw.unit[U_SU].busy, r_su,
+           (unsigned long long)fixture_rtl(&s0)->hw.cycles_total, (unsigned long long)fixture_rtl(&s1)->hw.cycles_total);
+    assert_int_equal(fixture_rtl(&s0)->hw.su.splits, fixture_rtl(&s1)->hw.su.splits); /* same work */
     assert_true(r_su > 0.5 && r_su < 0.85);
-    assert_true(s1.hw.cycles_total <= s0.hw.cycles_total);
+    assert_true(fixture_rtl(&s1)->hw.cycles_total <= fixture_rtl(&s0)->hw.cycles_total);
     /* Twice the pixels per clock: the pixel loop halves, the span set-up stays. */
     more = base;
     more.zb_pixels_per_clock *= 2;
     render(&fx, &engine_rtl, &more, &fb, &s1);
     fb_free(&fb);
-    double r_zb = (double)s1.hw.unit[U_ZB].busy / (double)s0.hw.unit[U_ZB].busy;
+    double r_zb = (double)fixture_rtl(&s1)->hw.unit[U_ZB].busy / (double)fixture_rtl(&s0)->hw.unit[U_ZB].busy;
     printf("# zb.pixels_per_clock %d -> %d: ZB busy %llu -> %llu (x%.3f), frame %llu -> %llu cycles\n",
-           base.zb_pixels_per_clock, more.zb_pixels_per_clock, (unsigned long long)s0.hw.unit[U_ZB].busy,
-           (unsigned long long)s1.hw.unit[U_ZB].busy, r_zb, (unsigned long long)s0.hw.cycles_total,
-           (unsigned long long)s1.hw.cycles_total);
-    assert_int_equal(s0.hw.zb.pixels_tested, s1.hw.zb.pixels_tested);
+           base.zb_pixels_per_clock, more.zb_pixels_per_clock, (unsigned long long)fixture_rtl(&s0)->hw.unit[U_ZB].busy,
+           (unsigned long long)fixture_rtl(&s1)->hw.unit[U_ZB].busy, r_zb, (unsigned long long)fixture_rtl(&s0)->hw.cycles_total,
+           (unsigned long long)fixture_rtl(&s1)->hw.cycles_total);
+    assert_int_equal(fixture_rtl(&s0)->hw.zb.pixels_tested, fixture_rtl(&s1)->hw.zb.pixels_tested);
     assert_true(r_zb > 0.5 && r_zb < 0.9);
-    assert_true(s1.hw.cycles_total <= s0.hw.cycles_total);
+    assert_true(fixture_rtl(&s1)->hw.cycles_total <= fixture_rtl(&s0)->hw.cycles_total);
     fixture_teardown(&fx);
 }
 
@@ -281,14 +281,17 @@ static void test_overflow_reported(void **state)
     hw.sg_max_active = 4;
     render_opts_t o;
     render_opts_default(&o);
-    o.hw = &hw;
+    rtl_opts_t x;
+    rtl_opts_init(&x, &hw);
+    o.ext = &x.ext;
     framebuffer_t fb;
-    engine_stats_t st = {0};
+    engine_stats_t st;
+    fixture_stats(&st);
     assert_int_equal(fb_alloc(&fb, 256, 256), PL_OK);
     pl_diag_t d = {0};
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "sg.max_active"));
-    assert_true(st.hw.sg.overflow > 0);
+    assert_true(fixture_rtl(&st)->hw.sg.overflow > 0);
     fb_free(&fb);
     fixture_teardown(&fx);
 }
@@ -316,7 +319,7 @@ static void test_xy_range_vs_frame(void **state)
     hw.xy.int_bits = 10;
     memset(&st, 0, sizeof st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
-    assert_int_equal(st.guard_dropped, 0);
+    assert_int_equal(fixture_rtl(&st)->guard_dropped, 0);
     fb_free(&fb);
     fixture_teardown(&fx);
 }

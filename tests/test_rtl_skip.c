@@ -104,13 +104,13 @@ static void check_scene(const char *scene, int w, int h)
         engine_stats_t sa, sb;
         int ra = render(&fx, &hw, 1, configs[k].vis, configs[k].alpha, &fa, &sa);
         int rb = render(&fx, &hw, 0, configs[k].vis, configs[k].alpha, &fb, &sb);
-        printf("# %s %dx%d %s: %llu cycles\n", scene, w, h, configs[k].name, (unsigned long long)sa.hw.cycles_total);
+        printf("# %s %dx%d %s: %llu cycles\n", scene, w, h, configs[k].name, (unsigned long long)fixture_rtl(&sa)->hw.cycles_total);
         assert_int_equal(ra, PL_OK);
         assert_int_equal(rb, PL_OK);
-        assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+        assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
         if (configs[k].vis != VIS_ZBUFFER) /* the mode is on: lines were resolved */
-            assert_true(sa.hw.zb.vis.resolve_cycles > 0 && sa.hw.zb.vis.spans_buffered > 0);
-        assert_memory_equal(&sa.hw, &sb.hw, sizeof sa.hw);
+            assert_true(fixture_rtl(&sa)->hw.zb.vis.resolve_cycles > 0 && fixture_rtl(&sa)->hw.zb.vis.spans_buffered > 0);
+        assert_memory_equal(&fixture_rtl(&sa)->hw, &fixture_rtl(&sb)->hw, sizeof fixture_rtl(&sa)->hw);
         assert_memory_equal(fa.rgb, fb.rgb, npx * 3);
         assert_memory_equal(fa.mask, fb.mask, npx);
         assert_memory_equal(fa.depth, fb.depth, npx * sizeof *fa.depth);
@@ -178,9 +178,9 @@ static void test_shade_variants(void **state)
                 assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb[skip], &st[skip]), PL_OK);
             }
             printf("# teapot 160x120 %s config %zu: %llu cycles, %llu pixels shaded\n", shade_model_name(models[m]), k,
-                   (unsigned long long)st[1].hw.cycles_total, (unsigned long long)st[1].hw.zb.shade.pixels_shaded);
-            assert_true(st[1].hw.zb.shade.pixels_shaded > 0);
-            assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+                   (unsigned long long)fixture_rtl(&st[1])->hw.cycles_total, (unsigned long long)fixture_rtl(&st[1])->hw.zb.shade.pixels_shaded);
+            assert_true(fixture_rtl(&st[1])->hw.zb.shade.pixels_shaded > 0);
+            assert_memory_equal(&fixture_rtl(&st[0])->hw, &fixture_rtl(&st[1])->hw, sizeof fixture_rtl(&st[0])->hw);
             assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
             assert_memory_equal(fb[0].mask, fb[1].mask, npx);
             fb_free(&fb[0]);
@@ -250,10 +250,10 @@ static void test_random_configs(void **state)
                k, scene, w, h, hw.su_adders, hw.su_stack_depth, hw.su_shade_cycles, hw.ps_buffer, hw.mem_latency,
                hw.mem_burst, hw.mem_bus_bytes, hw.fifo_ps_su, hw.fifo_su_ps, hw.fifo_su_sg, hw.fifo_sg_zb,
                hw.sg_setup_cycles, hw.zb_setup_cycles, hw.zb_pixels_per_clock, (int)hw.su_rounding,
-               hw.zb_aa_samples, shade_model_name(sm), (unsigned long long)st[1].hw.cycles_total);
+               hw.zb_aa_samples, shade_model_name(sm), (unsigned long long)fixture_rtl(&st[1])->hw.cycles_total);
         size_t npx = (size_t)w * (size_t)h;
         assert_true(st[1].covered_pixels > 0);
-        assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+        assert_memory_equal(&fixture_rtl(&st[0])->hw, &fixture_rtl(&st[1])->hw, sizeof fixture_rtl(&st[0])->hw);
         assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
         assert_memory_equal(fb[0].mask, fb[1].mask, npx);
         assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);

@@ -18,7 +18,7 @@
 #include <math.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "fixture.h"
 #include "ps.h"
 #include "scene.h"
 #include "sstream.h"
@@ -61,10 +61,12 @@ static void render(const setup_t *s, const screen_scene_t *ss, const rtl_config_
 {
     render_opts_t o;
     render_opts_default(&o);
-    o.hw = hw;
+    rtl_opts_t x;
+    rtl_opts_init(&x, hw);
+    x.wide_slots = wide;
+    o.ext = &x.ext;
     o.flat_tol = hw->su_flatness_px;
-    o.rtl_wide_slots = wide;
-    memset(st, 0, sizeof *st);
+    fixture_stats(st);
     assert_int_equal(fb_alloc(fb, s->w, s->h), PL_OK);
     pl_diag_t d = {0};
     int rc = engine_rtl.render(ss, &s->cam, &o, fb, st, &d);
@@ -78,14 +80,14 @@ static void same_frame(const setup_t *s, const framebuffer_t *fa, const engine_s
                        const engine_stats_t *sb)
 {
     size_t npx = (size_t)s->w * (size_t)s->h;
-    assert_int_equal(sa->hw.cycles_total, sb->hw.cycles_total);
-    assert_memory_equal(&sa->hw, &sb->hw, sizeof sa->hw);
+    assert_int_equal(fixture_rtl(sa)->hw.cycles_total, fixture_rtl(sb)->hw.cycles_total);
+    assert_memory_equal(&fixture_rtl(sa)->hw, &fixture_rtl(sb)->hw, sizeof fixture_rtl(sa)->hw);
     assert_int_equal(sa->patches, sb->patches);
     assert_int_equal(sa->near_splits, sb->near_splits);
     assert_int_equal(sa->near_culled, sb->near_culled);
-    assert_int_equal(sa->guard_splits, sb->guard_splits);
-    assert_int_equal(sa->guard_dropped, sb->guard_dropped);
-    assert_memory_equal(sa->fmt_overflow, sb->fmt_overflow, sizeof sa->fmt_overflow);
+    assert_int_equal(fixture_rtl(sa)->guard_splits, fixture_rtl(sb)->guard_splits);
+    assert_int_equal(fixture_rtl(sa)->guard_dropped, fixture_rtl(sb)->guard_dropped);
+    assert_memory_equal(fixture_rtl(sa)->fmt_overflow, fixture_rtl(sb)->fmt_overflow, sizeof fixture_rtl(sa)->fmt_overflow);
     assert_memory_equal(fa->rgb, fb->rgb, npx * 3);
     assert_memory_equal(fa->mask, fb->mask, npx);
     assert_memory_equal(fa->depth, fb->depth, npx * sizeof *fa->depth);
@@ -99,7 +101,7 @@ static void compare(const setup_t *s, const screen_scene_t *a, int wide_a, const
     render(s, a, hw, wide_a, &fa, &sa);
     render(s, b, hw, wide_b, &fb, &sb);
     printf("# %s: %llu patches, %llu cycles, %llu pixels covered\n", what, (unsigned long long)sa.patches,
-           (unsigned long long)sa.hw.cycles_total, (unsigned long long)sa.covered_pixels);
+           (unsigned long long)fixture_rtl(&sa)->hw.cycles_total, (unsigned long long)sa.covered_pixels);
     assert_true(sa.covered_pixels > 0);
     same_frame(s, &fa, &sa, &fb, &sb);
     fb_free(&fa);

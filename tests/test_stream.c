@@ -22,7 +22,7 @@
 
 #include "fixture.h"
 #include "cli_common.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "image.h"
 #include "plb.h"
 #include "runcli.h"
@@ -372,7 +372,9 @@ static void plain_render(const e2e_t *x, const camera_t *cam, framebuffer_t *fb)
     assert_int_equal(camera_project_scene(cam, &x->scene, &ss, &d), 0);
     render_opts_t ro;
     render_opts_default(&ro);
-    ro.hw = &x->hw;
+    rtl_opts_t rx;
+    rtl_opts_init(&rx, &x->hw);
+    ro.ext = &rx.ext;
     engine_stats_t st;
     memset(&st, 0, sizeof st);
     assert_int_equal(engine_rtl.render(&ss, cam, &ro, fb, &st, &d), 0);
@@ -391,7 +393,9 @@ static void stream_frames(uint8_t format, uint8_t comp, int w, int h, int frames
     assert_int_equal(fb_alloc(&ref, w, h), 0);
     render_opts_t ro;
     render_opts_default(&ro);
-    ro.hw = &x.hw;
+    rtl_opts_t rx;
+    rtl_opts_init(&rx, &x.hw);
+    ro.ext = &rx.ext;
     uint32_t shown = 0;
     uint8_t *first = malloc((size_t)w * h * 3);
     assert_non_null(first);
@@ -513,7 +517,9 @@ static void test_crc_mismatch(void **state)
     assert_int_equal(fb_alloc(&fb, 48, 36), 0);
     render_opts_t ro;
     render_opts_default(&ro);
-    ro.hw = &x.hw;
+    rtl_opts_t rx;
+    rtl_opts_init(&rx, &x.hw);
+    ro.ext = &rx.ext;
     pl_diag_t d = {0};
     screen_scene_t ss;
     assert_int_equal(camera_project_scene(&x.cam0, &x.scene, &ss, &d), 0);

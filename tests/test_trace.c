@@ -96,10 +96,10 @@ static void check_trace(const char *path, const engine_stats_t *st, parsed_t *ou
     json_object *other = get(root, "otherData");
     assert_non_null(other);
     assert_true(is_int(get(other, "cycles_total")));
-    assert_int_equal(json_object_get_int64(get(other, "cycles_total")), (int64_t)st->hw.cycles_total);
+    assert_int_equal(json_object_get_int64(get(other, "cycles_total")), (int64_t)fixture_rtl(st)->hw.cycles_total);
 
-    const double hz = (double)st->hw_cfg.clock_hz;
-    const double frame_end = (double)st->hw.cycles_total / hz * 1e6;
+    const double hz = (double)fixture_rtl(st)->hw_cfg.clock_hz;
+    const double frame_end = (double)fixture_rtl(st)->hw.cycles_total / hz * 1e6;
     const double eps = 1e-6 * fmax(1.0, frame_end); /* the values printed are exact decimals */
     size_t n = json_object_array_length(evs);
     assert_true(n > 0);
@@ -153,7 +153,7 @@ static void check_trace(const char *path, const engine_stats_t *st, parsed_t *ou
             char want[48];
             snprintf(want, sizeof want, "line %lld", (long long)s->line);
             assert_string_equal(json_object_get_string(name), want);
-            assert_true(s->line >= 0 && s->line < st->hw_cfg.height);
+            assert_true(s->line >= 0 && s->line < fixture_rtl(st)->hw_cfg.height);
             assert_true(s->busy >= 0 && s->busy <= s->cycles);
             /* busy + stalls + idle = the slice's cycles */
             int64_t parts = 0;
@@ -199,8 +199,8 @@ static void check_trace(const char *path, const engine_stats_t *st, parsed_t *ou
         }
         if (fabs(at - frame_end) > eps)
             fail_msg("unit %s: last slice ends at %.9g us, frame at %.9g us", rtl_unit_names[u], at, frame_end);
-        assert_int_equal(cycles, (int64_t)st->hw.cycles_total);
-        assert_int_equal(busy, (int64_t)st->hw.unit[u].busy);
+        assert_int_equal(cycles, (int64_t)fixture_rtl(st)->hw.cycles_total);
+        assert_int_equal(busy, (int64_t)fixture_rtl(st)->hw.unit[u].busy);
     }
     assert_true(out->counters > 0);
 }
@@ -239,7 +239,7 @@ static void test_trace_skip_invariant(void **state)
     engine_stats_t sa, sb;
     render_traced("teacup", 64, 64, 0, a, &sa);
     render_traced("teacup", 64, 64, 1, b, &sb);
-    assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+    assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
     parsed_t pa, pb;
     check_trace(a, &sa, &pa);
     check_trace(b, &sb, &pb);
@@ -265,7 +265,7 @@ static void test_trace_teapot_512_size(void **state)
     engine_stats_t st;
     render_traced("teapot", 512, 512, 0, path, &st);
     long size = file_size(path);
-    print_message("# teapot 512x512: %llu cycles, trace %ld bytes\n", (unsigned long long)st.hw.cycles_total, size);
+    print_message("# teapot 512x512: %llu cycles, trace %ld bytes\n", (unsigned long long)fixture_rtl(&st)->hw.cycles_total, size);
     assert_true(size < 8L * 1024 * 1024);
     parsed_t p;
     check_trace(path, &st, &p);

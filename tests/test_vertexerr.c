@@ -21,6 +21,7 @@
 
 #include "bezier.h"
 #include "engine.h"
+#include "fixture.h"
 #include "vertexerr.h"
 
 #define W 256
@@ -76,16 +77,18 @@ static void render_recs(const scn_t *s, const engine_t *eng, const rtl_config_t 
 {
     render_opts_t o;
     render_opts_default(&o);
-    o.hw = hw;
+    rtl_opts_t x;
+    rtl_opts_init(&x, hw);
+    x.tick_each_cycle = tick_each_cycle;
+    o.ext = &x.ext;
     if (hw)
         o.flat_tol = hw->su_flatness_px;
     /* float without hw: the paper's approximation, which these tests measure */
-    o.projection = hw ? hw->su_projection : RTL_PROJ_AFFINE;
-    o.rtl_tick_each_cycle = tick_each_cycle;
+    o.projection = hw ? (render_proj_t)hw->su_projection : RENDER_PROJ_AFFINE;
     o.on_piece = recs_sink;
     o.piece_ctx = rec;
     memset(rec, 0, sizeof *rec);
-    memset(st, 0, sizeof *st);
+    fixture_stats(st);
     framebuffer_t fb;
     assert_int_equal(fb_alloc(&fb, W, H), PL_OK);
     pl_diag_t d = {0};
@@ -118,8 +121,8 @@ static void measure_rtl(const scn_t *s, const rtl_config_t *hw, meas_t *m)
     render_recs(s, &engine_rtl, hw, 0, &rec, &st);
     /* The bound assumes in-range values: nothing saturated. */
     for (int k = 0; k < 4; k++)
-        assert_int_equal(st.fmt_overflow[k], 0);
-    assert_int_equal(st.hw.datapath_overflow, 0);
+        assert_int_equal(fixture_rtl(&st)->fmt_overflow[k], 0);
+    assert_int_equal(fixture_rtl(&st)->hw.datapath_overflow, 0);
     assert_int_equal(rec.n, st.flat_pieces);
     vertex_err_t ve;
     vertex_err_init(&ve, &s->scene, &s->cam);
@@ -204,7 +207,7 @@ static void test_float_is_the_approximation(void **state)
         vertex_err_init(&ve, &s.scene, &s.cam);
         render_opts_t o;
         render_opts_default(&o);
-        o.projection = RTL_PROJ_AFFINE; /* the paper's approximation */
+        o.projection = RENDER_PROJ_AFFINE; /* the paper's approximation */
         o.on_piece = vertex_err_sink;
         o.piece_ctx = &ve;
         framebuffer_t fb;
@@ -276,18 +279,18 @@ static void test_rtl_records(void **state)
     engine_stats_t sa, sb;
     render_recs(&s, &engine_rtl, NULL, 0, &a, &sa);
     assert_int_equal(sa.near_splits, 0);
-    assert_int_equal(sa.guard_splits, 0); /* so every split is SU's */
+    assert_int_equal(fixture_rtl(&sa)->guard_splits, 0); /* so every split is SU's */
     assert_int_equal(a.n, sa.flat_pieces);
-    assert_int_equal(a.n, sa.hw.su.quads_out);
+    assert_int_equal(a.n, fixture_rtl(&sa)->hw.su.quads_out);
     int lmax = 0;
     for (size_t n = 0; n < a.n; n++) {
         const piece_rec_t *r = &a.r[n];
         assert_true(box_valid(r, s.scene.count));
         int l = r->ul + r->vl;
-        assert_true((uint64_t)l <= sa.hw.su.max_level);
+        assert_true((uint64_t)l <= fixture_rtl(&sa)->hw.su.max_level);
         lmax = l > lmax ? l : lmax;
     }
-    assert_int_equal(lmax, sa.hw.su.max_level);
+    assert_int_equal(lmax, fixture_rtl(&sa)->hw.su.max_level);
     /* One tick per cycle: the same records in the same order (no quad is
      * skipped over or drained twice). */
     render_recs(&s, &engine_rtl, NULL, 1, &b, &sb);
@@ -448,7 +451,7 @@ static void test_near_plane(void **state)
         hw.xy.int_bits = 9;
         render_recs(&s, eng, e ? &hw : NULL, 0, &rec, &st);
         if (e)
-            assert_true(st.guard_splits > 0);
+            assert_true(fixture_rtl(&st)->guard_splits > 0);
         vertex_err_t ve, vs; /* all records; those of near-split patches */
         vertex_err_init(&ve, &s.scene, &s.cam);
         vertex_err_init(&vs, &s.scene, &s.cam);
@@ -463,14 +466,14 @@ static void test_near_plane(void **state)
             double he = host_err(&s.ss, &rec.r[n], &levels);
             hmax = fmax(hmax, he);
             if (e) /* the bound at the piece's SU levels, its host splits being exact */
-                hratio = fmax(hratio, he / vertex_err_bound_px(&st.hw_cfg, levels));
+                hratio = fmax(hratio, he / vertex_err_bound_px(&fixture_rtl(&st)->hw_cfg, levels));
         }
         assert_false(ve.oom || vs.oom);
         assert_int_equal(ve.bad_records, 0);
         print_message("# near plane, %s: %llu near splits, %llu guard splits, %llu corners, %llu skipped in approx; true max %.4f px "
                       "(near-split pieces %.4f px); approx max %.3g px; near-split pieces vs their host piece "
                       "%.3g px (%.3f of the bound)\n",
-                      eng->name, (unsigned long long)st.near_splits, (unsigned long long)st.guard_splits,
+                      eng->name, (unsigned long long)st.near_splits, (unsigned long long)fixture_rtl(&st)->guard_splits,
                       (unsigned long long)ve.corners,
                       (unsigned long long)ve.approx_skipped, ve.true_px.max, vs.true_px.max, ve.approx_px.max, hmax,
                       hratio);
@@ -485,7 +488,7 @@ static void test_near_plane(void **state)
         if (!e)
             assert_true(ve.approx_px.max < 1e-9);
         else
-            assert_true(ve.approx_px.max <= vertex_err_bound_px(&st.hw_cfg, (int)st.hw.su.max_level));
+            assert_true(ve.approx_px.max <= vertex_err_bound_px(&fixture_rtl(&st)->hw_cfg, (int)fixture_rtl(&st)->hw.su.max_level));
         vertex_err_free(&ve);
         vertex_err_free(&vs);
         free(rec.r);
@@ -522,12 +525,12 @@ static void test_guard_band(void **state)
     recs_t rec;
     engine_stats_t st;
     render_recs(&s, &engine_rtl, &hw, 0, &rec, &st);
-    assert_true(st.guard_splits > 0);
-    assert_int_equal(st.guard_dropped, 0);
+    assert_true(fixture_rtl(&st)->guard_splits > 0);
+    assert_int_equal(fixture_rtl(&st)->guard_dropped, 0);
     free(rec.r);
     measure_rtl(&s, &hw, &m); /* every corner within the bound */
     print_message("# guard band: %llu guard splits, %llu corners; worst/bound %.3f\n",
-                  (unsigned long long)st.guard_splits, (unsigned long long)m.corners, m.ratio_px);
+                  (unsigned long long)fixture_rtl(&st)->guard_splits, (unsigned long long)m.corners, m.ratio_px);
     scn_teardown(&s);
 }
 

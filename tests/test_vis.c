@@ -88,16 +88,16 @@ static void check_modes(const fixture_t *fx, const char *what)
         /* the z-buffer writes somewhere in between */
         assert_true(sz.pixels_written >= sz.covered_pixels && sz.pixels_written <= sz.span_pixels);
         if (engines[e] == &engine_rtl) {
-            assert_int_equal(sz.hw.zb.vis.resolve_cycles, 0);
-            assert_true(sxz.hw.zb.vis.resolve_cycles > 0 && szx.hw.zb.vis.resolve_cycles > 0);
-            assert_int_equal(sxz.hw.zb.vis.span_overflow, 0);
+            assert_int_equal(fixture_rtl(&sz)->hw.zb.vis.resolve_cycles, 0);
+            assert_true(fixture_rtl(&sxz)->hw.zb.vis.resolve_cycles > 0 && fixture_rtl(&szx)->hw.zb.vis.resolve_cycles > 0);
+            assert_int_equal(fixture_rtl(&sxz)->hw.zb.vis.span_overflow, 0);
             /* the z-buffer's per-pixel cost is gone: its busy cycles were spans
              * times set-up plus pixels; the modes' are set-up plus the resolve */
-            uint64_t setup = sz.hw.zb.spans * 2u;
-            assert_int_equal(sz.hw.unit[U_ZB].busy, setup + sz.hw.zb.pixels_tested + sz.hw.zb.lines);
-            assert_int_equal(sxz.hw.unit[U_ZB].busy, setup + sxz.hw.zb.vis.resolve_cycles + sxz.hw.zb.lines);
-            assert_int_equal(szx.hw.unit[U_ZB].busy, setup + szx.hw.zb.vis.resolve_cycles + szx.hw.zb.lines);
-            assert_true(sxz.hw.zb.vis.span_buffer_bytes > 0);
+            uint64_t setup = fixture_rtl(&sz)->hw.zb.spans * 2u;
+            assert_int_equal(fixture_rtl(&sz)->hw.unit[U_ZB].busy, setup + fixture_rtl(&sz)->hw.zb.pixels_tested + fixture_rtl(&sz)->hw.zb.lines);
+            assert_int_equal(fixture_rtl(&sxz)->hw.unit[U_ZB].busy, setup + fixture_rtl(&sxz)->hw.zb.vis.resolve_cycles + fixture_rtl(&sxz)->hw.zb.lines);
+            assert_int_equal(fixture_rtl(&szx)->hw.unit[U_ZB].busy, setup + fixture_rtl(&szx)->hw.zb.vis.resolve_cycles + fixture_rtl(&szx)->hw.zb.lines);
+            assert_true(fixture_rtl(&sxz)->hw.zb.vis.span_buffer_bytes > 0);
         }
         fb_free(&fz);
         fb_free(&fxz);
@@ -271,8 +271,8 @@ static void test_two_layers(void **state)
                       (unsigned long long)far_only, worst);
         assert_true(both > 300 && near_only > 300 && far_only > 500);
         if (engines[e] == &engine_rtl) { /* the seam was met, and blended once */
-            assert_true(st.hw.zb.vis.merges > 0);
-            assert_int_equal(st.hw.zb.vis.blends, st.span_pixels);
+            assert_true(fixture_rtl(&st)->hw.zb.vis.merges > 0);
+            assert_int_equal(fixture_rtl(&st)->hw.zb.vis.blends, st.span_pixels);
         }
         fb_free(&on);
         fb_free(&of);
@@ -314,7 +314,7 @@ static void test_transparent_teapot(void **state)
                   (double)diff / (3.0 * (double)n), (unsigned long long)changed);
     assert_true((double)diff / (3.0 * (double)n) < 1.0);
     assert_true(changed > n); /* most pixels changed */
-    assert_true(sr.hw.zb.vis.blends == sr.span_pixels);
+    assert_true(fixture_rtl(&sr)->hw.zb.vis.blends == sr.span_pixels);
     fb_free(&fr);
     fb_free(&ff);
     fb_free(&fo);
@@ -341,25 +341,25 @@ static void test_span_buffer_overflow(void **state)
     pl_diag_t d = {0};
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "zb.span_buffer = 8"));
-    assert_true(st.hw.zb.vis.span_overflow > 0);
-    assert_int_equal(st.hw.zb.vis.max_spans, 8);
+    assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow > 0);
+    assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, 8);
     /* with room, the same frame renders */
     hw.zb_span_buffer = 1024;
     memset(&st, 0, sizeof st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
-    assert_int_equal(st.hw.zb.vis.span_overflow, 0);
-    assert_true(st.hw.zb.vis.max_spans > 8 && st.hw.zb.vis.max_spans <= 1024);
+    assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_overflow, 0);
+    assert_true(fixture_rtl(&st)->hw.zb.vis.max_spans > 8 && fixture_rtl(&st)->hw.zb.vis.max_spans <= 1024);
     /* the boundary: a buffer of exactly the most spans on a line suffices, one less does not */
-    int most = (int)st.hw.zb.vis.max_spans;
+    int most = (int)fixture_rtl(&st)->hw.zb.vis.max_spans;
     hw.zb_span_buffer = most;
     memset(&st, 0, sizeof st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
-    assert_int_equal(st.hw.zb.vis.max_spans, most);
-    assert_int_equal(st.hw.zb.vis.span_buffer_bytes, ((uint64_t)most * (uint64_t)zb_vis_entry_bits(&hw) + 7) / 8);
+    assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, most);
+    assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_buffer_bytes, ((uint64_t)most * (uint64_t)zb_vis_entry_bits(&hw) + 7) / 8);
     hw.zb_span_buffer = most - 1;
     memset(&st, 0, sizeof st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
-    assert_true(st.hw.zb.vis.span_overflow >= 1);
+    assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow >= 1);
     fb_free(&fb);
     fixture_teardown(&fx);
 }

@@ -540,7 +540,7 @@ static void test_cost(void **state)
     c.shade_rsqrt_bits = 4;
     c.shade_normal_bits = 6;
     render_cost(&fx, SHADE_GOURAUD, &c, &g2);
-    assert_memory_equal(&g.hw, &g2.hw, sizeof g.hw);
+    assert_memory_equal(&fixture_rtl(&g)->hw, &fixture_rtl(&g2)->hw, sizeof fixture_rtl(&g)->hw);
     rtl_config_default(&c);
     c.shade_phong_cycles = 1;
     render_cost(&fx, SHADE_PHONG, &c, &p1);
@@ -551,41 +551,41 @@ static void test_cost(void **state)
     c.shade_sg_cycles = 2;
     render_cost(&fx, SHADE_BLINN, &c, &b4sg);
     fixture_teardown(&fx);
-    uint64_t px = g.hw.zb.pixels_tested;
+    uint64_t px = fixture_rtl(&g)->hw.zb.pixels_tested;
     print_message("# teapot 128x96 ZB busy: gouraud %llu, phong C=1 %llu, C=3 %llu, blinn C=4 %llu; frame %llu, %llu, "
                   "%llu, %llu cycles\n",
-                  (unsigned long long)g.hw.unit[U_ZB].busy, (unsigned long long)p1.hw.unit[U_ZB].busy,
-                  (unsigned long long)p3.hw.unit[U_ZB].busy, (unsigned long long)b4.hw.unit[U_ZB].busy,
-                  (unsigned long long)g.hw.cycles_total, (unsigned long long)p1.hw.cycles_total,
-                  (unsigned long long)p3.hw.cycles_total, (unsigned long long)b4.hw.cycles_total);
+                  (unsigned long long)fixture_rtl(&g)->hw.unit[U_ZB].busy, (unsigned long long)fixture_rtl(&p1)->hw.unit[U_ZB].busy,
+                  (unsigned long long)fixture_rtl(&p3)->hw.unit[U_ZB].busy, (unsigned long long)fixture_rtl(&b4)->hw.unit[U_ZB].busy,
+                  (unsigned long long)fixture_rtl(&g)->hw.cycles_total, (unsigned long long)fixture_rtl(&p1)->hw.cycles_total,
+                  (unsigned long long)fixture_rtl(&p3)->hw.cycles_total, (unsigned long long)fixture_rtl(&b4)->hw.cycles_total);
     /* the same geometry and spans in every variant */
-    assert_int_equal(p3.hw.zb.spans, g.hw.zb.spans);
-    assert_int_equal(p3.hw.zb.pixels_tested, px);
-    assert_int_equal(b4.hw.zb.pixels_written, g.hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.spans, fixture_rtl(&g)->hw.zb.spans);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.pixels_tested, px);
+    assert_int_equal(fixture_rtl(&b4)->hw.zb.pixels_written, fixture_rtl(&g)->hw.zb.pixels_written);
     /* Gouraud counts nothing in the shader */
-    assert_int_equal(g.hw.zb.shade.pixels_shaded, 0);
-    assert_int_equal(g.hw.zb.shade.extra_cycles, 0);
+    assert_int_equal(fixture_rtl(&g)->hw.zb.shade.pixels_shaded, 0);
+    assert_int_equal(fixture_rtl(&g)->hw.zb.shade.extra_cycles, 0);
     /* ZB: (C - 1) cycles more per pixel tested */
-    assert_int_equal(p1.hw.unit[U_ZB].busy, g.hw.unit[U_ZB].busy);
-    assert_int_equal(p3.hw.unit[U_ZB].busy, g.hw.unit[U_ZB].busy + 2 * px);
-    assert_int_equal(p3.hw.zb.shade.extra_cycles, 2 * px);
-    assert_int_equal(b4.hw.unit[U_ZB].busy, g.hw.unit[U_ZB].busy + 3 * px);
+    assert_int_equal(fixture_rtl(&p1)->hw.unit[U_ZB].busy, fixture_rtl(&g)->hw.unit[U_ZB].busy);
+    assert_int_equal(fixture_rtl(&p3)->hw.unit[U_ZB].busy, fixture_rtl(&g)->hw.unit[U_ZB].busy + 2 * px);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.extra_cycles, 2 * px);
+    assert_int_equal(fixture_rtl(&b4)->hw.unit[U_ZB].busy, fixture_rtl(&g)->hw.unit[U_ZB].busy + 3 * px);
     /* SG: the default 1 more cycle per edge set-up, 0 or 2 when set */
-    uint64_t q = g.hw.sg.quads_in;
-    assert_int_equal(p1.hw.unit[U_SG].busy, g.hw.unit[U_SG].busy + 4 * q);
-    assert_int_equal(b4.hw.unit[U_SG].busy, g.hw.unit[U_SG].busy);
-    assert_int_equal(b4sg.hw.unit[U_SG].busy, g.hw.unit[U_SG].busy + 8 * q);
+    uint64_t q = fixture_rtl(&g)->hw.sg.quads_in;
+    assert_int_equal(fixture_rtl(&p1)->hw.unit[U_SG].busy, fixture_rtl(&g)->hw.unit[U_SG].busy + 4 * q);
+    assert_int_equal(fixture_rtl(&b4)->hw.unit[U_SG].busy, fixture_rtl(&g)->hw.unit[U_SG].busy);
+    assert_int_equal(fixture_rtl(&b4sg)->hw.unit[U_SG].busy, fixture_rtl(&g)->hw.unit[U_SG].busy + 8 * q);
     /* the per-pixel counters: shaded = written; 3 (phong) or 6 (blinn) rsqrt lookups each */
-    assert_int_equal(p3.hw.zb.shade.pixels_shaded, g.hw.zb.pixels_written);
-    assert_int_equal(p3.hw.zb.shade.rsqrt_lookups, 3 * g.hw.zb.pixels_written);
-    assert_int_equal(p3.hw.zb.shade.newton_steps, 3 * g.hw.zb.pixels_written);
-    assert_int_equal(p3.hw.zb.shade.log_lookups, g.hw.zb.pixels_written);
-    assert_int_equal(p3.hw.zb.shade.exp_lookups, g.hw.zb.pixels_written);
-    assert_int_equal(b4.hw.zb.shade.rsqrt_lookups, 6 * g.hw.zb.pixels_written);
-    assert_int_equal(b4.hw.zb.shade.log_lookups, 0);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.pixels_shaded, fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.rsqrt_lookups, 3 * fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.newton_steps, 3 * fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.log_lookups, fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&p3)->hw.zb.shade.exp_lookups, fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&b4)->hw.zb.shade.rsqrt_lookups, 6 * fixture_rtl(&g)->hw.zb.pixels_written);
+    assert_int_equal(fixture_rtl(&b4)->hw.zb.shade.log_lookups, 0);
     /* a slower shader never makes the frame faster here (ZB is not the bound at C = 1) */
-    assert_true(p3.hw.cycles_total >= p1.hw.cycles_total);
-    assert_true(b4.hw.cycles_total > g.hw.cycles_total);
+    assert_true(fixture_rtl(&p3)->hw.cycles_total >= fixture_rtl(&p1)->hw.cycles_total);
+    assert_true(fixture_rtl(&b4)->hw.cycles_total > fixture_rtl(&g)->hw.cycles_total);
 }
 
 /* Table bits: 3/4 of 2^T 16-bit rsqrt entries; 2^B + 1 17-bit log2 and exp2 entries (phong only). */

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "engine_rtl.h"
 #include "parse_opt.h"
 
 void cli_report(const pl_diag_t *d)
@@ -261,6 +262,14 @@ int cli_check_outputs(const char *cmd, const char *input, int n, const char *con
     return 0;
 }
 
+int cli_check_caps(const char *cmd, const engine_t *eng, unsigned need)
+{
+    pl_diag_t d = {0};
+    if (engine_check_caps(eng, need, &d) == PL_OK)
+        return 0;
+    return cli_usage_error(cmd, d.msg, "");
+}
+
 int cli_frame_check(int w, int h, int aa, double tol)
 {
     pl_diag_t d = {0};
@@ -275,14 +284,15 @@ void cli_warn_pieces(const engine_t *eng, const engine_stats_t *st, int max_dept
 {
     /* raycast's capped leaves are exact (Newton on the true surface within
      * each); only the subdividing engines draw a capped piece approximately. */
-    if (st->depth_capped && eng != &engine_raycast)
+    if (st->depth_capped && !(eng->caps & ENGINE_CAP_EXACT_LEAVES))
         fprintf(stderr,
                 "patchline: warning: %llu pieces reached the subdivision depth limit (%d) and were drawn as they "
                 "were; see depth_capped in the stats\n",
                 (unsigned long long)st->depth_capped, max_depth);
-    if (st->guard_dropped)
+    const rtl_stats_t *rs = rtl_stats_of(st);
+    if (rs && rs->guard_dropped)
         fprintf(stderr, "patchline: warning: %llu pieces lay beyond the xy format's range and were dropped\n",
-                (unsigned long long)st->guard_dropped);
+                (unsigned long long)rs->guard_dropped);
 }
 
 /* The largest extent of a patch's control net, and its largest |coordinate|. */
@@ -358,7 +368,7 @@ void cli_warn_empty(const char *cmd, const scene_t *scene, const screen_scene_t 
                      "every patch in the frame projects to less than a pixel (the largest %.3g px across): the "
                      "scene is too small for the view (--fov, --eye)",
                      big);
-        else if (st->guard_dropped)
+        else if (rtl_stats_of(st) && rtl_stats_of(st)->guard_dropped)
             snprintf(why, sizeof why, "the pieces in view lay beyond the xy format's range and were dropped");
         else if (st->backface_culled)
             snprintf(why, sizeof why, "every piece in view was culled as back-facing (--cull-backfaces)");

@@ -103,6 +103,10 @@ int cli_load_scene_camera(const char *scene_arg, const cli_view_opts_t *vo, scen
  * NULL or a built-in name). Returns 0, or EXIT_USAGE after the message. */
 int cli_check_outputs(const char *cmd, const char *input, int n, const char *const *opt, const char *const *path);
 
+/* engine_check_caps(eng, need): 0, or a usage error of CMD naming the option
+ * and the engines that have it (EXIT_USAGE). */
+int cli_check_caps(const char *cmd, const engine_t *eng, unsigned need);
+
 /* engine_check_frame before anything is allocated; 0, or 1 after the message. */
 int cli_frame_check(int w, int h, int aa, double tol);
 

@@ -35,12 +35,10 @@ int cli_vis_option(const char *cmd, int is_alpha, const char *arg, render_opts_t
     return 0;
 }
 
-int cli_vis_check(const char *cmd, const render_opts_t *ro, const engine_t *eng)
+int cli_vis_check(const char *cmd, const render_opts_t *ro)
 {
     if (ro->alpha < 1.0 && ro->visibility != VIS_Z_BEFORE_X)
         return cli_usage_error(cmd, "--alpha below 1 needs --visibility z-before-x (painting far to near); got",
                                vis_mode_name(ro->visibility));
-    if (eng == &engine_raycast && (ro->alpha < 1.0 || ro->visibility != VIS_ZBUFFER))
-        return cli_usage_error(cmd, "--visibility and --alpha need engine float or rtl, not", eng->name);
     return 0;
 }

@@ -20,8 +20,9 @@ const char *vis_mode_name(vis_mode_t m);
  * alpha that is not a number: usage error; outside (0, 1]: exit 1). */
 int cli_vis_option(const char *cmd, int is_alpha, const char *arg, render_opts_t *ro);
 
-/* After all options: alpha below 1 needs z-before-x, and engine raycast
- * takes neither option. Returns 0 or the exit code after the message. */
-int cli_vis_check(const char *cmd, const render_opts_t *ro, const engine_t *eng);
+/* After all options: alpha below 1 needs z-before-x (which engines take the
+ * options is ENGINE_CAP_VIS, cli_check_caps). Returns 0 or the exit code after
+ * the message. */
+int cli_vis_check(const char *cmd, const render_opts_t *ro);
 
 #endif

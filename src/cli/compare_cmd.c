@@ -155,11 +155,11 @@ int cmd_compare(int argc, char **argv)
                                                              : NULL;
     if (!ref)
         return usage_error("unknown reference (float or raycast)", against_name);
-    if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
-        return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
-    if ((rc = cli_vis_check("compare", &vis, eng)))
+    vis.aa = hw.zb_aa_samples;
+    vis.cull_backfaces = hw.su_cull_backfaces;
+    if ((rc = cli_vis_check("compare", &vis)) || (rc = cli_check_caps("compare", eng, render_opts_needs(&vis))))
         return rc;
-    if (vis.alpha < 1.0 && ref != &engine_float)
+    if (vis.alpha < 1.0 && !(ref->caps & ENGINE_CAP_VIS))
         return usage_error("--alpha below 1 needs --against float (the ray-cast truth is opaque), not", against_name);
 
     if (eng == ref)
@@ -193,7 +193,7 @@ int cmd_compare(int argc, char **argv)
     {
         render_opts_t ro;
         render_opts_default(&ro);
-        cli_warn_pieces(eng, &r.st, eng == &engine_rtl ? hw.su_max_depth : ro.max_depth);
+        cli_warn_pieces(eng, &r.st, (eng->caps & ENGINE_CAP_HW) ? hw.su_max_depth : ro.max_depth);
     }
     if (!r.st.covered_pixels) {
         screen_scene_t ss = {0};

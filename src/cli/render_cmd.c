@@ -9,6 +9,7 @@
 #include "cli_common.h"
 #include "cli_vis.h"
 #include "engine.h"
+#include "engine_rtl.h"
 #include "image.h"
 #include "parse_opt.h"
 #include "perline.h"
@@ -203,19 +204,18 @@ int cmd_render(int argc, char **argv)
     if ((rc = cli_scene_and_engine("render", argc, argv, engine_name, &eng)))
         return rc;
     const char *scene_arg = argv[optind];
-    if ((vcd_path || trace_path || perline_path) && eng != &engine_rtl)
-        return usage_error("--vcd, --trace and --per-line need engine rtl, not", engine_name);
     if (have_vwin && !vcd_path)
         return usage_error("--vcd-lines and --vcd-cycles need --vcd", "");
-
-    if (hw.zb_aa_samples > 1 && eng != &engine_rtl && eng != &engine_float)
-        return usage_error("--aa (zb.aa_samples) needs engine float or rtl, not", engine_name);
-    /* engines raycast and blinn solve the surface per pixel and have no pieces to cull */
-    if (hw.su_cull_backfaces && (eng == &engine_raycast || eng == &engine_blinn || eng == &engine_whitted))
-        return usage_error("--cull-backfaces (su.cull_backfaces) needs engine rtl, float or combined, not",
-                           engine_name);
-    if ((rc = cli_vis_check("render", &ro, eng)))
+    /* The options as the engine reads them: --cull-backfaces and --aa are
+     * su.cull_backfaces and zb.aa_samples, --projection su.projection. */
+    rtl_opts_t rx;
+    rtl_opts_apply(&ro, &rx, &hw);
+    ro.flat_tol = ho.tol;
+    if ((rc = cli_vis_check("render", &ro)) ||
+        (rc = cli_check_caps("render", eng,
+                             render_opts_needs(&ro) | (vcd_path || trace_path || perline_path ? ENGINE_CAP_OBSERVE : 0))))
         return rc;
+    const int eng_hw = (eng->caps & ENGINE_CAP_HW) != 0; /* reads su.flatness_px and su.max_depth */
 
     {
         const char *opt[] = {"-o", "--depth-out", "--stats", "--vcd", "--trace", "--per-line"};
@@ -225,7 +225,7 @@ int cmd_render(int argc, char **argv)
             return rc;
     }
     /* The frame's limits before the scene is read or anything allocated. */
-    if (cli_frame_check(vo.w, vo.h, hw.zb_aa_samples, eng == &engine_rtl ? hw.su_flatness_px : ho.tol))
+    if (cli_frame_check(vo.w, vo.h, hw.zb_aa_samples, eng_hw ? hw.su_flatness_px : ho.tol))
         return 1;
 
     scene_t scene = {0};
@@ -235,9 +235,9 @@ int cmd_render(int argc, char **argv)
     pl_diag_t d = {0};
     screen_scene_t ss;
     framebuffer_t fb;
-    /* Engine rtl reads each piece once, so it projects the scene itself, a
-     * chunk at a time (src/scene/sstream.h); the others get it projected whole. */
-    if (eng == &engine_rtl)
+    /* An engine that reads each piece once (engine rtl) projects the scene itself,
+     * a chunk at a time (src/scene/sstream.h); the others get it projected whole. */
+    if (eng->caps & ENGINE_CAP_STREAM)
         sstream_lazy(&ss, &scene);
     else if ((rc = camera_project_scene(&cam, &scene, &ss, &d))) {
         cli_report(&d);
@@ -250,17 +250,14 @@ int cmd_render(int argc, char **argv)
         scene_free(&scene);
         return 1;
     }
-    ro.flat_tol = ho.tol;
-    ro.hw = &hw;
-    ro.projection = hw.su_projection; /* --projection sets both engines, as --tolerance does */
-    ro.cull_backfaces = hw.su_cull_backfaces; /* --cull-backfaces, or su.cull_backfaces=1 */
-    ro.aa = hw.zb_aa_samples;                 /* --aa, or zb.aa_samples */
     progress_state ps = {isatty(2), -1};
     if (!quiet && ps.tty) {
         ro.progress = on_progress;
         ro.progress_ctx = &ps;
     }
     engine_stats_t st = {0};
+    rtl_stats_t rs;
+    rtl_stats_attach(&st, &rs);
     int status = 0;
     vcd_t *vcd = NULL;
     trace_t *trace = NULL;
@@ -272,7 +269,7 @@ int cmd_render(int argc, char **argv)
             status = 1;
             goto done;
         }
-        ro.observers[nobs++] = vcd_observer(vcd);
+        rx.observers[nobs++] = vcd_observer(vcd);
     }
     if (trace_path) {
         if ((rc = trace_open(&trace, trace_path, &d))) {
@@ -280,7 +277,7 @@ int cmd_render(int argc, char **argv)
             status = 1;
             goto done;
         }
-        ro.observers[nobs++] = trace_observer(trace);
+        rx.observers[nobs++] = trace_observer(trace);
     }
     if (perline_path) {
         if ((rc = perline_open(&perline, perline_path, &d))) {
@@ -288,7 +285,7 @@ int cmd_render(int argc, char **argv)
             status = 1;
             goto done;
         }
-        ro.observers[nobs++] = perline_observer(perline);
+        rx.observers[nobs++] = perline_observer(perline);
     }
     rc = eng->render(&ss, &cam, &ro, &fb, &st, &d);
     if (rc) {
@@ -324,7 +321,7 @@ int cmd_render(int argc, char **argv)
             goto done;
         }
     }
-    cli_warn_pieces(eng, &st, eng == &engine_rtl ? hw.su_max_depth : ro.max_depth);
+    cli_warn_pieces(eng, &st, eng_hw ? hw.su_max_depth : ro.max_depth);
     {
         /* Engine rtl streamed the scene (never held whole): to say why nothing
          * was drawn, project it once now, for scenes of a size that allows it. */
@@ -359,7 +356,7 @@ int cmd_render(int argc, char **argv)
         status = 1;
         goto done;
     }
-    run_info_t ri = {scene.name, eng->name, &cam, eng == &engine_rtl ? hw.su_flatness_px : ho.tol};
+    run_info_t ri = {scene.name, eng->name, &cam, eng_hw ? hw.su_flatness_px : ho.tol};
     if (stats_out && (rc = stats_write_json(stats_out, &ri, &st, &d))) {
         cli_report(&d);
         status = 1;

@@ -14,6 +14,7 @@
 #include "cli.h"
 #include "cli_common.h"
 #include "engine.h"
+#include "engine_rtl.h"
 #include "hwcfg.h"
 #include "parse_opt.h"
 #include "scene.h"
@@ -145,12 +146,18 @@ int pls_stream_frame(plt_t *t, const pls_frame_t *f, const screen_scene_t *ss, c
     o.d = d;
     rtl_observer_t obs = {sobs_begin, sobs_step, NULL, &o};
     render_opts_t r = *ro;
+    rtl_opts_t x;
+    if (rtl_opts_of(ro))
+        x = *rtl_opts_of(ro);
+    else
+        rtl_opts_init(&x, NULL);
+    r.ext = &x.ext;
     int slot = 0;
-    while (slot < RENDER_MAX_OBSERVERS && r.observers[slot])
+    while (slot < RENDER_MAX_OBSERVERS && x.observers[slot])
         slot++;
     if (slot == RENDER_MAX_OBSERVERS)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "stream: no free observer slot");
-    r.observers[slot] = &obs;
+    x.observers[slot] = &obs;
 
     int rc = pls_enc_begin(&o.enc, f, &o.buf);
     if (rc) {
@@ -433,8 +440,10 @@ int cmd_stream(int argc, char **argv)
     render_opts_t ro;
     render_opts_default(&ro);
     ro.flat_tol = hw.su_flatness_px;
-    ro.hw = &hw;
-    ro.projection = hw.su_projection; /* --projection sets both engines, as --tolerance does */
+    rtl_opts_t rx;
+    rtl_opts_init(&rx, &hw);
+    ro.ext = &rx.ext;
+    ro.projection = (render_proj_t)hw.su_projection; /* --projection sets both engines, as --tolerance does */
 
     pls_frame_t f = {0, (uint16_t)w, (uint16_t)h, format, comp, 0};
     uint64_t bytes_sum = 0;

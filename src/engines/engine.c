@@ -2,6 +2,8 @@
 
 #include "hwcfg.h"
 
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -29,6 +31,63 @@ int engine_check_frame(int width, int height, int aa, double tol, pl_diag_t *d)
                            "one multiplies the subdivision work without a visible change",
                            tol);
     return PL_OK;
+}
+
+/* Each capability's option, as the messages name it, and its verb. */
+static const struct {
+    unsigned cap;
+    const char *option;
+    const char *verb;
+} cap_names[] = {
+    {ENGINE_CAP_AA, "--aa (zb.aa_samples)", "needs"},
+    {ENGINE_CAP_CULL, "--cull-backfaces (su.cull_backfaces)", "needs"},
+    {ENGINE_CAP_VIS, "--visibility and --alpha", "need"},
+    {ENGINE_CAP_OBSERVE, "--vcd, --trace and --per-line", "need"},
+    {ENGINE_CAP_HW, "a hardware description", "needs"},
+    {ENGINE_CAP_STREAM, "a streamed scene", "needs"},
+    {ENGINE_CAP_EXACT_LEAVES, "exact leaves", "need"},
+    {ENGINE_CAP_PROJECTION, "--projection", "needs"},
+};
+
+unsigned render_opts_needs(const render_opts_t *o)
+{
+    unsigned need = 0;
+    if (o->aa > 1)
+        need |= ENGINE_CAP_AA;
+    if (o->cull_backfaces)
+        need |= ENGINE_CAP_CULL;
+    if (o->visibility != VIS_ZBUFFER || o->alpha < 1.0)
+        need |= ENGINE_CAP_VIS;
+    return need;
+}
+
+int engine_check_caps(const engine_t *eng, unsigned need, pl_diag_t *d)
+{
+    unsigned miss = need & ~eng->caps;
+    if (!miss)
+        return PL_OK;
+    size_t k = 0;
+    while (k + 1 < sizeof cap_names / sizeof cap_names[0] && !(miss & cap_names[k].cap))
+        k++;
+    /* the engines that have it, in alphabetical order: "A, B or C" */
+    const engine_t *has[16];
+    int n = 0;
+    for (int e = 0; engine_list[e] && n < 16; e++)
+        if (engine_list[e]->caps & cap_names[k].cap) {
+            int at = n++;
+            while (at > 0 && strcmp(has[at - 1]->name, engine_list[e]->name) > 0) {
+                has[at] = has[at - 1];
+                at--;
+            }
+            has[at] = engine_list[e];
+        }
+    char list[160] = "";
+    size_t len = 0;
+    for (int j = 0; j < n && len < sizeof list; j++)
+        len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", j == 0 ? "" : j == n - 1 ? " or " : ", ",
+                                has[j]->name);
+    return pl_diag_set(d, PL_ERR_USAGE, NULL, 0, "%s %s engine %s, not %s", cap_names[k].option, cap_names[k].verb,
+                       n ? list : "(none)", eng->name);
 }
 
 const engine_t *engine_find(const char *name)
@@ -136,6 +195,7 @@ void render_opts_default(render_opts_t *o)
     o->visibility = VIS_ZBUFFER;
     o->alpha = 1.0;
     o->aa = 1;
+    o->merge_depth = ldexp(512.0, -24);
 }
 
 double shade_lambert(const camera_t *cam, const render_opts_t *o, vec3 n, vec3 p)

@@ -3,7 +3,14 @@
  *
  * Engines share this interface and nothing else: "float" (the double-precision
  * Lane-Carpenter reference in engine_float.c) shares no arithmetic with the
- * fixed-point model in rtl_model/.
+ * fixed-point model in rtl_model/. This header names no engine's own types:
+ * - each engine declares what it can do as ENGINE_CAP_* flags, and
+ *   engine_check_caps is the one place that refuses an option an engine lacks;
+ * - an engine's own options and counters live in its extension structs (for
+ *   engine rtl, rtl_opts_t and rtl_stats_t in src/rtl_host/engine_rtl.h), which
+ *   begin with an engine_ext_t and hang off render_opts_t.ext and
+ *   engine_stats_t.ext. An engine reads or fills only an extension that
+ *   carries its own tag.
  */
 #ifndef PL_ENGINE_H
 #define PL_ENGINE_H
@@ -11,7 +18,6 @@
 #include <stdint.h>
 
 #include "camera.h"
-#include "pipeline.h"
 #include "pl_error.h"
 #include "shading.h"
 
@@ -37,22 +43,6 @@ void fb_free(framebuffer_t *fb);
 int fb_alloc_cov(framebuffer_t *fb);
 uint64_t fb_covered(const framebuffer_t *fb);
 
-/* An observer of engine rtl's pipeline (waveforms, traces, per-line profiles):
- * step() is called after every advance of the clock by `cycles` cycles: 1 for
- * a tick, more for a quiet stretch (rtl_pipe_step). Within a quiet stretch no
- * FIFO is pushed or popped and no memory transfer starts or ends; each unit's
- * counters grow by `cycles` in total, in one state, or in two when the unit
- * finishes an internal operation inside the stretch (busy, then the state it
- * waits in: SG's set-up, SU's shading). The observer reads the pipeline; it
- * must not change it. */
-typedef struct rtl_observer {
-    void (*begin)(void *ctx, const rtl_pipe_t *p);
-    void (*step)(void *ctx, const rtl_pipe_t *p, uint64_t cycles);
-    void (*end)(void *ctx, const rtl_pipe_t *p);
-    void *ctx;
-} rtl_observer_t;
-#define RENDER_MAX_OBSERVERS 4
-
 /* Progress callback: lines done out of total. Engines call it at most ~100 times a frame. */
 typedef void (*progress_fn)(void *ctx, int done, int total);
 
@@ -71,6 +61,19 @@ typedef struct piece_rec {
 } piece_rec_t;
 typedef void (*piece_sink_fn)(void *ctx, const piece_rec_t *r);
 
+/* The projection the subdividing engines work in (--projection; engine rtl's
+ * su.projection has the same values). */
+typedef enum render_proj { RENDER_PROJ_EXACT = 0, RENDER_PROJ_AFFINE = 1 } render_proj_t;
+
+typedef struct engine engine_t;
+
+/* The head of an engine's extension struct: the engine it belongs to, and
+ * (counters) whether that engine filled it in this render. */
+typedef struct engine_ext {
+    const engine_t *engine;
+    int filled;
+} engine_ext_t;
+
 /* Visibility along a scan line (paper 2.1.1-2.1.3). */
 typedef enum vis_mode { VIS_ZBUFFER = 0, VIS_X_BEFORE_Z, VIS_Z_BEFORE_X } vis_mode_t;
 
@@ -83,24 +86,22 @@ typedef struct render_opts {
     double gloss;       /* g, in [0, 1] (default 0.5): phong and blinn only */
     double exponent;    /* n, in [1, 1000] (default 40): phong and blinn only */
     vec3 colour;        /* surface colour, linear, each in [0,1] */
-    const rtl_config_t *hw; /* hardware description for engine rtl (NULL: defaults) */
-    int rtl_tick_each_cycle; /* engine rtl: no skipping of quiet stretches (same results, slower) */
-    int rtl_wide_slots;      /* engine rtl: keep patch memory as rtl_piece_t records even when the
-                                scene fits narrow ones (rtl_model/ps.h; same results, twice the memory) */
-    const rtl_observer_t *observers[RENDER_MAX_OBSERVERS]; /* engine rtl; NULL-padded */
+    const engine_ext_t *ext; /* the engine's own options (engine rtl: rtl_opts_t), or NULL */
     progress_fn progress;
     void *progress_ctx;
     piece_sink_fn on_piece; /* rtl and float: called once per flat piece drawn (may be NULL) */
     void *piece_ctx;
-    int cull_backfaces; /* float: drop back-facing pieces (lcf_backfacing); default 0. Engine
-                           rtl reads su.cull_backfaces in hw instead */
+    int cull_backfaces; /* float, combined: drop back-facing pieces (lcf_backfacing); default 0.
+                           Engine rtl reads su.cull_backfaces in its hardware description */
     vis_mode_t visibility; /* --visibility: VIS_ZBUFFER (default), VIS_X_BEFORE_Z, VIS_Z_BEFORE_X */
     double alpha;       /* --alpha: scene-wide opacity in (0, 1] (default 1: opaque); below 1
                            needs VIS_Z_BEFORE_X (paper 2.1.3) */
     int aa;             /* --aa: sub-scan-line samples per pixel row (1 = off, default) */
-    rtl_projection_t projection; /* --projection (engine float; rtl reads su.projection in hw):
-                                    RTL_PROJ_EXACT (default) subdivides the homogeneous control
-                                    points, RTL_PROJ_AFFINE the projected ones (the paper's) */
+    render_proj_t projection; /* --projection (engine float; rtl reads su.projection in hw):
+                                 RENDER_PROJ_EXACT (default) subdivides the homogeneous control
+                                 points, RENDER_PROJ_AFFINE the projected ones (the paper's) */
+    double merge_depth; /* float, --alpha below 1: layers this close in zs are one surface
+                           (default 512 x 2^-24, engine rtl's zb.merge_depth in the z format) */
 } render_opts_t;
 
 void render_opts_default(render_opts_t *o);
@@ -142,21 +143,43 @@ typedef struct engine_stats {
     uint64_t vis_depth_compares; /* x-before-z: depth compares where the visible span is chosen */
     uint64_t vis_segments;       /* z-before-x: segments painted far to near */
     uint64_t vis_overdraw;       /* painted pixels painted over later on the same line */
-    /* engine rtl only (has_hw): the hardware counters and the host's quantisation */
-    int has_hw;
-    rtl_report_t hw;
-    rtl_config_t hw_cfg;       /* the effective configuration */
-    uint64_t fmt_overflow[4];  /* values that did not fit: xy, z, w, a */
-    uint64_t guard_splits;     /* host splits to fit the xy format's range */
-    uint64_t guard_dropped;    /* pieces dropped still out of range at the cap */
+    /* The engine's own counters, in storage the caller owns (engine rtl: rtl_stats_t,
+       src/rtl_host/engine_rtl.h), or NULL. Not counted by the registry above. */
+    engine_ext_t *ext;
 } engine_stats_t;
 
-typedef struct engine {
+/* What an engine can do beyond the common options (render_opts_t's defaults). */
+enum {
+    ENGINE_CAP_AA = 1u << 0,        /* --aa N > 1: sub-scan-line anti-aliasing */
+    ENGINE_CAP_CULL = 1u << 1,      /* --cull-backfaces: it has pieces to cull */
+    ENGINE_CAP_VIS = 1u << 2,       /* --visibility other than zbuffer, and --alpha below 1 */
+    ENGINE_CAP_OBSERVE = 1u << 3,   /* --vcd, --trace, --per-line: a clocked pipeline to observe */
+    ENGINE_CAP_HW = 1u << 4,        /* reads a hardware description (--hw, --hw-set): its flatness
+                                       is su.flatness_px and its depth cap su.max_depth */
+    ENGINE_CAP_STREAM = 1u << 5,    /* reads the scene once, in order: it may be projected lazily
+                                       (src/scene/sstream.h) */
+    ENGINE_CAP_EXACT_LEAVES = 1u << 6, /* a piece at the depth cap is solved exactly, not drawn
+                                          as it is: depth_capped is no warning */
+    ENGINE_CAP_PROJECTION = 1u << 7,   /* --projection: subdivides the homogeneous points (exact) or
+                                          the projected ones (affine); the others draw the latter */
+};
+
+struct engine {
     const char *name;
     const char *summary;
+    unsigned caps; /* ENGINE_CAP_* */
     int (*render)(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
                   framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d);
-} engine_t;
+};
+
+/* The capabilities o asks of an engine: AA for aa > 1, CULL for cull_backfaces,
+ * VIS for a visibility mode or alpha below 1 (the others are the caller's to add). */
+unsigned render_opts_needs(const render_opts_t *o);
+
+/* The one check of capabilities: PL_OK when eng has every flag in need, else
+ * PL_ERR_USAGE with "OPTION needs engine A or B, not NAME" in d, naming the first
+ * missing flag's option and the engines that have it. */
+int engine_check_caps(const engine_t *eng, unsigned need, pl_diag_t *d);
 
 extern const engine_t engine_float;
 extern const engine_t engine_rtl;

@@ -1245,5 +1245,6 @@ done:
 const engine_t engine_blinn = {
     .name = "blinn",
     .summary = "Blinn (paper sec. 3): Newton iteration on the patches, scan line by scan line",
+    .caps = 0,
     .render = bl_render,
 };

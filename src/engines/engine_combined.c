@@ -959,5 +959,6 @@ nomem:
 const engine_t engine_combined = {
     .name = "combined",
     .summary = "paper sec. 6: curved-edge active pieces, procedural inactive list",
+    .caps = ENGINE_CAP_CULL,
     .render = comb_render,
 };

@@ -616,7 +616,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     L.aa = o->aa;
     st->aa_samples = L.aa > 1 ? (uint64_t)L.aa * (uint64_t)L.aa : 0;
     L.tol_xy = o->flat_tol * L.aa;
-    L.exact = o->projection == RTL_PROJ_EXACT;
+    L.exact = o->projection == RENDER_PROJ_EXACT;
     L.w = fb->width * L.aa;
     L.h = fb->height * L.aa;
     L.sp = render_opts_shade_params(o);
@@ -635,8 +635,8 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
         lcf_free(&L);
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
     }
-    /* zb.merge_depth LSBs of the z format, the same depth as engine rtl's (default 512 x 2^-24) */
-    L.merge_depth = o->hw ? ldexp((double)o->hw->zb_merge_depth, -(int)o->hw->z.frac_bits) : ldexp(512.0, -24);
+    /* the caller sets it from zb.merge_depth, engine rtl's depth (rtl_opts_apply) */
+    L.merge_depth = o->merge_depth;
     if (L.alpha < 1.0 && (!(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline)) ||
                           !(L.uline = malloc((size_t)L.w * 3 * sizeof *L.uline)))) {
         lcf_free(&L);
@@ -763,5 +763,6 @@ nomem:
 const engine_t engine_float = {
     .name = "float",
     .summary = "double-precision Lane-Carpenter reference (paper sec. 5)",
+    .caps = ENGINE_CAP_AA | ENGINE_CAP_CULL | ENGINE_CAP_VIS | ENGINE_CAP_PROJECTION,
     .render = lcf_render,
 };

@@ -594,5 +594,6 @@ static int rc_render(const screen_scene_t *ss, const camera_t *cam, const render
 const engine_t engine_raycast = {
     .name = "raycast",
     .summary = "ground truth: eye rays against the object-space patches",
+    .caps = ENGINE_CAP_EXACT_LEAVES,
     .render = rc_render,
 };

@@ -1238,5 +1238,6 @@ int wh_edge_overlay(const screen_scene_t *ss, const camera_t *cam, const render_
 const engine_t engine_whitted = {
     .name = "whitted",
     .summary = "Whitted's algorithm (paper sec. 4): cubic edges, Newton scan-line intersection",
+    .caps = 0,
     .render = wh_render,
 };

@@ -96,15 +96,17 @@ static int cmp_render(const engine_t *eng, const screen_scene_t *ss, const camer
                       framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d)
 {
     /* The frame's limits before its allocation (engine rtl: zb.aa_samples, su.flatness_px). */
-    int lim = eng == &engine_rtl && ro->hw ? engine_check_frame(cam->v.width, cam->v.height, ro->hw->zb_aa_samples,
-                                                                ro->hw->su_flatness_px, d)
-                                           : engine_check_frame(cam->v.width, cam->v.height, ro->aa, ro->flat_tol, d);
+    const rtl_config_t *hw = (eng->caps & ENGINE_CAP_HW) && rtl_opts_of(ro) ? rtl_opts_of(ro)->hw : NULL;
+    int lim = hw ? engine_check_frame(cam->v.width, cam->v.height, hw->zb_aa_samples, hw->su_flatness_px, d)
+                 : engine_check_frame(cam->v.width, cam->v.height, ro->aa, ro->flat_tol, d);
     if (lim)
         return lim;
     if (fb_alloc(fb, cam->v.width, cam->v.height))
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "cannot allocate a %dx%d framebuffer", cam->v.width,
                            cam->v.height);
+    engine_ext_t *ext = st->ext;
     memset(st, 0, sizeof *st);
+    st->ext = ext;
     int rc = eng->render(ss, cam, ro, fb, st, d);
     if (rc && d && !d->msg[0])
         pl_diag_set(d, rc, NULL, 0, "engine %s: %s", eng->name, pl_strerror(rc));
@@ -217,36 +219,39 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     if (rc)
         return rc;
     framebuffer_t fe = {0}, fr = {0}, ff = {0};
-    engine_stats_t rst, fst;
+    engine_stats_t rst = {0}, fst = {0};
     cmp_sink_t es = {0}, fs = {0};
     vertex_err_init(&es.ve, scene, cam);
     vertex_err_init(&fs.ve, scene, cam);
     /* Only rtl and float subdivide the homogeneous points; the others draw
      * the projected-control-point surface (their approx_* measure that). */
-    es.ve.exact = hw.su_projection == RTL_PROJ_EXACT && (eng == &engine_rtl || eng == &engine_float);
+    es.ve.exact = hw.su_projection == RTL_PROJ_EXACT && (eng->caps & ENGINE_CAP_PROJECTION);
     fs.ve.exact = hw.su_projection == RTL_PROJ_EXACT;
-    if (eng == &engine_rtl)
+    if (eng->caps & ENGINE_CAP_HW)
         es.hw = &hw;
 
     render_opts_t ro;
     render_opts_default(&ro);
+    rtl_opts_t rx;
+    rtl_opts_apply(&ro, &rx, &hw); /* --projection, --aa and zb.merge_depth set both engines */
     ro.flat_tol = tol;
-    ro.hw = &hw;
-    ro.projection = hw.su_projection; /* --projection sets both engines, as --tolerance does */
     if (o->shade) { /* the same model and material for the engine and the reference */
         ro.shading = o->shade->model;
         ro.reflectance = o->shade->s;
         ro.gloss = o->shade->g;
         ro.exponent = o->shade->n;
     }
-    ro.aa = hw.zb_aa_samples; /* --aa: engines float and rtl anti-alias alike; raycast ignores it */
+    /* --aa: engines float and rtl anti-alias alike; raycast ignores it */
     ro.on_piece = cmp_on_piece;
     ro.piece_ctx = &es;
     /* --visibility, --alpha (docs/visibility.md); alpha 0 (zero-initialised options) is opaque */
     ro.visibility = o->visibility;
     ro.alpha = o->alpha > 0.0 ? o->alpha : 1.0;
+    rtl_stats_attach(&r->st, &r->rtl);
     if ((rc = cmp_render(eng, &ss, cam, &ro, &fe, &r->st, d)))
         goto done;
+    r->st.ext = NULL; /* r->rtl stands for itself: r may be copied */
+    ro.cull_backfaces = 0; /* --cull-backfaces: the engine's; the reference draws every piece */
 
     /* The reference; float also gives the projection error. */
     const cmp_sink_t *proj = eng == &engine_float ? &es : NULL;
@@ -289,7 +294,7 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
     /* The deepest level drawn; an engine that recorded no pieces reports its
      * own deepest subdivision level. */
     r->max_level = es.ve.pieces ? es.max_level : (int)r->st.max_depth;
-    if (r->st.has_hw) {
+    if (r->rtl.ext.filled) {
         /* The largest per-corner bound (its own ul, vl; exact: through the
          * divide at its H), and the corners beyond their own bound. */
         r->vertex_err_bound_px = es.bound_px;
@@ -325,13 +330,13 @@ done:
 static uint64_t cmp_bytes(const compare_result_t *r)
 {
     uint64_t b = 0;
-    if (r->st.has_hw)
+    if (r->rtl.ext.filled)
         for (int p = 0; p < MEM_NPORTS; p++)
-            b += r->st.hw.mem[p].read_bytes + r->st.hw.mem[p].write_bytes;
+            b += r->rtl.hw.mem[p].read_bytes + r->rtl.hw.mem[p].write_bytes;
     return b;
 }
 
-static uint64_t cmp_cycles(const compare_result_t *r) { return r->st.has_hw ? r->st.hw.cycles_total : 0; }
+static uint64_t cmp_cycles(const compare_result_t *r) { return r->rtl.ext.filled ? r->rtl.hw.cycles_total : 0; }
 
 static double cmp_psnr_num(const compare_result_t *r) { return isinf(r->psnr_db) ? CMP_PSNR_INF : r->psnr_db; }
 
@@ -339,8 +344,8 @@ static double cmp_psnr_num(const compare_result_t *r) { return isinf(r->psnr_db)
 static rtl_config_t cmp_hw(const compare_result_t *r, const compare_opts_t *o)
 {
     rtl_config_t c;
-    if (r->st.has_hw)
-        c = r->st.hw_cfg;
+    if (r->rtl.ext.filled)
+        c = r->rtl.hw_cfg;
     else if (o->hw)
         c = *o->hw;
     else
@@ -437,7 +442,7 @@ void compare_print(FILE *f, const compare_result_t *r, const char *scene, const 
     double ref = r->ref_covered_pixels ? (double)r->ref_covered_pixels : 1.0;
     fprintf(f, "patchline compare: scene %s, engine %s against %s, %dx%d\n", scene ? scene : "",
             cmp_name(o->engine, &engine_rtl), cmp_name(o->against, &engine_raycast), r->width, r->height);
-    if (r->st.has_hw)
+    if (r->rtl.ext.filled)
         fprintf(f, "  hardware      xy %d.%d, z 0.%d, rounding %s, flatness %.3g px\n", hw.xy.int_bits,
                 hw.xy.frac_bits, hw.z.frac_bits, cmp_round_name(hw.su_rounding), hw.su_flatness_px);
     else
@@ -463,11 +468,11 @@ void compare_print(FILE *f, const compare_result_t *r, const char *scene, const 
             r->vertex_err_mean_px, r->vertex_err_p99_px, r->vertex_err_max_z);
     fprintf(f, "    quantised   max %.4g px, mean %.4g, p99 %.4g; z max %.3g\n", r->quant_err_max_px,
             r->quant_err_mean_px, r->quant_err_p99_px, r->quant_err_max_z);
-    if (r->st.has_hw)
+    if (r->rtl.ext.filled)
         fprintf(f, "    bound       %.4g px, z %.3g (level %d)\n", r->vertex_err_bound_px, r->vertex_err_bound_z,
                 r->max_level);
     fprintf(f, "  projection    float's corners vs true: max %.4g px\n", r->proj_err_max_px);
-    if (r->st.has_hw)
+    if (r->rtl.ext.filled)
         fprintf(f, "  cost          %llu cycles, %llu bytes of memory traffic\n", (unsigned long long)cmp_cycles(r),
                 (unsigned long long)cmp_bytes(r));
     fprintf(f, "  time          %.3f s\n", r->seconds);

@@ -9,6 +9,7 @@
 
 #include "camera.h"
 #include "engine.h"
+#include "engine_rtl.h"
 #include "pl_error.h"
 #include "scene.h"
 
@@ -44,6 +45,7 @@ typedef struct compare_result {
     int max_level;
     /* the engine's own statistics */
     engine_stats_t st;
+    rtl_stats_t rtl;             /* engine rtl's counters: rtl.ext.filled when rtl was the engine */
     double seconds;              /* host time of the whole comparison */
 } compare_result_t;
 

@@ -9,7 +9,7 @@
 #ifndef PL_PERLINE_H
 #define PL_PERLINE_H
 
-#include "engine.h"
+#include "engine_rtl.h"
 #include "pl_error.h"
 
 typedef struct perline perline_t;

@@ -76,7 +76,7 @@ static void add_unit(json_object *units, const char *name, const unit_stats_t *u
 #define VOP(obj, st, field) json_object_object_add(obj, "vis_" #field, u64((st).field))
 
 /* The hardware part of the JSON; every key is documented in docs/stats.md. */
-static void add_hw(json_object *root, const engine_stats_t *st)
+static void add_hw(json_object *root, const rtl_stats_t *st)
 {
     const rtl_report_t *r = &st->hw;
     const rtl_config_t *c = &st->hw_cfg;
@@ -280,8 +280,8 @@ int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_
     json_object_object_add(dv, "pieces_per_patch",
                            json_object_new_double(st->patches ? (double)st->flat_pieces / st->patches : 0.0));
     json_object_object_add(root, "derived", dv);
-    if (st->has_hw)
-        add_hw(root, st);
+    if (rtl_stats_of(st))
+        add_hw(root, rtl_stats_of(st));
     const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY | JSON_C_TO_STRING_NOSLASHESCAPE);
     int rc = PL_OK;
     FILE *f = pl_out_open(path, "stats", d);
@@ -312,41 +312,43 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         fprintf(f, "  %-16s %12llu  %s\n", stat_defs[k].name, (unsigned long long)stat_value(st, &stat_defs[k]),
                 stat_defs[k].desc);
     }
-    if (st->has_hw) {
-        const rtl_report_t *r = &st->hw;
-        double secs = (double)r->cycles_total / (double)st->hw_cfg.clock_hz;
+    if (rtl_stats_of(st)) {
+        const rtl_stats_t *rs = rtl_stats_of(st);
+        const rtl_report_t *r = &rs->hw;
+        const rtl_config_t *c = &rs->hw_cfg;
+        double secs = (double)r->cycles_total / (double)c->clock_hz;
         uint64_t rb = 0, wb = 0;
         for (int p = 0; p < MEM_NPORTS; p++) {
             rb += r->mem[p].read_bytes;
             wb += r->mem[p].write_bytes;
         }
         fprintf(f, "  hardware: %llu cycles = %.3f ms at %.0f MHz (%.1f fps); bound %llu (%s), efficiency %.2f\n",
-                (unsigned long long)r->cycles_total, secs * 1e3, st->hw_cfg.clock_hz / 1e6, secs > 0 ? 1.0 / secs : 0.0,
+                (unsigned long long)r->cycles_total, secs * 1e3, c->clock_hz / 1e6, secs > 0 ? 1.0 / secs : 0.0,
                 (unsigned long long)r->lower_bound, r->bound_unit < RTL_NUNITS ? rtl_unit_names[r->bound_unit] : "bus",
                 r->cycles_total ? (double)r->lower_bound / (double)r->cycles_total : 0.0);
         fprintf(f, "  busy:");
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
-        if (st->hw_cfg.shade_model != 0)
+        if (c->shade_model != 0)
             fprintf(f, "  shader: %s, %d cycles a pixel (+%llu ZB cycles), %llu pixels shaded, %llu rsqrt lookups "
                        "and Newton steps, %llu log2 + %llu exp2 lookups, tables %llu bits on chip\n",
-                    st->hw_cfg.shade_model == 1 ? "phong" : "blinn", zbs_cycles_per_pixel(&st->hw_cfg),
+                    c->shade_model == 1 ? "phong" : "blinn", zbs_cycles_per_pixel(c),
                     (unsigned long long)r->zb.shade.extra_cycles, (unsigned long long)r->zb.shade.pixels_shaded,
                     (unsigned long long)r->zb.shade.rsqrt_lookups, (unsigned long long)r->zb.shade.log_lookups,
-                    (unsigned long long)r->zb.shade.exp_lookups, (unsigned long long)zbs_table_bits(&st->hw_cfg));
-        if (aa_n(&st->hw_cfg) > 1) /* anti-aliasing (rtl_model/aa.h) */
+                    (unsigned long long)r->zb.shade.exp_lookups, (unsigned long long)zbs_table_bits(c));
+        if (aa_n(c) > 1) /* anti-aliasing (rtl_model/aa.h) */
             fprintf(f, "  anti-aliasing: %d x %d samples, %llu sub-lines, ZB %llu pixel cycles, resolve %llu cycles "
                        "(%llu pixels), %llu B of sample and accumulator buffers\n",
-                    aa_n(&st->hw_cfg), aa_n(&st->hw_cfg), (unsigned long long)r->zb.aa.sublines,
+                    aa_n(c), aa_n(c), (unsigned long long)r->zb.aa.sublines,
                     (unsigned long long)r->zb.aa.pixel_cycles, (unsigned long long)r->zb.aa.resolve_cycles,
                     (unsigned long long)r->zb.aa.resolve_pixels,
-                    (unsigned long long)((aa_buffer_bits(&st->hw_cfg) + 7u) / 8u));
-        if (st->hw_cfg.zb_visibility != 0) { /* docs/visibility.md */
+                    (unsigned long long)((aa_buffer_bits(c) + 7u) / 8u));
+        if (c->zb_visibility != 0) { /* docs/visibility.md */
             const zb_vis_stats_t *z = &r->zb.vis;
             fprintf(f, "  visibility: %s%s, ZB resolve %llu cycles (busy %llu), span buffer %llu B, most %llu spans "
                        "a line\n",
-                    st->hw_cfg.zb_visibility == 1 ? "x-before-z" : "z-before-x", z->blends ? " with alpha" : "",
+                    c->zb_visibility == 1 ? "x-before-z" : "z-before-x", z->blends ? " with alpha" : "",
                     (unsigned long long)z->resolve_cycles, (unsigned long long)r->unit[U_ZB].busy,
                     (unsigned long long)z->span_buffer_bytes, (unsigned long long)z->max_spans);
         }

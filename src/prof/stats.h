@@ -5,7 +5,7 @@
 
 #include <stdio.h>
 
-#include "engine.h"
+#include "engine_rtl.h"
 
 typedef struct stat_def {
     const char *name;

@@ -7,7 +7,7 @@
 #ifndef PL_TRACE_H
 #define PL_TRACE_H
 
-#include "engine.h"
+#include "engine_rtl.h"
 #include "pl_error.h"
 
 typedef struct trace trace_t;

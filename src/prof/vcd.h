@@ -12,7 +12,7 @@
 
 #include <stdint.h>
 
-#include "engine.h"
+#include "engine_rtl.h"
 #include "pl_error.h"
 
 typedef struct vcd_window {

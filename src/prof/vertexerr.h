@@ -19,7 +19,7 @@
 #include <stdint.h>
 
 #include "camera.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 
 /* A distribution of non-negative samples: max, mean, 99th percentile. Keeps

@@ -21,7 +21,7 @@
 #include <time.h>
 
 #include "bezier.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "pipeline.h"
 #include "rtl_shade.h"
 #include "sstream.h"
@@ -42,7 +42,7 @@ typedef struct host {
     int narrow;
     int32_t base;      /* cfg.ps_buffer: the on-chip slots come first */
     int32_t n, cap;    /* host patches stored; slots allocated */
-    engine_stats_t *st;
+    rtl_stats_t *rs;   /* engine rtl's counters (the caller's, or rtl_render's own) */
     int aa;            /* anti-aliasing: zb.aa_samples N; patches are scaled by N (rtl_model/aa.h) */
 } host_t;
 
@@ -115,7 +115,7 @@ static int quantise(host_t *h, const spatch_t *p)
     rtl_piece_t qq, *q = &qq;
     memset(q, 0, sizeof *q);
     const rtl_config_t *c = &h->cfg;
-    uint64_t *ov = h->st->fmt_overflow;
+    uint64_t *ov = h->rs->fmt_overflow;
     int exact = c->su_projection == RTL_PROJ_EXACT;
     /* exact: the homogeneous points scaled so that the largest H is 1 (any
      * positive scale leaves the image unchanged); n' at the same scale. */
@@ -210,7 +210,7 @@ static int guard(host_t *h, const spatch_t *p, int depth)
     if (fits_xy(h, p))
         return quantise(h, p);
     if (depth >= GUARD_MAX_DEPTH) {
-        h->st->guard_dropped++;
+        h->rs->guard_dropped++;
         return PL_OK;
     }
     spatch_t lo, hi;
@@ -221,7 +221,7 @@ static int guard(host_t *h, const spatch_t *p, int depth)
     }
     int dir = du >= dv ? 0 : 1;
     spatch_split(p, dir, h->cfg.su_projection == RTL_PROJ_EXACT, &lo, &hi);
-    h->st->guard_splits++;
+    h->rs->guard_splits++;
     int rc = guard(h, &lo, depth + 1);
     return rc ? rc : guard(h, &hi, depth + 1);
 }
@@ -260,12 +260,17 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
 {
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
+    static const rtl_opts_t no_opts = {{&engine_rtl, 0}, NULL, 0, 0, {NULL}};
+    const rtl_opts_t *x = rtl_opts_of(o) ? rtl_opts_of(o) : &no_opts;
+    rtl_stats_t own, *rs = st->ext && st->ext->engine == &engine_rtl ? (rtl_stats_t *)st->ext : &own;
+    memset(rs, 0, sizeof *rs); /* filled when the frame is done */
+    rs->ext.engine = &engine_rtl;
     host_t h;
     memset(&h, 0, sizeof h);
     h.cam = cam;
-    h.st = st;
-    if (o->hw)
-        h.cfg = *o->hw;
+    h.rs = rs;
+    if (x->hw)
+        h.cfg = *x->hw;
     else
         rtl_config_default(&h.cfg);
     /* Before any allocation: the frame's samples (zb.aa_samples) and su.flatness_px. */
@@ -340,7 +345,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
 
     /* Quantise into the slot store: on-chip slots, then the host's patches. */
     h.base = h.cfg.ps_buffer;
-    h.narrow = !o->rtl_wide_slots;
+    h.narrow = !x->wide_slots;
     size_t est = sstream_is_lazy(ss) ? ss->src->count : ss->count;
     if (est > (size_t)INT32_MAX - (size_t)h.base - RTL_EXTRA_SLOTS)
         est = (size_t)INT32_MAX - (size_t)h.base - RTL_EXTRA_SLOTS;
@@ -424,10 +429,10 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     k.light[1] = (fx_t)lrint(cam->light_dir.y * 32768.0);
     k.light[2] = (fx_t)lrint(cam->light_dir.z * 32768.0);
     vec3 eye = v3_scale(v3_sub(cam->v.eye, h.worigin), h.wscale);
-    k.eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k.refl = fx_from_double(o->reflectance, &c->a, c->overflow, &st->fmt_overflow[3]);
+    k.eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &rs->fmt_overflow[2]);
+    k.eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &rs->fmt_overflow[2]);
+    k.eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &rs->fmt_overflow[2]);
+    k.refl = fx_from_double(o->reflectance, &c->a, c->overflow, &rs->fmt_overflow[3]);
 
     /* LO writes every row of fb->rgb, fb->mask (the coverage tap) and fb->depth
      * once: nothing to clear first (on a failure, done: clears them) */
@@ -436,7 +441,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: a block refused the hardware configuration");
         goto done;
     }
-    pipe->skip = !o->rtl_tick_each_cycle;
+    pipe->skip = !x->tick_each_cycle;
     if (c->sim_su) {
         char why[512];
         const su_hdl_model_t *hm = su_hdl_find(&pipe->su.cfg, why, sizeof why);
@@ -459,13 +464,13 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     }
     uint64_t last_lines = 0;
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->begin)
-            o->observers[q]->begin(o->observers[q]->ctx, pipe);
+        if (x->observers[q] && x->observers[q]->begin)
+            x->observers[q]->begin(x->observers[q]->ctx, pipe);
     const rtl_observer_t *steps[RENDER_MAX_OBSERVERS]; /* the observers with a step hook, in order */
     int nsteps = 0;
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->step)
-            steps[nsteps++] = o->observers[q];
+        if (x->observers[q] && x->observers[q]->step)
+            steps[nsteps++] = x->observers[q];
     while (!rtl_pipe_done(pipe)) {
         uint64_t adv = rtl_pipe_step(pipe, RTL_CYCLE_CAP - pipe->cycle); /* >= 1: the cap is checked below */
         if (pipe->su.tap_n)
@@ -494,11 +499,11 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         }
     }
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->end)
-            o->observers[q]->end(o->observers[q]->ctx, pipe);
-    rtl_pipe_report(pipe, &st->hw);
-    st->has_hw = 1;
-    st->hw_cfg = *c;
+        if (x->observers[q] && x->observers[q]->end)
+            x->observers[q]->end(x->observers[q]->ctx, pipe);
+    rtl_pipe_report(pipe, &rs->hw);
+    rs->ext.filled = 1;
+    rs->hw_cfg = *c;
     /* depth * 2^-frac: a power-of-two scale is exact (as ldexp) for these
      * 32-bit depths, whatever the format. */
     double zscale = ldexp(1.0, -(int)c->z.frac_bits);
@@ -511,23 +516,23 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
         for (size_t q = 0; q < npx; q++)
             fb->cov[q] = h.aa > 1 ? (float)s.aa.tap_cnt[q] / (float)(h.aa * h.aa) : (float)(fb->mask[q] != 0);
-    st->splits = st->hw.su.splits;
-    st->flat_pieces = st->hw.su.flat;
-    st->culled_pieces = st->hw.su.culled + st->hw.ps.dropped;
-    st->backface_culled = st->hw.su.backface_culled;
-    st->rebucketed = st->hw.su.returned;
-    st->depth_capped = st->hw.su.depth_limit_hits;
-    st->max_depth = st->hw.su.max_level;
-    st->polygons = st->hw.sg.quads_in - st->hw.sg.overflow;
-    st->peak_active = st->hw.sg.max_active;
-    st->peak_store = st->hw.ps.max_bucket;
+    st->splits = rs->hw.su.splits;
+    st->flat_pieces = rs->hw.su.flat;
+    st->culled_pieces = rs->hw.su.culled + rs->hw.ps.dropped;
+    st->backface_culled = rs->hw.su.backface_culled;
+    st->rebucketed = rs->hw.su.returned;
+    st->depth_capped = rs->hw.su.depth_limit_hits;
+    st->max_depth = rs->hw.su.max_level;
+    st->polygons = rs->hw.sg.quads_in - rs->hw.sg.overflow;
+    st->peak_active = rs->hw.sg.max_active;
+    st->peak_store = rs->hw.ps.max_bucket;
     /* a piece record in patch memory (rtl_piece_bytes: control points in the formats, link) */
     st->words_per_element = (rtl_piece_bytes(&h.cfg) + 3u) / 4u;
     st->aa_samples = h.aa > 1 ? (uint64_t)h.aa * (uint64_t)h.aa : 0; /* span_pixels etc. count samples */
-    st->span_pixels = st->hw.zb.pixels_tested;
-    st->pixels_written = st->hw.zb.pixels_written;
+    st->span_pixels = rs->hw.zb.pixels_tested;
+    st->pixels_written = rs->hw.zb.pixels_written;
     if (c->zb_visibility != ZB_VIS_ZBUFFER) { /* zb_vis.h: painted, not depth-tested */
-        const zb_vis_stats_t *v = &st->hw.zb.vis;
+        const zb_vis_stats_t *v = &rs->hw.zb.vis;
         st->pixels_written = v->painted;
         st->vis_spans = v->spans_buffered;
         st->vis_sort_compares = v->sort_compares + v->seg_compares;
@@ -537,19 +542,19 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         st->vis_overdraw = v->overdraw;
     }
     st->covered_pixels = fb_covered(fb);
-    if (st->hw.sg.overflow)
+    if (rs->hw.sg.overflow)
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                          "rtl: the span generator's table overflowed at scan line %llu of %d (sg.max_active = "
                          "%d); the frame stops at the first quad dropped: raise sg.max_active or --tolerance "
                          "(su.flatness_px = %g)",
                          (unsigned long long)pipe->lo.st.lines, c->height, c->sg_max_active, c->su_flatness_px);
-    else if (st->hw.zb.vis.span_overflow)
+    else if (rs->hw.zb.vis.span_overflow)
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                          "rtl: ZB's span buffer overflowed: %llu spans dropped (zb.span_buffer = %d, most on a line "
                          "%llu); raise zb.span_buffer",
-                         (unsigned long long)st->hw.zb.vis.span_overflow, c->zb_span_buffer,
-                         (unsigned long long)st->hw.zb.vis.max_spans);
-    else if (st->hw.ps.slots_full)
+                         (unsigned long long)rs->hw.zb.vis.span_overflow, c->zb_span_buffer,
+                         (unsigned long long)rs->hw.zb.vis.max_spans);
+    else if (rs->hw.ps.slots_full)
         rc = pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                          "rtl: patch memory full at scan line %llu of %d: the frame stops at the first subpatch "
                          "lost: raise --tolerance (su.flatness_px = %g) or lower --size",
@@ -595,5 +600,46 @@ done:
 const engine_t engine_rtl = {
     .name = "rtl",
     .summary = "cycle-counted, bit-accurate fixed-point pipeline (rtl_model/)",
+    .caps = ENGINE_CAP_AA | ENGINE_CAP_CULL | ENGINE_CAP_VIS | ENGINE_CAP_OBSERVE | ENGINE_CAP_HW | ENGINE_CAP_STREAM |
+            ENGINE_CAP_PROJECTION,
     .render = rtl_render,
 };
+
+_Static_assert((int)RENDER_PROJ_EXACT == (int)RTL_PROJ_EXACT && (int)RENDER_PROJ_AFFINE == (int)RTL_PROJ_AFFINE,
+               "render_proj_t and su.projection share their values");
+
+void rtl_opts_init(rtl_opts_t *x, const rtl_config_t *hw)
+{
+    memset(x, 0, sizeof *x);
+    x->ext.engine = &engine_rtl;
+    x->hw = hw;
+}
+
+const rtl_opts_t *rtl_opts_of(const render_opts_t *o)
+{
+    return o->ext && o->ext->engine == &engine_rtl ? (const rtl_opts_t *)o->ext : NULL;
+}
+
+void rtl_stats_attach(engine_stats_t *st, rtl_stats_t *rs)
+{
+    memset(rs, 0, sizeof *rs);
+    rs->ext.engine = &engine_rtl;
+    st->ext = &rs->ext;
+}
+
+const rtl_stats_t *rtl_stats_of(const engine_stats_t *st)
+{
+    return st->ext && st->ext->engine == &engine_rtl && st->ext->filled ? (const rtl_stats_t *)st->ext : NULL;
+}
+
+void rtl_opts_apply(render_opts_t *o, rtl_opts_t *x, const rtl_config_t *hw)
+{
+    rtl_opts_init(x, hw);
+    o->ext = &x->ext;
+    if (!hw)
+        return;
+    o->projection = (render_proj_t)hw->su_projection;
+    o->cull_backfaces = hw->su_cull_backfaces;
+    o->aa = hw->zb_aa_samples;
+    o->merge_depth = ldexp((double)hw->zb_merge_depth, -(int)hw->z.frac_bits);
+}
