@@ -50,7 +50,7 @@ void fixture_stats(engine_stats_t *st);
 const rtl_stats_t *fixture_rtl(const engine_stats_t *st);
 
 /* Renders fx with eng and options o into fb, allocated here at the view's
- * size, with st zeroed first (fixture_stats). Returns the engine's status and prints its
+ * size, with st zeroed first (and for engine rtl, fixture_stats). Returns the engine's status and prints its
  * message when that is not PL_OK. */
 int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
                         engine_stats_t *st);

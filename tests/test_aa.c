@@ -43,7 +43,7 @@ static void render_cov(const engine_t *eng, const screen_scene_t *ss, const came
     o.aa = aa;
     assert_int_equal(fb_alloc(fb, w, h), PL_OK);
     assert_int_equal(fb_alloc_cov(fb), PL_OK);
-    memset(st, 0, sizeof *st);
+    fixture_stats(st);
     pl_diag_t d = {0};
     int rc = eng->render(ss, cam, &o, fb, st, &d);
     if (rc)
@@ -558,7 +558,7 @@ static void test_api(void **state)
     fixture_opts(&o, &hw, 0, NULL, NULL);
     o.aa = 2;
     pl_diag_t d = {0};
-    memset(&sb, 0, sizeof sb);
+    fixture_stats(&sb);
     assert_int_equal(engine_rtl.render(&g_fx.ss, &g_fx.cam, &o, &a, &sb, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "--aa 2 but zb.aa_samples = 4"));
     o.aa = 3; /* not a power of two: both engines refuse it */

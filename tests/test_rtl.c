@@ -312,12 +312,12 @@ static void test_xy_range_vs_frame(void **state)
     framebuffer_t fb;
     assert_int_equal(fb_alloc(&fb, 512, 512), PL_OK);
     engine_stats_t st;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     pl_diag_t d = {0};
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "fmt.xy_int_bits"));
     hw.xy.int_bits = 10;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->guard_dropped, 0);
     fb_free(&fb);

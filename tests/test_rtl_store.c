@@ -317,7 +317,7 @@ static void test_streamed_pids(void **state)
         o.piece_ctx = &acc[k];
         framebuffer_t fb;
         engine_stats_t st;
-        memset(&st, 0, sizeof st);
+        fixture_stats(&st);
         assert_int_equal(fb_alloc(&fb, s.w, s.h), PL_OK);
         assert_int_equal(engine_rtl.render(k ? &s.ss : &s.lazy, &s.cam, &o, &fb, &st, NULL), PL_OK);
         fb_free(&fb);

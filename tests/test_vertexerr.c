@@ -212,7 +212,7 @@ static void test_float_is_the_approximation(void **state)
         o.piece_ctx = &ve;
         framebuffer_t fb;
         engine_stats_t st;
-        memset(&st, 0, sizeof st);
+        fixture_stats(&st);
         assert_int_equal(fb_alloc(&fb, W, H), PL_OK);
         assert_int_equal(engine_float.render(&s.ss, &s.cam, &o, &fb, &st, NULL), PL_OK);
         assert_false(ve.oom);
@@ -473,7 +473,7 @@ static void test_near_plane(void **state)
         print_message("# near plane, %s: %llu near splits, %llu guard splits, %llu corners, %llu skipped in approx; true max %.4f px "
                       "(near-split pieces %.4f px); approx max %.3g px; near-split pieces vs their host piece "
                       "%.3g px (%.3f of the bound)\n",
-                      eng->name, (unsigned long long)st.near_splits, (unsigned long long)fixture_rtl(&st)->guard_splits,
+                      eng->name, (unsigned long long)st.near_splits, (unsigned long long)(e ? fixture_rtl(&st)->guard_splits : 0),
                       (unsigned long long)ve.corners,
                       (unsigned long long)ve.approx_skipped, ve.true_px.max, vs.true_px.max, ve.approx_px.max, hmax,
                       hratio);

@@ -336,7 +336,7 @@ static void test_span_buffer_overflow(void **state)
     o.visibility = VIS_X_BEFORE_Z;
     framebuffer_t fb;
     engine_stats_t st;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     assert_int_equal(fb_alloc(&fb, 128, 128), PL_OK);
     pl_diag_t d = {0};
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
@@ -345,19 +345,19 @@ static void test_span_buffer_overflow(void **state)
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, 8);
     /* with room, the same frame renders */
     hw.zb_span_buffer = 1024;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_overflow, 0);
     assert_true(fixture_rtl(&st)->hw.zb.vis.max_spans > 8 && fixture_rtl(&st)->hw.zb.vis.max_spans <= 1024);
     /* the boundary: a buffer of exactly the most spans on a line suffices, one less does not */
     int most = (int)fixture_rtl(&st)->hw.zb.vis.max_spans;
     hw.zb_span_buffer = most;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, most);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_buffer_bytes, ((uint64_t)most * (uint64_t)zb_vis_entry_bits(&hw) + 7) / 8);
     hw.zb_span_buffer = most - 1;
-    memset(&st, 0, sizeof st);
+    fixture_stats(&st);
     assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow >= 1);
     fb_free(&fb);

@@ -86,7 +86,7 @@ int engine_check_caps(const engine_t *eng, unsigned need, pl_diag_t *d)
     for (int j = 0; j < n && len < sizeof list; j++)
         len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", j == 0 ? "" : j == n - 1 ? " or " : ", ",
                                 has[j]->name);
-    return pl_diag_set(d, PL_ERR_USAGE, NULL, 0, "%s %s engine %s, not %s", cap_names[k].option, cap_names[k].verb,
+    return pl_diag_set(d, PL_ERR_USAGE, NULL, 0, "%s %s engine %s, not '%s'", cap_names[k].option, cap_names[k].verb,
                        n ? list : "(none)", eng->name);
 }
 
