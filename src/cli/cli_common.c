@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "cli_vis.h"
 #include "engine_rtl.h"
 #include "parse_opt.h"
 
@@ -55,6 +56,99 @@ int cli_stdio_end(int status)
     return status; /* a failure already reported stands */
 }
 
+/* The option table of every subcommand: each entry's group, getopt_long
+ * entry and help line(s). */
+static const struct {
+    unsigned group;
+    struct option opt;
+    const char *help;
+} cli_table[] = {
+    {CLI_G_VIEW, {"size", required_argument, NULL, CLI_OPT_SIZE},
+     "      --size WxH          image size in pixels, 1..16384 per side (default 512x512)\n"},
+    {CLI_G_VIEW, {"eye", required_argument, NULL, CLI_OPT_EYE}, "      --eye X,Y,Z         eye position, world space\n"},
+    {CLI_G_VIEW, {"look-at", required_argument, NULL, CLI_OPT_LOOK}, "      --look-at X,Y,Z     point looked at\n"},
+    {CLI_G_VIEW, {"up", required_argument, NULL, CLI_OPT_UP},
+     "      --up X,Y,Z          up direction (must not be parallel to the view)\n"},
+    {CLI_G_VIEW, {"fov", required_argument, NULL, CLI_OPT_FOV}, "      --fov DEG           vertical field of view, in (0, 180)\n"},
+    {CLI_G_VIEW, {"light", required_argument, NULL, CLI_OPT_LIGHT},
+     "      --light X,Y,Z       direction towards the light, world space\n"},
+    {CLI_G_HW, {"tolerance", required_argument, NULL, CLI_OPT_TOL},
+     "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (default 0.5; for\n"
+     "                          engine rtl it also sets su.flatness_px)\n"},
+    {CLI_G_HW, {"hw", required_argument, NULL, CLI_OPT_HW},
+     "      --hw FILE.ini       hardware description for engine rtl (see render --print-hw)\n"},
+    {CLI_G_HW, {"hw-set", required_argument, NULL, CLI_OPT_HW_SET},
+     "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"},
+    {CLI_G_HW, {"projection", required_argument, NULL, CLI_OPT_PROJ},
+     "      --projection M      exact (default): subdivide homogeneous screen points, the true\n"
+     "                          perspective image; affine: the paper's projected control points\n"
+     "                          (engines rtl and float; rtl: su.projection)\n"},
+    {CLI_G_SHADE, {"shading", required_argument, NULL, CLI_OPT_SHADING},
+     "      --shading MODEL     gouraud (default), phong or blinn (every engine; in rtl the\n"
+     "                          shader variants of ZB); see docs/shading.md\n"},
+    {CLI_G_SHADE, {"reflectance", required_argument, NULL, CLI_OPT_REFL},
+     "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"},
+    {CLI_G_SHADE, {"gloss", required_argument, NULL, CLI_OPT_GLOSS},
+     "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"},
+    {CLI_G_SHADE, {"exponent", required_argument, NULL, CLI_OPT_EXPONENT},
+     "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"},
+    {CLI_G_FRAME, {"cull-backfaces", no_argument, NULL, CLI_OPT_CULL},
+     "      --cull-backfaces    drop back-facing pieces (rtl: su.cull_backfaces=1; float,\n"
+     "                          combined)\n"},
+    {CLI_G_FRAME, {"aa", required_argument, NULL, CLI_OPT_AA},
+     "      --aa N              anti-aliasing: N x N samples per pixel as N sub-scan-lines per\n"
+     "                          row, N = 1 (off, default), 2, 4, 8 or 16 (engines float and rtl;\n"
+     "                          rtl: zb.aa_samples); see docs/antialiasing.md\n"},
+    {CLI_G_FRAME, {"visibility", required_argument, NULL, CLI_OPT_VIS},
+     "      --visibility MODE   zbuffer (default), x-before-z or z-before-x (paper 2.1.1-2.1.2;\n"
+     "                          engines float and rtl); see docs/visibility.md\n"},
+    {CLI_G_FRAME, {"alpha", required_argument, NULL, CLI_OPT_ALPHA},
+     "      --alpha A           scene-wide opacity in (0, 1] (default 1); below 1 needs\n"
+     "                          --visibility z-before-x\n"},
+    {CLI_G_QUIET, {"quiet", no_argument, NULL, 'q'}, "  -q, --quiet             print nothing but errors and warnings\n"},
+    {CLI_G_HELP, {"help", no_argument, NULL, 'h'}, "  -h, --help              this help\n"},
+};
+#define CLI_TABLE_N (sizeof cli_table / sizeof cli_table[0])
+
+struct option *cli_longopts(unsigned groups, const struct option *own, struct option *out, size_t cap)
+{
+    size_t n = 0;
+    for (size_t k = 0; k < CLI_TABLE_N && n + 1 < cap; k++)
+        if (cli_table[k].group & groups)
+            out[n++] = cli_table[k].opt;
+    for (; own && own->name && n + 1 < cap; own++)
+        out[n++] = *own;
+    out[n] = (struct option){NULL, 0, NULL, 0};
+    return out;
+}
+
+void cli_groups_help(FILE *f, unsigned groups)
+{
+    for (size_t k = 0; k < CLI_TABLE_N; k++)
+        if (cli_table[k].group & groups)
+            fputs(cli_table[k].help, f);
+}
+
+void cli_frame_init(cli_frame_opts_t *fo)
+{
+    render_opts_t ro;
+    render_opts_default(&ro);
+    memset(fo, 0, sizeof *fo);
+    fo->shade = render_opts_shade_params(&ro);
+    fo->visibility = ro.visibility;
+    fo->alpha = ro.alpha;
+}
+
+void cli_frame_apply(const cli_frame_opts_t *fo, render_opts_t *ro)
+{
+    ro->shading = fo->shade.model;
+    ro->reflectance = fo->shade.s;
+    ro->gloss = fo->shade.g;
+    ro->exponent = fo->shade.n;
+    ro->visibility = fo->visibility;
+    ro->alpha = fo->alpha;
+}
+
 void cli_opts_init(cli_view_opts_t *vo, cli_hw_opts_t *ho)
 {
     *vo = (cli_view_opts_t){.w = 512, .h = 512};
@@ -92,15 +186,78 @@ static int cli_vec3_option(const char *cmd, const char *opt, const char *arg, ve
     return 0;
 }
 
-int cli_view_hw_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo, cli_hw_opts_t *ho)
+int cli_size_option(const char *cmd, const char *arg, int *w, int *h)
+{
+    int rc = parse_size(arg, VIEW_MAX_SIZE, w, h);
+    return rc ? cli_value_error(cmd, rc, "--size", arg, "WxH, 1..16384 per side") : 0;
+}
+
+/* --reflectance, --gloss, --exponent: a finite value in [lo, hi]. */
+static int cli_unit_option(const char *cmd, const char *opt, const char *arg, double lo, double hi,
+                           const char *range, double *out)
+{
+    double v;
+    int rc = parse_double(arg, &v);
+    if (rc || !(v >= lo && v <= hi))
+        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, opt, arg, range);
+    *out = v;
+    return 0;
+}
+
+/* --aa N (docs/antialiasing.md): N in {1, 2, 4, 8, 16}. */
+static int cli_aa_option(const char *cmd, const char *arg, int *n)
+{
+    long v;
+    int rc = parse_long(arg, 1, 16, &v);
+    if (rc || (v & (v - 1)) != 0)
+        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--aa", arg, "1 (off), 2, 4, 8 or 16");
+    *n = (int)v;
+    return 0;
+}
+
+/* The shading and frame options (fo not NULL). */
+static int cli_frame_option(const char *cmd, int c, const char *arg, cli_frame_opts_t *fo)
+{
+    int rc = 0;
+    switch (c) {
+    case CLI_OPT_SHADING:
+        if (shade_model_parse(arg, &fo->shade.model))
+            return cli_usage_error(cmd, "unknown shading model (gouraud, phong or blinn):", arg);
+        break;
+    case CLI_OPT_REFL: rc = cli_unit_option(cmd, "--reflectance", arg, 0.0, 1.0, "in [0, 1]", &fo->shade.s); break;
+    case CLI_OPT_GLOSS: rc = cli_unit_option(cmd, "--gloss", arg, 0.0, 1.0, "in [0, 1]", &fo->shade.g); break;
+    case CLI_OPT_EXPONENT:
+        rc = cli_unit_option(cmd, "--exponent", arg, 1.0, 1000.0, "in [1, 1000]", &fo->shade.n);
+        break;
+    case CLI_OPT_CULL: fo->cull = 1; return 0;
+    case CLI_OPT_AA: return cli_aa_option(cmd, arg, &fo->aa);
+    case CLI_OPT_VIS:
+        if (vis_mode_parse(arg, &fo->visibility))
+            return cli_usage_error(cmd, "unknown visibility mode (zbuffer, x-before-z or z-before-x):", arg);
+        return 0;
+    default: { /* CLI_OPT_ALPHA */
+        double a;
+        rc = parse_double(arg, &a);
+        if (rc || !(a > 0.0 && a <= 1.0))
+            return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--alpha", arg, "opacity in (0, 1]");
+        fo->alpha = a;
+        return 0;
+    }
+    }
+    if (rc == 0)
+        fo->shade_set = 1;
+    return rc;
+}
+
+int cli_group_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo, cli_hw_opts_t *ho,
+                     cli_frame_opts_t *fo)
 {
     const char *arg = optarg;
     int rc;
+    if (fo && c >= CLI_OPT_SHADING && c <= CLI_OPT_ALPHA)
+        return cli_frame_option(cmd, c, arg, fo);
     switch (c) {
-    case CLI_OPT_SIZE:
-        if ((rc = parse_size(arg, VIEW_MAX_SIZE, &vo->w, &vo->h)))
-            return cli_value_error(cmd, rc, "--size", arg, "WxH, 1..16384 per side");
-        return 0;
+    case CLI_OPT_SIZE: return cli_size_option(cmd, arg, &vo->w, &vo->h);
     case CLI_OPT_EYE: return cli_vec3_option(cmd, "--eye", arg, &vo->eye, &vo->have_eye);
     case CLI_OPT_LOOK: return cli_vec3_option(cmd, "--look-at", arg, &vo->look, &vo->have_look);
     case CLI_OPT_UP: return cli_vec3_option(cmd, "--up", arg, &vo->up, &vo->have_up);
@@ -134,17 +291,7 @@ int cli_view_hw_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo,
     }
 }
 
-int cli_aa_option(const char *cmd, const char *arg, int *n)
-{
-    long v;
-    int rc = parse_long(arg, 1, 16, &v);
-    if (rc || (v & (v - 1)) != 0)
-        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--aa", arg, "1 (off), 2, 4, 8 or 16");
-    *n = (int)v;
-    return 0;
-}
-
-int cli_hw_build(const cli_hw_opts_t *ho, rtl_config_t *hw)
+int cli_hw_build(const cli_hw_opts_t *ho, const cli_frame_opts_t *fo, rtl_config_t *hw)
 {
     pl_diag_t d = {0};
     int rc;
@@ -162,6 +309,10 @@ int cli_hw_build(const cli_hw_opts_t *ho, rtl_config_t *hw)
         hw->su_flatness_px = ho->tol;
     if (ho->projection >= 0)
         hw->su_projection = (rtl_projection_t)ho->projection;
+    if (fo && fo->cull)
+        hw->su_cull_backfaces = 1; /* --cull-backfaces is su.cull_backfaces = 1 */
+    if (fo && fo->aa)
+        hw->zb_aa_samples = fo->aa; /* --aa N is zb.aa_samples = N */
     if (hwcfg_check(hw, &d)) {
         cli_report(&d);
         return 1;

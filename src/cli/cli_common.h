@@ -6,28 +6,42 @@
 #define PL_CLI_COMMON_H
 
 #include <getopt.h>
+#include <stdio.h>
 
 #include "camera.h"
 #include "engine.h"
 #include "hwcfg.h"
 #include "pl_error.h"
 #include "scene.h"
+#include "shading.h"
 #include "vec3.h"
 
 #define CLI_MAX_HW_SET 256
+/* The reference of compare and sweep (--against): the ray-cast ground truth. */
+#define CLI_AGAINST_DEFAULT "raycast"
 
-/* getopt_long values of the shared options; a command numbers its own from
- * CLI_OPT_OWN. */
+/* The option groups a subcommand draws from, all in one table (cli_common.c:
+ * name, value, group and help line); a command takes the groups it names,
+ * then its own options numbered from CLI_OPT_OWN. */
+enum {
+    CLI_G_VIEW = 1u << 0,  /* --size --eye --look-at --up --fov --light */
+    CLI_G_HW = 1u << 1,    /* --hw --hw-set --tolerance --projection */
+    CLI_G_SHADE = 1u << 2, /* --shading --reflectance --gloss --exponent */
+    CLI_G_FRAME = 1u << 3, /* --cull-backfaces --aa --visibility --alpha */
+    CLI_G_QUIET = 1u << 4, /* -q, --quiet */
+    CLI_G_HELP = 1u << 5,  /* -h, --help */
+};
 enum { CLI_OPT_SIZE = 256, CLI_OPT_EYE, CLI_OPT_LOOK, CLI_OPT_UP, CLI_OPT_FOV, CLI_OPT_LIGHT, CLI_OPT_TOL,
-       CLI_OPT_HW, CLI_OPT_HW_SET, CLI_OPT_PROJ, CLI_OPT_OWN };
+       CLI_OPT_HW, CLI_OPT_HW_SET, CLI_OPT_PROJ, CLI_OPT_SHADING, CLI_OPT_REFL, CLI_OPT_GLOSS, CLI_OPT_EXPONENT,
+       CLI_OPT_CULL, CLI_OPT_AA, CLI_OPT_VIS, CLI_OPT_ALPHA, CLI_OPT_OWN };
 
-/* The shared entries of a struct option table. */
-#define CLI_VIEW_HW_LONGOPTS                                                                                     \
-    {"size", required_argument, NULL, CLI_OPT_SIZE}, {"eye", required_argument, NULL, CLI_OPT_EYE},             \
-        {"look-at", required_argument, NULL, CLI_OPT_LOOK}, {"up", required_argument, NULL, CLI_OPT_UP},        \
-        {"fov", required_argument, NULL, CLI_OPT_FOV}, {"light", required_argument, NULL, CLI_OPT_LIGHT},       \
-        {"tolerance", required_argument, NULL, CLI_OPT_TOL}, {"hw", required_argument, NULL, CLI_OPT_HW},       \
-        {"hw-set", required_argument, NULL, CLI_OPT_HW_SET}, {"projection", required_argument, NULL, CLI_OPT_PROJ}
+/* A getopt_long table in out (room for cap entries): the groups' options, then
+ * own's up to its {NULL} end, then the end. Returns out. */
+#define CLI_MAX_LONGOPTS 64
+struct option *cli_longopts(unsigned groups, const struct option *own, struct option *out, size_t cap);
+
+/* The groups' help lines, in the table's order. */
+void cli_groups_help(FILE *f, unsigned groups);
 
 /* The camera options: each given one replaces that part of the default view. */
 typedef struct cli_view_opts {
@@ -47,13 +61,23 @@ typedef struct cli_hw_opts {
     int projection; /* --projection: -1 not given, else an rtl_projection_t (su.projection) */
 } cli_hw_opts_t;
 
-#define CLI_PROJ_HELP                                                                                            \
-    "      --projection M      exact (default): subdivide homogeneous screen points, the true\n"                \
-    "                          perspective image; affine: the paper's projected control points\n"              \
-    "                          (engines rtl and float; rtl: su.projection)\n"
+/* The frame's look: shading model and material, and the CLI_G_FRAME options. */
+typedef struct cli_frame_opts {
+    shade_params_t shade;  /* --shading, --reflectance, --gloss, --exponent (render_opts_default's) */
+    int shade_set;         /* one of them given */
+    int cull;              /* --cull-backfaces: su.cull_backfaces = 1 */
+    int aa;                /* --aa N: zb.aa_samples = N; 0 not given */
+    vis_mode_t visibility; /* --visibility */
+    double alpha;          /* --alpha */
+} cli_frame_opts_t;
 
 /* Defaults: 512x512, nothing overridden, tolerance 0.5. */
 void cli_opts_init(cli_view_opts_t *vo, cli_hw_opts_t *ho);
+/* Defaults: render_opts_default's look, nothing given. */
+void cli_frame_init(cli_frame_opts_t *fo);
+/* fo's look into ro (shading, material, visibility, alpha; cull and aa reach
+ * it through the hardware description, cli_hw_build, and rtl_opts_apply). */
+void cli_frame_apply(const cli_frame_opts_t *fo, render_opts_t *ro);
 
 /* "patchline CMD: WHAT 'ARG'" (ARG empty: no quotes) and the --help hint on
  * stderr; returns EXIT_USAGE. */
@@ -65,24 +89,21 @@ int cli_usage_error(const char *cmd, const char *what, const char *arg);
 int cli_value_error(const char *cmd, int rc, const char *opt, const char *arg, const char *range);
 
 /* Handle getopt_long's result c when it is not one of the command's own
- * options: a shared option (its value in optarg) is taken; a missing value or
- * an unknown option is a usage error of CMD. Returns 0 when the option was
- * taken, else the exit code after the message. */
-int cli_view_hw_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo, cli_hw_opts_t *ho);
+ * options: a group's option (its value in optarg) is taken into vo, ho or fo
+ * (fo may be NULL for a command without CLI_G_SHADE and CLI_G_FRAME); a
+ * missing value or an unknown option is a usage error of CMD. Returns 0 when
+ * the option was taken, else the exit code after the message. */
+int cli_group_option(const char *cmd, int c, char **argv, cli_view_opts_t *vo, cli_hw_opts_t *ho,
+                     cli_frame_opts_t *fo);
+
+/* --size WxH (1..16384 per side) into *w, *h: 0, or the exit code after
+ * cli_value_error's message. */
+int cli_size_option(const char *cmd, const char *arg, int *w, int *h);
 
 /* The hardware description: defaults, then the file, then --hw-set, then
- * --tolerance and --projection; checked as a whole. Returns 0, or the exit code after the
- * message. */
-int cli_hw_build(const cli_hw_opts_t *ho, rtl_config_t *hw);
-
-/* --aa N (anti-aliasing, docs/antialiasing.md): N in {1, 2, 4, 8, 16}, else
- * "patchline CMD: --aa ARG: out of range (...)" (exit 1) or a usage error for
- * bad syntax. Returns 0 with *n set, or the exit code. */
-int cli_aa_option(const char *cmd, const char *arg, int *n);
-#define CLI_AA_HELP                                                                                              \
-    "      --aa N              anti-aliasing: N x N samples per pixel as N sub-scan-lines per\n"                \
-    "                          row, N = 1 (off, default), 2, 4, 8 or 16 (engines float and rtl;\n"              \
-    "                          rtl: zb.aa_samples); see docs/antialiasing.md\n"
+ * --tolerance and --projection, then (fo not NULL) --cull-backfaces and --aa;
+ * checked as a whole. Returns 0, or the exit code after the message. */
+int cli_hw_build(const cli_hw_opts_t *ho, const cli_frame_opts_t *fo, rtl_config_t *hw);
 
 /* The camera: the scene's default view at vo's size, the options given
  * replacing the matching parts, and without --light the light from over the

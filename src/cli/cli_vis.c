@@ -1,10 +1,9 @@
-/* cli_vis.c - --visibility and --alpha (cli_vis.h). */
+/* cli_vis.c - the visibility modes' names and the --alpha check (cli_vis.h). */
 #include "cli_vis.h"
 
 #include <string.h>
 
 #include "cli_common.h"
-#include "parse_opt.h"
 
 static const char *const vis_names[] = {"zbuffer", "x-before-z", "z-before-x"};
 
@@ -19,21 +18,6 @@ int vis_mode_parse(const char *s, vis_mode_t *m)
 }
 
 const char *vis_mode_name(vis_mode_t m) { return (int)m >= 0 && (int)m < 3 ? vis_names[m] : "?"; }
-
-int cli_vis_option(const char *cmd, int is_alpha, const char *arg, render_opts_t *ro)
-{
-    if (!is_alpha) {
-        if (vis_mode_parse(arg, &ro->visibility))
-            return cli_usage_error(cmd, "unknown visibility mode (zbuffer, x-before-z or z-before-x):", arg);
-        return 0;
-    }
-    double a;
-    int rc = parse_double(arg, &a);
-    if (rc || !(a > 0.0 && a <= 1.0))
-        return cli_value_error(cmd, rc ? rc : PL_ERR_RANGE, "--alpha", arg, "opacity in (0, 1]");
-    ro->alpha = a;
-    return 0;
-}
 
 int cli_vis_check(const char *cmd, const render_opts_t *ro)
 {

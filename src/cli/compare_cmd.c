@@ -21,32 +21,19 @@ static void compare_help(FILE *f)
           "vertex errors of the flat pieces drawn.\n"
           "\n"
           "Options:\n"
-          "      --size WxH          image size in pixels, 1..16384 per side (default 512x512)\n"
-          "      --eye X,Y,Z         eye position, world space\n"
-          "      --look-at X,Y,Z     point looked at\n"
-          "      --up X,Y,Z          up direction (must not be parallel to the view)\n"
-          "      --fov DEG           vertical field of view, in (0, 180)\n"
-          "      --light X,Y,Z       direction towards the light, world space\n"
           "      --engine NAME       engine compared (default " ENGINE_DEFAULT "): rtl, float, raycast, blinn,\n"
           "                          whitted or combined; not the reference itself\n"
-          "      --against REF       reference: float or raycast (default raycast, the ground truth)\n"
-          "      --hw FILE.ini       hardware description for engine rtl\n"
-          "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
-          "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (default 0.5; for\n"
-          "                          engine rtl it also sets su.flatness_px)\n"
-          "      --shading MODEL     gouraud (default), phong or blinn, for both renders\n"
-          CLI_PROJ_HELP
-          "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
-          "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
-          "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
-          CLI_AA_HELP
-          "                          (both engines; raycast stays a pixel-centre reference)\n"
-          CLI_VIS_HELP
-          "                          (for both renders; --alpha below 1 needs --against float)\n"
-          "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
-          "      --json FILE.json    write the metrics as JSON\n"
-          "  -q, --quiet             print nothing but errors and warnings\n"
-          "  -h, --help              this help\n"
+          "      --against REF       reference: float or raycast (default raycast, the ground truth)\n",
+          f);
+    cli_groups_help(f, CLI_G_VIEW | CLI_G_HW | CLI_G_SHADE | CLI_G_FRAME);
+    fputs(          "      --heatmap FILE.png  where the two frames differ, by kind (legend below)\n"
+          "      --json FILE.json    write the metrics as JSON\n",
+          f);
+    cli_groups_help(f, CLI_G_QUIET | CLI_G_HELP);
+    fputs("\n"
+          "The shading, --aa, --visibility and --alpha apply to both renders (raycast stays\n"
+          "an opaque pixel-centre reference: --alpha below 1 needs --against float);\n"
+          "--cull-backfaces to the engine compared only.\n"
           "\n"
           "The view is render's: each built-in scene's default view, with the options\n"
           "given replacing the matching parts.\n"
@@ -62,41 +49,26 @@ static void compare_help(FILE *f)
 
 static int usage_error(const char *what, const char *arg) { return cli_usage_error("compare", what, arg); }
 
-enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA, OPT_VISIBILITY, OPT_ALPHA };
-
-/* --reflectance, --gloss, --exponent: a finite value in [lo, hi] (as render's). */
-static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
-{
-    int rc = parse_double(arg, out);
-    if (rc || !(*out >= lo && *out <= hi))
-        return cli_value_error("compare", rc ? rc : PL_ERR_RANGE, opt, arg, range);
-    return 0;
-}
+enum { OPT_ENGINE = CLI_OPT_OWN, OPT_AGAINST, OPT_HEAT, OPT_JSON };
 
 int cmd_compare(int argc, char **argv)
 {
-    static const struct option longopts[] = {
-        CLI_VIEW_HW_LONGOPTS,
+    static const struct option own[] = {
         {"engine", required_argument, NULL, OPT_ENGINE},   {"against", required_argument, NULL, OPT_AGAINST},
         {"heatmap", required_argument, NULL, OPT_HEAT},    {"json", required_argument, NULL, OPT_JSON},
-        {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
-        {"gloss", required_argument, NULL, OPT_GLOSS},     {"exponent", required_argument, NULL, OPT_EXPONENT},
-        {"quiet", no_argument, NULL, 'q'},                 {"help", no_argument, NULL, 'h'},
-        {"aa", required_argument, NULL, OPT_AA},
-        {"visibility", required_argument, NULL, OPT_VISIBILITY}, {"alpha", required_argument, NULL, OPT_ALPHA},
         {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_VIEW | CLI_G_HW | CLI_G_SHADE | CLI_G_FRAME | CLI_G_QUIET | CLI_G_HELP, own, longopts,
+                 CLI_MAX_LONGOPTS);
     cli_view_opts_t vo;
     cli_hw_opts_t ho;
+    cli_frame_opts_t fo;
     cli_opts_init(&vo, &ho);
-    const char *engine_name = ENGINE_DEFAULT, *against_name = "raycast";
+    cli_frame_init(&fo);
+    const char *engine_name = ENGINE_DEFAULT, *against_name = CLI_AGAINST_DEFAULT;
     const char *heat_path = NULL, *json_path = NULL;
-    int quiet = 0, c, rc, shade_set = 0, aa = 0; /* aa: --aa N, 0 if not given */
-    render_opts_t dro;
-    render_opts_default(&dro);
-    shade_params_t sp = render_opts_shade_params(&dro);
-    render_opts_t vis;
-    render_opts_default(&vis);
+    int quiet = 0, c, rc;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":qh", longopts, NULL)) != -1) {
@@ -107,46 +79,15 @@ int cmd_compare(int argc, char **argv)
         case OPT_AGAINST: against_name = optarg; break;
         case OPT_HEAT: heat_path = optarg; break;
         case OPT_JSON: json_path = optarg; break;
-        case OPT_SHADING:
-            if (shade_model_parse(optarg, &sp.model))
-                return usage_error("unknown shading model (gouraud, phong or blinn):", optarg);
-            shade_set = 1;
-            break;
-        case OPT_REFL:
-            if ((rc = unit_option("--reflectance", optarg, 0.0, 1.0, "in [0, 1]", &sp.s)))
-                return rc;
-            shade_set = 1;
-            break;
-        case OPT_GLOSS:
-            if ((rc = unit_option("--gloss", optarg, 0.0, 1.0, "in [0, 1]", &sp.g)))
-                return rc;
-            shade_set = 1;
-            break;
-        case OPT_EXPONENT:
-            if ((rc = unit_option("--exponent", optarg, 1.0, 1000.0, "in [1, 1000]", &sp.n)))
-                return rc;
-            shade_set = 1;
-            break;
-        case OPT_AA:
-            if ((rc = cli_aa_option("compare", optarg, &aa)))
-                return rc;
-            break;
-        case OPT_VISIBILITY:
-        case OPT_ALPHA:
-            if ((rc = cli_vis_option("compare", c == OPT_ALPHA, optarg, &vis)))
-                return rc;
-            break;
         default:
-            if ((rc = cli_view_hw_option("compare", c, argv, &vo, &ho)))
+            if ((rc = cli_group_option("compare", c, argv, &vo, &ho, &fo)))
                 return rc;
             break;
         }
     }
     rtl_config_t hw;
-    if ((rc = cli_hw_build(&ho, &hw)))
+    if ((rc = cli_hw_build(&ho, &fo, &hw))) /* --aa: both engines read zb.aa_samples (compare.c) */
         return rc;
-    if (aa)
-        hw.zb_aa_samples = aa; /* --aa N is zb.aa_samples = N; both engines read it (compare.c) */
     const engine_t *eng;
     if ((rc = cli_scene_and_engine("compare", argc, argv, engine_name, &eng)))
         return rc;
@@ -155,6 +96,9 @@ int cmd_compare(int argc, char **argv)
                                                              : NULL;
     if (!ref)
         return usage_error("unknown reference (float or raycast)", against_name);
+    render_opts_t vis; /* the options as the engine compared reads them */
+    render_opts_default(&vis);
+    cli_frame_apply(&fo, &vis);
     vis.aa = hw.zb_aa_samples;
     vis.cull_backfaces = hw.su_cull_backfaces;
     if ((rc = cli_vis_check("compare", &vis)) || (rc = cli_check_caps("compare", eng, render_opts_needs(&vis))))
@@ -181,7 +125,7 @@ int cmd_compare(int argc, char **argv)
     if (cli_load_scene_camera(argv[optind], &vo, &scene, &cam))
         return 1;
     pl_diag_t d = {0};
-    compare_opts_t co = {eng, ref, &hw, ho.tol, shade_set ? &sp : NULL, vis.visibility, vis.alpha};
+    compare_opts_t co = {eng, ref, &hw, ho.tol, fo.shade_set ? &fo.shade : NULL, fo.visibility, fo.alpha};
     compare_result_t r;
     int status = 0;
     if (compare_run(&scene, &cam, &co, &r, heat_path, &d) || (json_path && compare_write_json(json_path, &r,

@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "cli_common.h"
 #include "fileio.h"
 #include "gnuplot.h"
 
@@ -41,9 +42,10 @@ static void plot_help(FILE *f)
           "\n"
           "Options:\n"
           "  -o, --output FILE.png   the image to write (required)\n"
-          "      --title TEXT        plot title (default: the CSV file's name)\n"
-          "  -h, --help              this help\n"
-          "\n"
+          "      --title TEXT        plot title (default: the CSV file's name)\n",
+          f);
+    cli_groups_help(f, CLI_G_HELP);
+    fputs("\n"
           "The CSV must have exactly the header\n"
           "  line,ps_busy,su_busy,sg_busy,zb_busy,lo_busy,active_quads,splits,pixels_written,bytes\n"
           "and rows of ten non-negative integers with line numbers increasing from 0\n"
@@ -285,13 +287,14 @@ done:
 
 int cmd_plot(int argc, char **argv)
 {
-    enum { OPT_TITLE = 256 };
-    static const struct option longopts[] = {
+    enum { OPT_TITLE = CLI_OPT_OWN };
+    static const struct option own[] = {
         {"output", required_argument, NULL, 'o'},
         {"title", required_argument, NULL, OPT_TITLE},
-        {"help", no_argument, NULL, 'h'},
         {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_HELP, own, longopts, CLI_MAX_LONGOPTS);
     const char *out = NULL, *title = NULL;
     int c;
     optind = 1;

@@ -30,38 +30,20 @@ static void render_help(FILE *f)
           "Options:\n"
           "  -o, --output FILE.png   colour image (default: SCENE-NAME.png; - for standard output,\n"
           "                          the summary then going to stderr)\n"
-          "      --size WxH          image size in pixels, 1..16384 per side (default 512x512)\n"
-          "      --eye X,Y,Z         eye position, world space\n"
-          "      --look-at X,Y,Z     point looked at\n"
-          "      --up X,Y,Z          up direction (must not be parallel to the view)\n"
-          "      --fov DEG           vertical field of view, in (0, 180)\n"
-          "      --light X,Y,Z       direction towards the light, world space\n"
           "      --engine NAME       renderer (default " ENGINE_DEFAULT "; see below)\n"
-          "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (default 0.5; for\n"
-          "                          engine rtl it also sets su.flatness_px)\n"
-          "      --hw FILE.ini       hardware description for engine rtl (see --print-hw)\n"
-          CLI_PROJ_HELP
-          "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
-          "      --print-hw          print the effective hardware description as INI and exit\n"
-          "      --cull-backfaces    drop back-facing pieces (rtl: su.cull_backfaces=1; float,\n"
-          "                          combined)\n"
-          "      --shading MODEL     gouraud (default), phong or blinn (every engine; in rtl the\n"
-          "                          shader variants of ZB); see docs/shading.md\n"
-          "      --reflectance S     diffuse reflectance s, in [0, 1] (default 1)\n"
-          "      --gloss G           glossiness g of phong and blinn, in [0, 1] (default 0.5)\n"
-          "      --exponent N        highlight exponent n of phong and blinn, in [1, 1000] (default 40)\n"
-          CLI_AA_HELP
-          CLI_VIS_HELP
-          "      --vcd FILE.vcd      engine rtl: Value Change Dump of the pipeline (GTKWave)\n"
+          "      --print-hw          print the effective hardware description as INI and exit\n",
+          f);
+    cli_groups_help(f, CLI_G_VIEW | CLI_G_HW | CLI_G_SHADE | CLI_G_FRAME);
+    fputs("      --vcd FILE.vcd      engine rtl: Value Change Dump of the pipeline (GTKWave)\n"
           "      --vcd-lines Y0:Y1   record only while SU works on scan lines Y0..Y1\n"
           "      --vcd-cycles C0:C1  record only cycles C0..C1 (Y1 or C1 may be empty: to the end)\n"
           "      --trace FILE.json   engine rtl: Chrome trace-event JSON (Perfetto, chrome://tracing)\n"
           "      --per-line FILE.csv engine rtl: per-scan-line cost profile (see patchline plot)\n"
           "      --depth-out FILE    16-bit grey depth PNG: 0 = empty, nearer is brighter\n"
-          "      --stats FILE.json   write the engine statistics as JSON\n"
-          "  -q, --quiet             print nothing but errors and warnings\n"
-          "  -h, --help              this help\n"
-          "\n"
+          "      --stats FILE.json   write the engine statistics as JSON\n",
+          f);
+    cli_groups_help(f, CLI_G_QUIET | CLI_G_HELP);
+    fputs("\n"
           "Without camera options each built-in scene has a default view (the teapot from\n"
           "the front and a little above, spout to the right). Options given replace the\n"
           "matching parts of that view.\n"
@@ -94,40 +76,28 @@ static void on_progress(void *ctx, int done, int total)
 }
 
 enum { OPT_ENGINE = CLI_OPT_OWN, OPT_DEPTH, OPT_STATS, OPT_PRINT_HW, OPT_VCD, OPT_VCD_LINES, OPT_VCD_CYCLES,
-       OPT_TRACE, OPT_PER_LINE, OPT_CULL, OPT_SHADING, OPT_REFL, OPT_GLOSS, OPT_EXPONENT, OPT_AA,
-       OPT_VISIBILITY, OPT_ALPHA };
-
-/* --reflectance, --gloss, --exponent: a finite value in [lo, hi]. */
-static int unit_option(const char *opt, const char *arg, double lo, double hi, const char *range, double *out)
-{
-    int rc = parse_double(arg, out);
-    if (rc || !(*out >= lo && *out <= hi))
-        return cli_value_error("render", rc ? rc : PL_ERR_RANGE, opt, arg, range);
-    return 0;
-}
+       OPT_TRACE, OPT_PER_LINE };
 
 int cmd_render(int argc, char **argv)
 {
-    static const struct option longopts[] = {
-        CLI_VIEW_HW_LONGOPTS,
+    static const struct option own[] = {
         {"output", required_argument, NULL, 'o'},     {"engine", required_argument, NULL, OPT_ENGINE},
         {"depth-out", required_argument, NULL, OPT_DEPTH}, {"stats", required_argument, NULL, OPT_STATS},
-        {"quiet", no_argument, NULL, 'q'},            {"print-hw", no_argument, NULL, OPT_PRINT_HW},
+        {"print-hw", no_argument, NULL, OPT_PRINT_HW},
         {"vcd", required_argument, NULL, OPT_VCD},    {"vcd-lines", required_argument, NULL, OPT_VCD_LINES},
         {"vcd-cycles", required_argument, NULL, OPT_VCD_CYCLES}, {"trace", required_argument, NULL, OPT_TRACE},
-        {"per-line", required_argument, NULL, OPT_PER_LINE}, {"help", no_argument, NULL, 'h'},
-        {"cull-backfaces", no_argument, NULL, OPT_CULL},
-        {"shading", required_argument, NULL, OPT_SHADING}, {"reflectance", required_argument, NULL, OPT_REFL},
-        {"gloss", required_argument, NULL, OPT_GLOSS},  {"exponent", required_argument, NULL, OPT_EXPONENT},
-        {"aa", required_argument, NULL, OPT_AA},
-        {"visibility", required_argument, NULL, OPT_VISIBILITY}, {"alpha", required_argument, NULL, OPT_ALPHA},
-        {NULL, 0, NULL, 0},
+        {"per-line", required_argument, NULL, OPT_PER_LINE}, {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_VIEW | CLI_G_HW | CLI_G_SHADE | CLI_G_FRAME | CLI_G_QUIET | CLI_G_HELP, own, longopts,
+                 CLI_MAX_LONGOPTS);
     const char *out = NULL, *depth_out = NULL, *stats_out = NULL, *engine_name = ENGINE_DEFAULT;
     cli_view_opts_t vo;
     cli_hw_opts_t ho;
+    cli_frame_opts_t fo;
     cli_opts_init(&vo, &ho);
-    int quiet = 0, print_hw = 0, cull = 0, aa = 0; /* aa: --aa N, 0 if not given */
+    cli_frame_init(&fo);
+    int quiet = 0, print_hw = 0;
     render_opts_t ro;
     render_opts_default(&ro);
     const char *vcd_path = NULL, *trace_path = NULL, *perline_path = NULL;
@@ -142,32 +112,6 @@ int cmd_render(int argc, char **argv)
         case 'q': quiet = 1; break;
         case 'h': render_help(stdout); return 0;
         case OPT_PRINT_HW: print_hw = 1; break;
-        case OPT_CULL: cull = 1; break;
-        case OPT_AA:
-            if ((rc = cli_aa_option("render", optarg, &aa)))
-                return rc;
-            break;
-        case OPT_SHADING:
-            if (shade_model_parse(optarg, &ro.shading))
-                return usage_error("unknown shading model (gouraud, phong or blinn):", optarg);
-            break;
-        case OPT_REFL:
-            if ((rc = unit_option("--reflectance", optarg, 0.0, 1.0, "in [0, 1]", &ro.reflectance)))
-                return rc;
-            break;
-        case OPT_GLOSS:
-            if ((rc = unit_option("--gloss", optarg, 0.0, 1.0, "in [0, 1]", &ro.gloss)))
-                return rc;
-            break;
-        case OPT_EXPONENT:
-            if ((rc = unit_option("--exponent", optarg, 1.0, 1000.0, "in [1, 1000]", &ro.exponent)))
-                return rc;
-            break;
-        case OPT_VISIBILITY:
-        case OPT_ALPHA:
-            if ((rc = cli_vis_option("render", c == OPT_ALPHA, optarg, &ro)))
-                return rc;
-            break;
         case OPT_VCD: vcd_path = optarg; break;
         case OPT_VCD_LINES:
         case OPT_VCD_CYCLES:
@@ -184,18 +128,14 @@ int cmd_render(int argc, char **argv)
         case OPT_DEPTH: depth_out = optarg; break;
         case OPT_STATS: stats_out = optarg; break;
         default:
-            if ((rc = cli_view_hw_option("render", c, argv, &vo, &ho)))
+            if ((rc = cli_group_option("render", c, argv, &vo, &ho, &fo)))
                 return rc;
             break;
         }
     }
     rtl_config_t hw;
-    if ((rc = cli_hw_build(&ho, &hw)))
+    if ((rc = cli_hw_build(&ho, &fo, &hw)))
         return rc;
-    if (cull)
-        hw.su_cull_backfaces = 1;
-    if (aa)
-        hw.zb_aa_samples = aa; /* --aa N is zb.aa_samples = N */
     if (print_hw) {
         hwcfg_print(stdout, &hw);
         return 0;
@@ -208,6 +148,7 @@ int cmd_render(int argc, char **argv)
         return usage_error("--vcd-lines and --vcd-cycles need --vcd", "");
     /* The options as the engine reads them: --cull-backfaces and --aa are
      * su.cull_backfaces and zb.aa_samples, --projection su.projection. */
+    cli_frame_apply(&fo, &ro);
     rtl_opts_t rx;
     rtl_opts_apply(&ro, &rx, &hw);
     ro.flat_tol = ho.tol;

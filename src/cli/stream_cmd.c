@@ -241,16 +241,11 @@ static void stream_help(FILE *f)
           "      --orbit DEG         turn the eye DEG degrees per frame about the look-at point,\n"
           "                          around the up axis (default 0)\n"
           "      --format F          rgb565 (default) or rgb888\n"
-          "      --compress C        none (default) or rld565 (needs rgb565)\n"
-          "      --size WxH          frame size (default 320x240); must fit the board's display\n"
-          "      --eye X,Y,Z  --look-at X,Y,Z  --up X,Y,Z  --fov DEG  --light X,Y,Z\n"
-          "                          the view, as for patchline render\n"
-          "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (su.flatness_px)\n"
-          CLI_PROJ_HELP
-          "      --hw FILE.ini       hardware description for engine rtl\n"
-          "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
-          "  -q, --quiet             print nothing but errors\n"
-          "  -h, --help              this help\n"
+          "      --compress C        none (default) or rld565 (needs rgb565)\n",
+          f);
+    cli_groups_help(f, CLI_G_VIEW | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP);
+    fputs("\n"
+          "--size is the frame size here (default 320x240); it must fit the board's display.\n"
           "\n"
           "Prints a line per frame (bytes sent, the board's CRC) and a summary: frames per\n"
           "second, bytes per frame against the raw frame (W*H*bytes per pixel) and the\n"
@@ -318,13 +313,13 @@ static const char *fmt_name(uint8_t f) { return f == PLP_FMT_RGB565 ? "RGB565" :
 
 int cmd_stream(int argc, char **argv)
 {
-    static const struct option longopts[] = {
+    static const struct option own[] = {
         {"device", required_argument, NULL, 'd'},      {"frames", required_argument, NULL, OPT_FRAMES},
         {"orbit", required_argument, NULL, OPT_ORBIT}, {"format", required_argument, NULL, OPT_FORMAT},
-        {"compress", required_argument, NULL, OPT_COMPRESS}, {"quiet", no_argument, NULL, 'q'},
-        {"help", no_argument, NULL, 'h'},              CLI_VIEW_HW_LONGOPTS,
-        {NULL, 0, NULL, 0},
+        {"compress", required_argument, NULL, OPT_COMPRESS}, {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_VIEW | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP, own, longopts, CLI_MAX_LONGOPTS);
     const char *device = NULL;
     cli_view_opts_t vo;
     cli_hw_opts_t ho;
@@ -368,7 +363,7 @@ int cmd_stream(int argc, char **argv)
                 return usage_error("--compress takes none or rld565, not", optarg);
             break;
         default:
-            if ((rc = cli_view_hw_option("stream", c, argv, &vo, &ho)))
+            if ((rc = cli_group_option("stream", c, argv, &vo, &ho, NULL)))
                 return rc;
         }
     }
@@ -385,7 +380,7 @@ int cmd_stream(int argc, char **argv)
     if (comp == PLP_COMP_RLD565 && format != PLP_FMT_RGB565)
         return usage_error("--compress rld565 needs --format rgb565", "");
     rtl_config_t hw;
-    if ((rc = cli_hw_build(&ho, &hw)))
+    if ((rc = cli_hw_build(&ho, NULL, &hw)))
         return rc;
     int w = vo.w, h = vo.h;
     const char *scene_arg = argv[optind];
