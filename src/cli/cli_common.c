@@ -63,14 +63,14 @@ static const struct {
     struct option opt;
     const char *help;
 } cli_table[] = {
-    {CLI_G_VIEW, {"size", required_argument, NULL, CLI_OPT_SIZE},
+    {CLI_G_SIZE, {"size", required_argument, NULL, CLI_OPT_SIZE},
      "      --size WxH          image size in pixels, 1..16384 per side (default 512x512)\n"},
-    {CLI_G_VIEW, {"eye", required_argument, NULL, CLI_OPT_EYE}, "      --eye X,Y,Z         eye position, world space\n"},
-    {CLI_G_VIEW, {"look-at", required_argument, NULL, CLI_OPT_LOOK}, "      --look-at X,Y,Z     point looked at\n"},
-    {CLI_G_VIEW, {"up", required_argument, NULL, CLI_OPT_UP},
+    {CLI_G_CAMERA, {"eye", required_argument, NULL, CLI_OPT_EYE}, "      --eye X,Y,Z         eye position, world space\n"},
+    {CLI_G_CAMERA, {"look-at", required_argument, NULL, CLI_OPT_LOOK}, "      --look-at X,Y,Z     point looked at\n"},
+    {CLI_G_CAMERA, {"up", required_argument, NULL, CLI_OPT_UP},
      "      --up X,Y,Z          up direction (must not be parallel to the view)\n"},
-    {CLI_G_VIEW, {"fov", required_argument, NULL, CLI_OPT_FOV}, "      --fov DEG           vertical field of view, in (0, 180)\n"},
-    {CLI_G_VIEW, {"light", required_argument, NULL, CLI_OPT_LIGHT},
+    {CLI_G_CAMERA, {"fov", required_argument, NULL, CLI_OPT_FOV}, "      --fov DEG           vertical field of view, in (0, 180)\n"},
+    {CLI_G_CAMERA, {"light", required_argument, NULL, CLI_OPT_LIGHT},
      "      --light X,Y,Z       direction towards the light, world space\n"},
     {CLI_G_HW, {"tolerance", required_argument, NULL, CLI_OPT_TOL},
      "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (default 0.5; for\n"

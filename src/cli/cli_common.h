@@ -24,7 +24,9 @@
  * name, value, group and help line); a command takes the groups it names,
  * then its own options numbered from CLI_OPT_OWN. */
 enum {
-    CLI_G_VIEW = 1u << 0,  /* --size --eye --look-at --up --fov --light */
+    CLI_G_SIZE = 1u << 6,   /* --size */
+    CLI_G_CAMERA = 1u << 0, /* --eye --look-at --up --fov --light */
+    CLI_G_VIEW = CLI_G_SIZE | CLI_G_CAMERA,
     CLI_G_HW = 1u << 1,    /* --hw --hw-set --tolerance --projection */
     CLI_G_SHADE = 1u << 2, /* --shading --reflectance --gloss --exponent */
     CLI_G_FRAME = 1u << 3, /* --cull-backfaces --aa --visibility --alpha */

@@ -82,6 +82,7 @@ typedef struct sweep_grid {
     long n, cap;     /* cap: slots in val, grown by doubling */
 } sweep_grid_t;
 
+#define SWEEP_MAX_PASS (CLI_MAX_HW_SET + 16)
 typedef struct sweep_plan {
     int ngrid;
     sweep_grid_t grid[SWEEP_MAX_GRIDS];
@@ -93,7 +94,10 @@ typedef struct sweep_plan {
     const char *size_arg[SWEEP_MAX_SIZES];
     long total; /* configurations, <= SWEEP_MAX_CONFIGS */
     const char *engine_name, *against_name;
-    const char *projection; /* --projection exact|affine, or NULL: the base su.projection */
+    cli_view_opts_t view;   /* --eye, --look-at, --up, --fov, --light (each size its own w, h) */
+    rtl_config_t base;      /* --hw, --hw-set, --tolerance, --projection: what the grid starts from */
+    int npass;              /* those options as given, for the lines of --emit-jobs */
+    const char *pass_opt[SWEEP_MAX_PASS], *pass_arg[SWEEP_MAX_PASS]; /* long name, value */
     const engine_t *engine, *against;
     char *header;  /* the CSV header line, no newline (owned) */
     int ncompare;  /* columns of compare_csv_header */
@@ -102,7 +106,8 @@ typedef struct sweep_plan {
 static void sweep_help(FILE *f)
 {
     fputs("Usage: patchline sweep SCENE... [--size WxH]... --grid KEY=SPEC [--grid ...]\n"
-          "                       [--against float|raycast] [--engine rtl] [--projection M] [-j N] [--out DIR]\n"
+          "                       [--against float|raycast] [--engine rtl] [view and hardware options]\n"
+          "                       [-j N] [--out DIR]\n"
           "                       [-o FILE.csv] [--emit-jobs FILE] [--plot FILE.png] [--quiet]\n"
           "       patchline sweep --merge DIR [-o merged.csv] [--plot FILE.png]\n"
           "Compare an engine (default rtl) against a reference render for every\n"
@@ -114,9 +119,7 @@ static void sweep_help(FILE *f)
           "                          or an integer range A..B, step 1 (fmt.xy_frac_bits=2..16);\n"
           "                          repeatable, one key each\n"
           "      --size WxH          image size, repeatable (default 512x512)\n"
-          "      --against NAME      reference: float (default) or raycast\n"
-          "      --projection M      exact (default) or affine: the base su.projection of every\n"
-          "                          configuration (a --grid su.projection=... wins)\n"
+          "      --against NAME      reference: float or raycast (default raycast, the ground truth)\n"
           "      --engine NAME       engine compared: rtl (the default, and the only engine that\n"
           "                          reads the hardware keys a grid varies)\n"
           "  -j, --jobs N            worker processes (default and at most: the online CPUs)\n"
@@ -132,7 +135,11 @@ static void sweep_help(FILE *f)
           "                          fmt.xy_frac_bits, a line per su.rounding, bound dashed\n"
           "  -q, --quiet             no progress and no summary\n"
           "  -h, --help              this help\n"
-          "\n"
+          "The view of every configuration (render's, at each --size), and the base\n"
+          "configuration the grid's assignments start from (a --grid key wins):\n",
+          f);
+    cli_groups_help(f, CLI_G_CAMERA | CLI_G_HW);
+    fputs("\n"
           "Configuration ids: the scene varies slowest, then the size, then the grid keys\n"
           "in the order given (the last fastest); at most 100000 configurations.\n"
           "CSV columns: config_id,scene,width,height, one per grid key, compare's columns,\n"
@@ -470,10 +477,7 @@ static int sweep_run_one(const sweep_plan_t *p, long id, char **row)
 
     /* The hardware: defaults, then the grid's assignments as one source
      * (a per-FIFO key wins over fifo.depth), then the cross-field rules. */
-    rtl_config_t hw;
-    rtl_config_default(&hw);
-    if (p->projection) /* the base value; a --grid su.projection wins */
-        hw.su_projection = strcmp(p->projection, "affine") == 0 ? RTL_PROJ_AFFINE : RTL_PROJ_EXACT;
+    rtl_config_t hw = p->base; /* --hw, --hw-set, --tolerance, --projection; a --grid key wins */
     char *assign[SWEEP_MAX_GRIDS] = {0};
     int rc = PL_OK;
     for (int g = 0; g < p->ngrid && rc == PL_OK; g++) {
@@ -494,7 +498,9 @@ static int sweep_run_one(const sweep_plan_t *p, long id, char **row)
      * lights it by default (over the viewer's left shoulder). */
     camera_t cam;
     if (rc == PL_OK) {
-        cli_view_opts_t vo = {.w = p->w[zi], .h = p->h[zi]};
+        cli_view_opts_t vo = p->view;
+        vo.w = p->w[zi];
+        vo.h = p->h[zi];
         rc = cli_camera(&p->scene[si], &vo, &cam, &d);
     }
     if (rc == PL_OK) {
@@ -1456,9 +1462,9 @@ static int sweep_emit(const sweep_plan_t *p, const char *jobs_path, const char *
     sh_quote(tf, p->engine_name);
     fputs(" --against ", tf);
     sh_quote(tf, p->against_name);
-    if (p->projection) {
-        fputs(" --projection ", tf);
-        sh_quote(tf, p->projection);
+    for (int k = 0; k < p->npass; k++) { /* the view and the base hardware, as given */
+        fprintf(tf, " --%s ", p->pass_opt[k]);
+        sh_quote(tf, p->pass_arg[k]);
     }
     for (int z = 0; z < p->nsize; z++) {
         fputs(" --size ", tf);
@@ -1621,25 +1627,27 @@ static int sweep_merge(const char *dir, const char *out, const char *plot, int q
 
 int cmd_sweep(int argc, char **argv)
 {
-    enum { OPT_SIZE = 256, OPT_GRID, OPT_AGAINST, OPT_ENGINE, OPT_OUT, OPT_EMIT, OPT_PLOT, OPT_MERGE, OPT_JOB,
-           OPT_PROJ };
-    static const struct option longopts[] = {
+    enum { OPT_SIZE = CLI_OPT_OWN, OPT_GRID, OPT_AGAINST, OPT_ENGINE, OPT_OUT, OPT_EMIT, OPT_PLOT, OPT_MERGE, OPT_JOB };
+    static const struct option own[] = {
         {"size", required_argument, NULL, OPT_SIZE},     {"grid", required_argument, NULL, OPT_GRID},
         {"against", required_argument, NULL, OPT_AGAINST}, {"engine", required_argument, NULL, OPT_ENGINE},
         {"jobs", required_argument, NULL, 'j'},          {"out", required_argument, NULL, OPT_OUT},
         {"output", required_argument, NULL, 'o'},        {"emit-jobs", required_argument, NULL, OPT_EMIT},
         {"plot", required_argument, NULL, OPT_PLOT},     {"merge", required_argument, NULL, OPT_MERGE},
-        {"job", required_argument, NULL, OPT_JOB},       {"quiet", no_argument, NULL, 'q'},
-        {"projection", required_argument, NULL, OPT_PROJ},
-        {"help", no_argument, NULL, 'h'},                {NULL, 0, NULL, 0},
+        {"job", required_argument, NULL, OPT_JOB},       {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_CAMERA | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP, own, longopts, CLI_MAX_LONGOPTS);
+    cli_hw_opts_t ho;
+    char *hw_abs = NULL; /* --hw's file, absolute, for the lines of --emit-jobs */
     sweep_plan_t *p = calloc(1, sizeof *p);
     if (!p) {
         fprintf(stderr, "patchline: out of memory\n");
         return 1;
     }
     p->engine_name = ENGINE_DEFAULT;
-    p->against_name = "float";
+    p->against_name = CLI_AGAINST_DEFAULT;
+    cli_opts_init(&p->view, &ho);
     const char *out_dir = NULL, *csv_out = NULL, *emit = NULL, *plot = NULL, *merge = NULL;
     long jobs = 0, job_id = -1;
     int quiet = 0, c, rc, status = 1;
@@ -1653,28 +1661,13 @@ int cmd_sweep(int argc, char **argv)
                 status = sweep_usage("too many --size options, at most 256:", optarg);
                 goto done;
             }
-            if ((rc = parse_size(optarg, VIEW_MAX_SIZE, &w, &h))) {
-                if (rc == PL_ERR_USAGE) {
-                    fprintf(stderr, "patchline sweep: invalid value '%s' for --size\n"
-                            "Try 'patchline sweep --help'.\n", optarg);
-                    status = EXIT_USAGE;
-                } else {
-                    fprintf(stderr, "patchline: --size %s: out of range (WxH, 1..16384 per side)\n", optarg);
-                }
+            if ((status = cli_size_option("sweep", optarg, &w, &h)))
                 goto done;
-            }
             p->w[p->nsize] = w;
             p->h[p->nsize] = h;
             p->size_arg[p->nsize++] = optarg;
             break;
         }
-        case OPT_PROJ:
-            if (strcmp(optarg, "exact") != 0 && strcmp(optarg, "affine") != 0) {
-                status = sweep_usage("--projection must be exact or affine, not", optarg);
-                goto done;
-            }
-            p->projection = optarg;
-            break;
         case OPT_GRID:
             if (p->ngrid == SWEEP_MAX_GRIDS) {
                 status = sweep_usage("too many --grid options, at most 64:", optarg);
@@ -1717,10 +1710,28 @@ int cmd_sweep(int argc, char **argv)
             sweep_help(stdout);
             status = 0;
             goto done;
-        case ':': status = sweep_usage("option needs a value:", argv[optind - 1]); goto done;
-        default: status = sweep_usage("unknown option", argv[optind - 1]); goto done;
+        default: /* the view and the base hardware (cli_common.h), kept for --emit-jobs */
+            if ((status = cli_group_option("sweep", c, argv, &p->view, &ho, NULL)))
+                goto done;
+            status = 1;
+            if (c == CLI_OPT_HW && !(optarg = hw_abs = sweep_abs(optarg))) {
+                fprintf(stderr, "patchline: %s: %s\n", ho.file, strerror(errno));
+                goto done;
+            }
+            if (p->npass == SWEEP_MAX_PASS) {
+                status = sweep_usage("too many view and hardware options, at most 272:", optarg);
+                goto done;
+            }
+            for (int k = 0; longopts[k].name; k++)
+                if (longopts[k].val == c)
+                    p->pass_opt[p->npass] = longopts[k].name;
+            p->pass_arg[p->npass++] = optarg;
+            break;
         }
     }
+    if ((status = cli_hw_build(&ho, NULL, &p->base)))
+        goto done;
+    status = 1;
     {
         const char *opt[] = {"-o", "--plot", "--emit-jobs"};
         const char *path[] = {csv_out, plot, emit};
@@ -1729,7 +1740,7 @@ int cmd_sweep(int argc, char **argv)
     }
     status = EXIT_USAGE;
     if (merge) {
-        if (optind < argc || p->ngrid || p->nsize || emit || job_id >= 0 || jobs || out_dir) {
+        if (optind < argc || p->ngrid || p->nsize || p->npass || emit || job_id >= 0 || jobs || out_dir) {
             sweep_usage("--merge DIR takes only -o, --plot and --quiet", "");
             goto done;
         }
@@ -1760,7 +1771,7 @@ int cmd_sweep(int argc, char **argv)
         sweep_usage("unknown engine", p->engine_name);
         goto done;
     }
-    if (p->engine != &engine_rtl) { /* the grid is of hardware keys: only engine rtl reads them */
+    if (!(p->engine->caps & ENGINE_CAP_HW)) { /* the grid is of hardware keys: only engine rtl reads them */
         sweep_usage("the grid varies hardware keys, which only engine rtl reads; not", p->engine_name);
         goto done;
     }
@@ -1872,6 +1883,7 @@ int cmd_sweep(int argc, char **argv)
     }
     sweep_table_free(&t);
 done:
+    free(hw_abs);
     sweep_plan_free(p);
     free(p);
     return status;
