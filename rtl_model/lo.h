@@ -32,6 +32,12 @@ typedef struct lo_stats {
     uint64_t lines, bytes;
     uint64_t stall_link;   /* stall_out cycles waiting for room in the link's buffer */
 } lo_stats_t;
+/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
+   struct above, once, as X(field, unit, description). */
+#define LO_STATS(X) \
+    X(lines, "lines", "lines written out") \
+    X(bytes, "bytes", "bytes written out") \
+    X(stall_link, "cycles", "stall_out cycles waiting for room in the link's buffer")
 
 typedef struct lo {
     rtl_config_t cfg;

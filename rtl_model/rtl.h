@@ -186,6 +186,13 @@ typedef enum unit_state { U_IDLE = 0, U_BUSY, U_STALL_IN, U_STALL_OUT } unit_sta
 typedef struct unit_stats {
     uint64_t busy, stall_in, stall_out, idle;
 } unit_stats_t;
+/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
+   struct above, once, as X(field, unit, description). */
+#define UNIT_STATS(X) \
+    X(busy, "cycles", "cycles working") \
+    X(stall_in, "cycles", "cycles waiting for input") \
+    X(stall_out, "cycles", "cycles waiting for room downstream") \
+    X(idle, "cycles", "cycles with nothing to do")
 
 static inline void unit_count(unit_stats_t *s, unit_state_t st)
 {

@@ -101,6 +101,26 @@ typedef struct su_stats {
     uint64_t spills, fills;
     uint64_t eol;
 } su_stats_t;
+/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
+   struct above, once, as X(field, unit, description). */
+#define SU_STATS(X) \
+    X(splits, "splits", "de Casteljau splits") \
+    X(adds, "ops", "adder operations") \
+    X(shifts, "ops", "rounded shifts") \
+    X(muls, "ops", "multiplies of TEST's multiplier stage (su.projection = exact)") \
+    X(quotients, "ops", "quotients of the PROJECT divider (su.projection = exact)") \
+    X(flat, "pieces", "pieces TEST accepted as flat") \
+    X(culled, "pieces", "pieces TEST culled") \
+    X(returned, "pieces", "pieces sent back to PS") \
+    X(depth_limit_hits, "pieces", "pieces accepted at the depth limit") \
+    X(backface_culled, "pieces", "pieces dropped by the back-face test (su.cull_backfaces)") \
+    X(quads_out, "quads", "quads sent to SG") \
+    X(corners_shaded, "corners", "corners shaded (4 a quad)") \
+    X(stack_max, "entries", "deepest stack (on chip and spilled)") \
+    X(max_level, "levels", "deepest subdivision level of a piece made") \
+    X(spills, "entries", "stack entries spilled to memory") \
+    X(fills, "entries", "stack entries filled from memory") \
+    X(eol, "lines", "lines finished (end-of-line tokens sent on)")
 
 /* Frame constants, loaded by the host before the frame (registers). */
 typedef struct su_consts {

@@ -81,6 +81,15 @@ typedef struct zbs_stats {
     uint64_t extra_cycles;    /* pixel-loop cycles the variant adds: sum over spans of
                                  ceil(n C / P) - ceil(n / P), counted at set-up */
 } zbs_stats_t;
+/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
+   struct above, once, as X(field, unit, description). */
+#define ZBS_STATS(X) \
+    X(pixels_shaded, "pixels", "pixels the shader variant evaluated") \
+    X(rsqrt_lookups, "lookups", "reciprocal-square-root table reads") \
+    X(newton_steps, "steps", "Newton steps (one per rsqrt lookup)") \
+    X(log_lookups, "lookups", "interpolated log2 reads") \
+    X(exp_lookups, "lookups", "interpolated exp2 reads") \
+    X(extra_cycles, "cycles", "pixel-loop cycles the variant adds")
 
 /* The ROMs (contents fixed by the configuration at zbs_init) and constants. */
 typedef struct zbs {

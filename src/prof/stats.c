@@ -52,6 +52,65 @@ uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def)
     return v;
 }
 
+/* ---- engine rtl's hardware counters, from the blocks' registrations ---- */
+
+#define HW(grp, pre, path, f, u, d) {grp, pre #f, u, d, offsetof(rtl_report_t, path.f)},
+#define UNIT_DEFS(ix, grp)                                                                                         \
+    {grp, "busy", "cycles", "cycles working", offsetof(rtl_report_t, unit[ix].busy)},                              \
+        {grp, "stall_in", "cycles", "cycles waiting for input", offsetof(rtl_report_t, unit[ix].stall_in)},       \
+        {grp, "stall_out", "cycles", "cycles waiting for room downstream",                                        \
+         offsetof(rtl_report_t, unit[ix].stall_out)},                                                              \
+        {grp, "idle", "cycles", "cycles with nothing to do", offsetof(rtl_report_t, unit[ix].idle)},
+#define PS_X(f, u, d) HW("units.ps", "", ps, f, u, d)
+#define SU_X(f, u, d) HW("units.su", "", su, f, u, d)
+#define SG_X(f, u, d) HW("units.sg", "", sg, f, u, d)
+#define ZB_X(f, u, d) HW("units.zb", "", zb, f, u, d)
+#define AA_X(f, u, d) HW("units.zb", "aa_", zb.aa, f, u, d)
+#define VIS_X(f, u, d) HW("units.zb", "vis_", zb.vis, f, u, d)
+#define LO_X(f, u, d) HW("units.lo", "", lo, f, u, d)
+#define ZBS_X(f, u, d) HW("shader", "", zb.shade, f, u, d)
+#define LINK_X(f, u, d) HW("link", "", link, f, u, d)
+#define MEM0_X(f, u, d) HW("memory.ports.patch", "", mem[MEM_PATCH], f, u, d)
+#define MEM1_X(f, u, d) HW("memory.ports.spill", "", mem[MEM_SPILL], f, u, d)
+#define MEM2_X(f, u, d) HW("memory.ports.framebuffer", "", mem[MEM_FB], f, u, d)
+const hw_stat_def_t hw_stat_defs[] = {
+    UNIT_DEFS(U_PS, "units.ps") PS_STATS(PS_X)
+    UNIT_DEFS(U_SU, "units.su") SU_STATS(SU_X)
+    UNIT_DEFS(U_SG, "units.sg") SG_STATS(SG_X)
+    UNIT_DEFS(U_ZB, "units.zb") ZB_STATS(ZB_X) AA_STATS(AA_X) ZB_VIS_STATS(VIS_X)
+    UNIT_DEFS(U_LO, "units.lo") LO_STATS(LO_X)
+    ZBS_STATS(ZBS_X)
+    MEM_PORT_STATS(MEM0_X) MEM_PORT_STATS(MEM1_X) MEM_PORT_STATS(MEM2_X)
+    LINK_STATS(LINK_X)
+};
+const size_t hw_stat_defs_count = sizeof hw_stat_defs / sizeof hw_stat_defs[0];
+
+/* Every field of each block's stats registered: the registrations count the
+ * struct's uint64_t fields (its unit_stats_t and nested structs aside). */
+#define ONE(f, u, d) +1
+_Static_assert(sizeof(unit_stats_t) == (0 UNIT_STATS(ONE)) * sizeof(uint64_t), "UNIT_STATS: every field");
+_Static_assert(sizeof(ps_stats_t) == sizeof(unit_stats_t) + (0 PS_STATS(ONE)) * sizeof(uint64_t), "PS_STATS");
+_Static_assert(sizeof(su_stats_t) == sizeof(unit_stats_t) + (0 SU_STATS(ONE)) * sizeof(uint64_t), "SU_STATS");
+_Static_assert(sizeof(sg_stats_t) == sizeof(unit_stats_t) + (0 SG_STATS(ONE)) * sizeof(uint64_t), "SG_STATS");
+_Static_assert(sizeof(zb_stats_t) == sizeof(unit_stats_t) + (0 ZB_STATS(ONE)) * sizeof(uint64_t) +
+                                         sizeof(zbs_stats_t) + sizeof(aa_stats_t) + sizeof(zb_vis_stats_t),
+               "ZB_STATS");
+_Static_assert(sizeof(lo_stats_t) == sizeof(unit_stats_t) + (0 LO_STATS(ONE)) * sizeof(uint64_t), "LO_STATS");
+_Static_assert(sizeof(aa_stats_t) == (0 AA_STATS(ONE)) * sizeof(uint64_t), "AA_STATS");
+_Static_assert(sizeof(zb_vis_stats_t) == (0 ZB_VIS_STATS(ONE)) * sizeof(uint64_t), "ZB_VIS_STATS");
+_Static_assert(sizeof(zbs_stats_t) == (0 ZBS_STATS(ONE)) * sizeof(uint64_t), "ZBS_STATS");
+_Static_assert(sizeof(mem_port_stats_t) == (0 MEM_PORT_STATS(ONE)) * sizeof(uint64_t), "MEM_PORT_STATS");
+_Static_assert(sizeof(link_stats_t) == (0 LINK_STATS(ONE)) * sizeof(uint64_t), "LINK_STATS");
+_Static_assert(MEM_NPORTS == 3 && RTL_NUNITS == 5, "hw_stat_defs lists three ports and five units");
+#undef ONE
+
+uint64_t hw_stat_value(const rtl_report_t *r, const hw_stat_def_t *def)
+{
+    uint64_t v;
+    memcpy(&v, (const char *)r + def->offset, sizeof v);
+    return v;
+}
+
 static json_object *vec_json(vec3 a)
 {
     json_object *o = json_object_new_array();
@@ -63,17 +122,24 @@ static json_object *vec_json(vec3 a)
 
 static json_object *u64(uint64_t v) { return json_object_new_int64((int64_t)v); }
 
-static void add_unit(json_object *units, const char *name, const unit_stats_t *u, json_object *ops)
+/* The object at a dotted path under root, made where missing. */
+static json_object *json_path(json_object *root, const char *path)
 {
-    json_object_object_add(ops, "busy", u64(u->busy));
-    json_object_object_add(ops, "stall_in", u64(u->stall_in));
-    json_object_object_add(ops, "stall_out", u64(u->stall_out));
-    json_object_object_add(ops, "idle", u64(u->idle));
-    json_object_object_add(units, name, ops);
+    json_object *o = root;
+    char key[64];
+    while (*path) {
+        size_t n = strcspn(path, ".");
+        snprintf(key, sizeof key, "%.*s", (int)n, path);
+        json_object *next;
+        if (!json_object_object_get_ex(o, key, &next)) {
+            next = json_object_new_object();
+            json_object_object_add(o, key, next);
+        }
+        o = next;
+        path += n + (path[n] == '.');
+    }
+    return o;
 }
-
-#define OP(obj, st, field) json_object_object_add(obj, #field, u64((st).field))
-#define VOP(obj, st, field) json_object_object_add(obj, "vis_" #field, u64((st).field))
 
 /* The hardware part of the JSON; every key is documented in docs/stats.md. */
 static void add_hw(json_object *root, const rtl_stats_t *st)
@@ -85,123 +151,38 @@ static void add_hw(json_object *root, const rtl_stats_t *st)
     double secs = (double)r->cycles_total / (double)c->clock_hz;
     json_object_object_add(root, "frame_seconds", json_object_new_double(secs));
     json_object_object_add(root, "fps", json_object_new_double(secs > 0 ? 1.0 / secs : 0.0));
-    json_object *units = json_object_new_object();
-    json_object *o = json_object_new_object();
-    OP(o, r->ps, sorted);
-    OP(o, r->ps, dropped);
-    OP(o, r->ps, inserts);
-    OP(o, r->ps, returned);
-    OP(o, r->ps, onchip_inserts);
-    OP(o, r->ps, written_back);
-    OP(o, r->ps, patch_reads);
-    OP(o, r->ps, max_bucket);
-    OP(o, r->ps, slots_full);
-    add_unit(units, "ps", &r->unit[U_PS], o);
-    o = json_object_new_object();
-    OP(o, r->su, splits);
-    OP(o, r->su, adds);
-    OP(o, r->su, shifts);
-    OP(o, r->su, muls);
-    OP(o, r->su, quotients);
-    OP(o, r->su, flat);
-    OP(o, r->su, culled);
-    OP(o, r->su, returned);
-    OP(o, r->su, depth_limit_hits);
-    OP(o, r->su, backface_culled);
-    OP(o, r->su, quads_out);
-    OP(o, r->su, corners_shaded);
-    OP(o, r->su, stack_max);
-    OP(o, r->su, spills);
-    OP(o, r->su, fills);
-    OP(o, r->su, max_level);
-    add_unit(units, "su", &r->unit[U_SU], o);
-    o = json_object_new_object();
-    OP(o, r->sg, quads_in);
-    OP(o, r->sg, edges_setup);
-    OP(o, r->sg, spans_out);
-    OP(o, r->sg, quad_lines);
-    OP(o, r->sg, retired);
-    OP(o, r->sg, max_active);
-    OP(o, r->sg, overflow);
-    add_unit(units, "sg", &r->unit[U_SG], o);
-    o = json_object_new_object();
-    OP(o, r->zb, spans);
-    OP(o, r->zb, pixels_tested);
-    OP(o, r->zb, pixels_written);
-    OP(o, r->zb, depth_rejects);
-    OP(o, r->zb, lines);
-    /* anti-aliasing (rtl_model/aa.h): the key, its counters and its storage; 0 when off */
-    json_object_object_add(o, "aa_samples", u64((uint64_t)aa_n(c)));
-    json_object_object_add(o, "aa_sublines", u64(r->zb.aa.sublines));
-    json_object_object_add(o, "aa_pixel_cycles", u64(r->zb.aa.pixel_cycles));
-    json_object_object_add(o, "aa_resolve_pixels", u64(r->zb.aa.resolve_pixels));
-    json_object_object_add(o, "aa_resolve_cycles", u64(r->zb.aa.resolve_cycles));
-    json_object_object_add(o, "aa_samples_covered", u64(r->zb.aa.samples_covered));
-    json_object_object_add(o, "aa_buffer_bytes", u64((aa_buffer_bits(c) + 7u) / 8u));
-    /* visibility modes (zb_vis.h) */
-    VOP(o, r->zb.vis, spans_buffered);
-    VOP(o, r->zb.vis, span_overflow);
-    VOP(o, r->zb.vis, max_spans);
-    VOP(o, r->zb.vis, sort_compares);
-    VOP(o, r->zb.vis, seg_compares);
-    VOP(o, r->zb.vis, isect_tests);
-    VOP(o, r->zb.vis, depth_compares);
-    VOP(o, r->zb.vis, segments);
-    VOP(o, r->zb.vis, switches);
-    VOP(o, r->zb.vis, painted);
-    VOP(o, r->zb.vis, overdraw);
-    VOP(o, r->zb.vis, blends);
-    VOP(o, r->zb.vis, merges);
-    VOP(o, r->zb.vis, resolve_cycles);
-    VOP(o, r->zb.vis, span_buffer_bytes);
-    add_unit(units, "zb", &r->unit[U_ZB], o);
-    o = json_object_new_object();
-    OP(o, r->lo, lines);
-    OP(o, r->lo, bytes);
-    OP(o, r->lo, stall_link);
-    add_unit(units, "lo", &r->unit[U_LO], o);
-    json_object_object_add(root, "units", units);
+    /* every registered counter, each in its object */
+    for (size_t k = 0; k < hw_stat_defs_count; k++)
+        json_object_object_add(json_path(root, hw_stat_defs[k].group), hw_stat_defs[k].name,
+                               u64(hw_stat_value(r, &hw_stat_defs[k])));
+    /* anti-aliasing (rtl_model/aa.h): the key and its storage, from the configuration */
+    json_object *zbo = json_path(root, "units.zb");
+    json_object_object_add(zbo, "aa_samples", u64((uint64_t)aa_n(c)));
+    json_object_object_add(zbo, "aa_buffer_bytes", u64((aa_buffer_bits(c) + 7u) / 8u));
 
-    /* ZB's shader variant (rtl_model/zb_shade.h); zeros with Gouraud */
+    /* ZB's shader variant (rtl_model/zb_shade.h): its model and sizes; the counters are 0 with Gouraud */
     static const char *const shade_names[] = {"gouraud", "phong", "blinn"};
-    json_object *sh = json_object_new_object();
+    json_object *sh = json_path(root, "shader");
     int sm = c->shade_model >= 0 && c->shade_model <= 2 ? c->shade_model : 0;
     json_object_object_add(sh, "model", json_object_new_string(shade_names[sm]));
     json_object_object_add(sh, "cycles_per_pixel", u64((uint64_t)zbs_cycles_per_pixel(c)));
-    OP(sh, r->zb.shade, pixels_shaded);
-    OP(sh, r->zb.shade, rsqrt_lookups);
-    OP(sh, r->zb.shade, newton_steps);
-    OP(sh, r->zb.shade, log_lookups);
-    OP(sh, r->zb.shade, exp_lookups);
-    OP(sh, r->zb.shade, extra_cycles);
     json_object_object_add(sh, "table_bits", u64(zbs_table_bits(c)));
     json_object_object_add(sh, "quad_extra_bits", u64(zbs_quad_extra_bits(c)));
     json_object_object_add(sh, "span_extra_bits", u64(zbs_span_extra_bits(c)));
-    json_object_object_add(root, "shader", sh);
 
-    json_object *mem = json_object_new_object();
+    /* the report's own totals */
+    json_object *mem = json_path(root, "memory");
     uint64_t rb = 0, wb = 0;
-    json_object *ports = json_object_new_object();
     for (int p = 0; p < MEM_NPORTS; p++) {
-        const mem_port_stats_t *m = &r->mem[p];
-        rb += m->read_bytes;
-        wb += m->write_bytes;
-        o = json_object_new_object();
-        OP(o, *m, read_bytes);
-        OP(o, *m, write_bytes);
-        OP(o, *m, requests);
-        OP(o, *m, bursts);
-        OP(o, *m, bus_cycles);
-        OP(o, *m, wait_cycles);
-        json_object_object_add(ports, mem_port_names[p], o);
+        rb += r->mem[p].read_bytes;
+        wb += r->mem[p].write_bytes;
     }
     json_object_object_add(mem, "read_bytes", u64(rb));
     json_object_object_add(mem, "write_bytes", u64(wb));
     json_object_object_add(mem, "bus_busy_cycles", u64(r->mem_busy_cycles));
-    json_object_object_add(mem, "ports", ports);
-    json_object_object_add(root, "memory", mem);
 
     json_object *fifos = json_object_new_object();
+    json_object *o;
     for (int f = 0; f < RTL_NFIFOS; f++) {
         o = json_object_new_object();
         json_object_object_add(o, "depth", u64(r->fifo_depth[f]));
@@ -229,19 +210,13 @@ static void add_hw(json_object *root, const rtl_stats_t *st)
                            json_object_new_double(r->cycles_total ? (double)r->lower_bound / (double)r->cycles_total : 0.0));
 
     static const char *const speed_names[] = {"none", "full", "high"};
-    json_object *lk = json_object_new_object();
+    json_object *lk = json_path(root, "link");
     int sp = r->link_speed >= RTL_LINK_NONE && r->link_speed <= RTL_LINK_HIGH ? (int)r->link_speed : 0;
     json_object_object_add(lk, "speed", json_object_new_string(speed_names[sp]));
     json_object_object_add(lk, "format", json_object_new_string(c->link_format == RTL_LINK_RGB888 ? "rgb888" : "rgb565"));
     json_object_object_add(lk, "buffer_bytes", u64((uint64_t)c->link_buffer_bytes));
-    json_object_object_add(lk, "bytes", u64(r->link.bytes));
-    json_object_object_add(lk, "lines", u64(r->link.lines));
-    json_object_object_add(lk, "spans", u64(r->link.spans));
-    json_object_object_add(lk, "busy", u64(r->link.busy));
-    json_object_object_add(lk, "idle", u64(r->link.idle));
     json_object_object_add(lk, "lo_stall_cycles", u64(r->link_stall));
     json_object_object_add(lk, "capacity_bytes_per_s", json_object_new_double(r->link_capacity));
-    json_object_object_add(root, "link", lk);
     json_object_object_add(root, "limit", json_object_new_string(r->link_bound ? "link" : "pipeline"));
     json_object_object_add(root, "fps_link_bound",
                            sp && r->link.bytes ? json_object_new_double(r->link_capacity / (double)r->link.bytes) : NULL);
@@ -330,6 +305,24 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
+        /* each unit's registered counters that are not 0 (its states are in "busy" above) */
+        for (int u = 0; u < RTL_NUNITS; u++) {
+            char grp[32];
+            snprintf(grp, sizeof grp, "units.%s", rtl_unit_names[u]);
+            int n = 0;
+            for (size_t k = 0; k < hw_stat_defs_count; k++) {
+                const hw_stat_def_t *h = &hw_stat_defs[k];
+                uint64_t val = hw_stat_value(r, h);
+                if (strcmp(h->group, grp) != 0 || !val || (h->offset >= offsetof(rtl_report_t, unit) &&
+                                                           h->offset < offsetof(rtl_report_t, unit) + sizeof r->unit))
+                    continue;
+                if (!n++)
+                    fprintf(f, "  %s:", rtl_unit_names[u]);
+                fprintf(f, "%s %s %llu", n > 1 ? "," : "", h->name, (unsigned long long)val);
+            }
+            if (n)
+                fputc('\n', f);
+        }
         if (c->shade_model != 0)
             fprintf(f, "  shader: %s, %d cycles a pixel (+%llu ZB cycles), %llu pixels shaded, %llu rsqrt lookups "
                        "and Newton steps, %llu log2 + %llu exp2 lookups, tables %llu bits on chip\n",

@@ -1,5 +1,9 @@
-/* stats.h - the one registry of engine statistics: {name, description, field}.
- * The text summary, the --stats JSON and (later) bench/ all read it. */
+/* stats.h - the registries of statistics: the engines' (stat_defs: name,
+ * description, field of engine_stats_t) and engine rtl's hardware counters
+ * (hw_stat_defs: each block's counters as its header registers them next to
+ * its *_stats_t, e.g. PS_STATS in rtl_model/ps.h). The text summary and the
+ * --stats JSON read them; tests/test_stats.c checks that every field is
+ * registered and documented in docs/stats.md. */
 #ifndef PL_STATS_H
 #define PL_STATS_H
 
@@ -17,6 +21,22 @@ extern const stat_def_t stat_defs[];
 extern const size_t stat_defs_count;
 
 uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def);
+
+/* One hardware counter: its JSON object (a dotted path: "units.su",
+ * "memory.ports.patch", "shader", "link"), its key there, unit, description,
+ * and the offset of its uint64_t in rtl_report_t. */
+typedef struct hw_stat_def {
+    const char *group;
+    const char *name;
+    const char *unit;
+    const char *desc;
+    size_t offset;
+} hw_stat_def_t;
+
+extern const hw_stat_def_t hw_stat_defs[];
+extern const size_t hw_stat_defs_count;
+
+uint64_t hw_stat_value(const rtl_report_t *r, const hw_stat_def_t *def);
 
 /* Metadata written beside the counters. */
 typedef struct run_info {
