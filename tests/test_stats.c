@@ -1,0 +1,201 @@
+/* test_stats.c - the statistics registries (src/prof/stats.h): every key once,
+ * every key documented in docs/stats.md, and the --stats JSON carrying each
+ * registered counter with its field's value. (That every field of the blocks'
+ * *_stats_t is registered is checked at compile time in src/prof/stats.c.) */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include <json-c/json.h>
+#include <unistd.h>
+
+#include "fixture.h"
+#include "stats.h"
+
+static void test_keys_once(void **state)
+{
+    (void)state;
+    for (size_t i = 0; i < stat_defs_count; i++) {
+        assert_true(stat_defs[i].desc[0] != 0);
+        for (size_t j = 0; j < i; j++)
+            assert_string_not_equal(stat_defs[i].name, stat_defs[j].name);
+    }
+    for (size_t i = 0; i < hw_stat_defs_count; i++) {
+        const hw_stat_def_t *a = &hw_stat_defs[i];
+        assert_true(a->unit[0] && a->desc[0]);
+        assert_true(a->offset + sizeof(uint64_t) <= sizeof(rtl_report_t));
+        for (size_t j = 0; j < i; j++) {
+            const hw_stat_def_t *b = &hw_stat_defs[j];
+            if (!strcmp(a->group, b->group) && !strcmp(a->name, b->name))
+                fail_msg("%s.%s registered twice", a->group, a->name);
+            assert_true(a->offset != b->offset); /* one field, one key */
+        }
+    }
+    /* the memory ports' objects are named as the model names its ports */
+    for (int p = 0; p < MEM_NPORTS; p++) {
+        char grp[64];
+        snprintf(grp, sizeof grp, "memory.ports.%s", mem_port_names[p]);
+        size_t n = 0;
+        for (size_t k = 0; k < hw_stat_defs_count; k++)
+            n += !strcmp(hw_stat_defs[k].group, grp);
+        assert_int_equal(n, sizeof(mem_port_stats_t) / sizeof(uint64_t));
+    }
+}
+
+static char *read_doc(const char *name)
+{
+    const char *dir = getenv("PL_DOCS");
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", dir ? dir : "docs", name);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        fail_msg("cannot open %s (PL_DOCS)", path);
+    char *buf = malloc(1 << 20);
+    assert_non_null(buf);
+    size_t n = fread(buf, 1, (1 << 20) - 1, f);
+    fclose(f);
+    buf[n] = 0;
+    return buf;
+}
+
+/* name as a key in the line [l, e): between backquotes, braces, commas, dots or spaces. */
+static int line_names(const char *l, const char *e, const char *name)
+{
+    size_t n = strlen(name);
+    for (const char *p = l; p + n <= e; p++) {
+        if (strncmp(p, name, n) != 0)
+            continue;
+        char before = p > l ? p[-1] : ' ', after = p + n < e ? p[n] : ' ';
+        if (strchr("`{, .", before) && strchr("`}, ", after))
+            return 1;
+    }
+    return 0;
+}
+
+/* A table row of doc that names GROUP (or its <u> / <p> form) and NAME. */
+static int documented(const char *doc, const char *group, const char *name)
+{
+    char g[96], gu[96];
+    snprintf(g, sizeof g, "`%s.", group);
+    if (!strncmp(group, "units.", 6))
+        snprintf(gu, sizeof gu, "`units.<u>.");
+    else if (!strncmp(group, "memory.ports.", 13))
+        snprintf(gu, sizeof gu, "`memory.ports.<p>.");
+    else
+        snprintf(gu, sizeof gu, "%s", g);
+    for (const char *l = doc; *l;) {
+        const char *e = strchr(l, '\n');
+        if (!e)
+            e = l + strlen(l);
+        if (l[0] == '|') {
+            const char *hit = strstr(l, g), *hitu = strstr(l, gu);
+            if (((hit && hit < e) || (hitu && hitu < e)) && line_names(l, e, name))
+                return 1;
+        }
+        l = *e ? e + 1 : e;
+    }
+    return 0;
+}
+
+static void test_documented(void **state)
+{
+    (void)state;
+    char *doc = read_doc("stats.md");
+    int missing = 0;
+    for (size_t k = 0; k < stat_defs_count; k++)
+        if (!documented(doc, "stats", stat_defs[k].name)) {
+            print_message("# docs/stats.md lacks stats.%s\n", stat_defs[k].name);
+            missing++;
+        }
+    for (size_t k = 0; k < hw_stat_defs_count; k++)
+        if (!documented(doc, hw_stat_defs[k].group, hw_stat_defs[k].name)) {
+            print_message("# docs/stats.md lacks %s.%s\n", hw_stat_defs[k].group, hw_stat_defs[k].name);
+            missing++;
+        }
+    assert_int_equal(missing, 0);
+    /* and the check can fail: a key the page does not have */
+    assert_false(documented(doc, "units.su", "no_such_counter"));
+    free(doc);
+}
+
+static json_object *at(json_object *o, const char *path)
+{
+    char key[64];
+    while (o && *path) {
+        size_t n = strcspn(path, ".");
+        snprintf(key, sizeof key, "%.*s", (int)n, path);
+        json_object *next = NULL;
+        if (!json_object_object_get_ex(o, key, &next))
+            return NULL;
+        o = next;
+        path += n + (path[n] == '.');
+    }
+    return o;
+}
+
+/* A Phong render (so the shader's counters move) written with --stats' writer:
+ * each registered key holds its field's value. */
+static void test_json_carries_every_counter(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    fixture_setup(&fx, "teapot", 64, 48);
+    render_opts_t o;
+    fixture_opts(&o, NULL, 0, NULL, NULL);
+    o.shading = SHADE_PHONG;
+    framebuffer_t fb;
+    engine_stats_t st;
+    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb, &st), PL_OK);
+    const rtl_stats_t *rs = fixture_rtl(&st);
+    assert_true(rs->hw.zb.shade.pixels_shaded > 0);
+
+    char dir[512], path[600];
+    assert_int_equal(fixture_tmpdir("test_stats", dir, sizeof dir), 0);
+    snprintf(path, sizeof path, "%s/s.json", dir);
+    run_info_t ri = {"teapot", "rtl", &fx.cam, 0.5};
+    pl_diag_t d = {0};
+    assert_int_equal(stats_write_json(path, &ri, &st, &d), PL_OK);
+    json_object *root = json_object_from_file(path);
+    assert_non_null(root);
+    size_t nonzero = 0;
+    for (size_t k = 0; k < hw_stat_defs_count; k++) {
+        const hw_stat_def_t *h = &hw_stat_defs[k];
+        json_object *g = at(root, h->group), *v = NULL;
+        if (!g || !json_object_object_get_ex(g, h->name, &v))
+            fail_msg("the JSON lacks %s.%s", h->group, h->name);
+        uint64_t want = hw_stat_value(&rs->hw, h);
+        assert_int_equal((uint64_t)json_object_get_int64(v), want);
+        nonzero += want != 0;
+    }
+    json_object *s = at(root, "stats");
+    for (size_t k = 0; k < stat_defs_count; k++) {
+        json_object *v = NULL;
+        assert_true(json_object_object_get_ex(s, stat_defs[k].name, &v));
+        if (strcmp(stat_defs[k].name, "time_ns") != 0)
+            assert_int_equal((uint64_t)json_object_get_int64(v), stat_value(&st, &stat_defs[k]));
+    }
+    /* the values are the frame's, not zeros: a few spot checks against the report */
+    assert_true(nonzero > 40);
+    assert_int_equal(json_object_get_int64(at(root, "units.su.splits")), (int64_t)rs->hw.su.splits);
+    assert_int_equal(json_object_get_int64(at(root, "units.ps.eol")), 48);
+    json_object_put(root);
+    unlink(path);
+    rmdir(dir);
+    fb_free(&fb);
+    fixture_teardown(&fx);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_keys_once),
+        cmocka_unit_test(test_documented),
+        cmocka_unit_test(test_json_carries_every_counter),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
