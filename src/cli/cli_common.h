@@ -1,7 +1,7 @@
-/* cli_common.h - what `patchline render` and `patchline compare` share: the
- * view options (--size, --eye, --look-at, --up, --fov, --light), the hardware
- * description options (--hw, --hw-set, --tolerance), their messages, and the
- * camera built from them. */
+/* cli_common.h - what the subcommands share: the one option table they draw
+ * from (groups: size, camera, hardware description, shading, frame, quiet,
+ * help), its parsing and messages, the hardware description and the camera
+ * built from the options, the capability check and the warnings after a frame. */
 #ifndef PL_CLI_COMMON_H
 #define PL_CLI_COMMON_H
 
