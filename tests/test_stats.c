@@ -1,6 +1,6 @@
 /* test_stats.c - the statistics registries (src/prof/stats.h): every key once,
  * every key documented in docs/stats.md, and the --stats JSON carrying each
- * registered counter with its field's value. (That every field of the blocks'
+ * registered counter with its field's value, as the VCD's closing comment does. (That every field of the blocks'
  * *_stats_t is registered is checked at compile time in src/prof/stats.c.) */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,6 +16,7 @@
 
 #include "fixture.h"
 #include "stats.h"
+#include "vcd.h"
 
 static void test_keys_once(void **state)
 {
@@ -190,12 +191,54 @@ static void test_json_carries_every_counter(void **state)
     fixture_teardown(&fx);
 }
 
+/* The VCD's closing comment lists every registered counter with the frame's value. */
+static void test_vcd_lists_every_counter(void **state)
+{
+    (void)state;
+    fixture_t fx;
+    fixture_setup(&fx, "teacup", 48, 32);
+    char dir[512], path[600];
+    assert_int_equal(fixture_tmpdir("test_stats", dir, sizeof dir), 0);
+    snprintf(path, sizeof path, "%s/w.vcd", dir);
+    vcd_window_t w = {1, 5, 6}; /* two lines: the list is the frame's, not the window's */
+    vcd_t *v;
+    pl_diag_t d = {0};
+    assert_int_equal(vcd_open(&v, path, &w, &d), PL_OK);
+    framebuffer_t fb;
+    engine_stats_t st;
+    fixture_render(&fx, &engine_rtl, NULL, 0, vcd_observer(v), NULL, &fb, &st);
+    assert_int_equal(vcd_close(v, &d), PL_OK);
+    const rtl_stats_t *rs = fixture_rtl(&st);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    char *text = malloc(1 << 22);
+    assert_non_null(text);
+    size_t n = fread(text, 1, (1 << 22) - 1, f);
+    fclose(f);
+    text[n] = 0;
+    const char *list = strstr(text, "counters at the frame's end");
+    assert_non_null(list);
+    for (size_t k = 0; k < hw_stat_defs_count; k++) {
+        char want[160];
+        snprintf(want, sizeof want, "\n  %s.%s %llu\n", hw_stat_defs[k].group, hw_stat_defs[k].name,
+                 (unsigned long long)hw_stat_value(&rs->hw, &hw_stat_defs[k]));
+        if (!strstr(list, want))
+            fail_msg("the VCD lacks '%s'", want + 3);
+    }
+    free(text);
+    unlink(path);
+    rmdir(dir);
+    fb_free(&fb);
+    fixture_teardown(&fx);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_keys_once),
         cmocka_unit_test(test_documented),
         cmocka_unit_test(test_json_carries_every_counter),
+        cmocka_unit_test(test_vcd_lists_every_counter),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

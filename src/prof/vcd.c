@@ -21,6 +21,7 @@
 #include <time.h>
 
 #include "fileio.h"
+#include "stats.h"
 #include "pl_config.h"
 
 /* Signal table: clk, line, su_stack, active_quads, the units' states, then per
@@ -513,13 +514,21 @@ keep:
 
 static void obs_end(void *ctx, const rtl_pipe_t *p)
 {
-    (void)p;
     vcd_t *v = ctx;
     if (v->phase != 1)
         return;
     v->phase = 2;
     if (!v->dumped)
         out_s(v, "$comment\n  no cycle of the frame is in the window: no value changes\n$end\n");
+    /* the frame's counters, every one the stats registry has (docs/stats.md) */
+    rtl_report_t r;
+    rtl_pipe_report(p, &r);
+    out_fmt(v, "$comment\n  counters at the frame's end, cycle %llu (docs/stats.md):\n",
+            (unsigned long long)r.cycles_total);
+    for (size_t k = 0; k < hw_stat_defs_count; k++)
+        out_fmt(v, "  %s.%s %llu\n", hw_stat_defs[k].group, hw_stat_defs[k].name,
+                (unsigned long long)hw_stat_value(&r, &hw_stat_defs[k]));
+    out_s(v, "$end\n");
     out_flush(v);
 }
 
