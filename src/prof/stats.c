@@ -55,12 +55,11 @@ uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def)
 /* ---- engine rtl's hardware counters, from the blocks' registrations ---- */
 
 #define HW(grp, pre, path, f, u, d) {grp, pre #f, u, d, offsetof(rtl_report_t, path.f)},
-#define UNIT_DEFS(ix, grp)                                                                                         \
-    {grp, "busy", "cycles", "cycles working", offsetof(rtl_report_t, unit[ix].busy)},                              \
-        {grp, "stall_in", "cycles", "cycles waiting for input", offsetof(rtl_report_t, unit[ix].stall_in)},       \
-        {grp, "stall_out", "cycles", "cycles waiting for room downstream",                                        \
-         offsetof(rtl_report_t, unit[ix].stall_out)},                                                              \
-        {grp, "idle", "cycles", "cycles with nothing to do", offsetof(rtl_report_t, unit[ix].idle)},
+#define UPS_X(f, u, d) HW("units.ps", "", unit[U_PS], f, u, d)
+#define USU_X(f, u, d) HW("units.su", "", unit[U_SU], f, u, d)
+#define USG_X(f, u, d) HW("units.sg", "", unit[U_SG], f, u, d)
+#define UZB_X(f, u, d) HW("units.zb", "", unit[U_ZB], f, u, d)
+#define ULO_X(f, u, d) HW("units.lo", "", unit[U_LO], f, u, d)
 #define PS_X(f, u, d) HW("units.ps", "", ps, f, u, d)
 #define SU_X(f, u, d) HW("units.su", "", su, f, u, d)
 #define SG_X(f, u, d) HW("units.sg", "", sg, f, u, d)
@@ -74,11 +73,11 @@ uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def)
 #define MEM1_X(f, u, d) HW("memory.ports.spill", "", mem[MEM_SPILL], f, u, d)
 #define MEM2_X(f, u, d) HW("memory.ports.framebuffer", "", mem[MEM_FB], f, u, d)
 const hw_stat_def_t hw_stat_defs[] = {
-    UNIT_DEFS(U_PS, "units.ps") PS_STATS(PS_X)
-    UNIT_DEFS(U_SU, "units.su") SU_STATS(SU_X)
-    UNIT_DEFS(U_SG, "units.sg") SG_STATS(SG_X)
-    UNIT_DEFS(U_ZB, "units.zb") ZB_STATS(ZB_X) AA_STATS(AA_X) ZB_VIS_STATS(VIS_X)
-    UNIT_DEFS(U_LO, "units.lo") LO_STATS(LO_X)
+    UNIT_STATS(UPS_X) PS_STATS(PS_X)
+    UNIT_STATS(USU_X) SU_STATS(SU_X)
+    UNIT_STATS(USG_X) SG_STATS(SG_X)
+    UNIT_STATS(UZB_X) ZB_STATS(ZB_X) AA_STATS(AA_X) ZB_VIS_STATS(VIS_X)
+    UNIT_STATS(ULO_X) LO_STATS(LO_X)
     ZBS_STATS(ZBS_X)
     MEM_PORT_STATS(MEM0_X) MEM_PORT_STATS(MEM1_X) MEM_PORT_STATS(MEM2_X)
     LINK_STATS(LINK_X)
