@@ -304,24 +304,6 @@ void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st
         for (int u = 0; u < RTL_NUNITS; u++)
             fprintf(f, " %s %.1f%%", rtl_unit_names[u], r->cycles_total ? 100.0 * r->unit[u].busy / r->cycles_total : 0.0);
         fprintf(f, "; memory read %llu B, written %llu B\n", (unsigned long long)rb, (unsigned long long)wb);
-        /* each unit's registered counters that are not 0 (its states are in "busy" above) */
-        for (int u = 0; u < RTL_NUNITS; u++) {
-            char grp[32];
-            snprintf(grp, sizeof grp, "units.%s", rtl_unit_names[u]);
-            int n = 0;
-            for (size_t k = 0; k < hw_stat_defs_count; k++) {
-                const hw_stat_def_t *h = &hw_stat_defs[k];
-                uint64_t val = hw_stat_value(r, h);
-                if (strcmp(h->group, grp) != 0 || !val || (h->offset >= offsetof(rtl_report_t, unit) &&
-                                                           h->offset < offsetof(rtl_report_t, unit) + sizeof r->unit))
-                    continue;
-                if (!n++)
-                    fprintf(f, "  %s:", rtl_unit_names[u]);
-                fprintf(f, "%s %s %llu", n > 1 ? "," : "", h->name, (unsigned long long)val);
-            }
-            if (n)
-                fputc('\n', f);
-        }
         if (c->shade_model != 0)
             fprintf(f, "  shader: %s, %d cycles a pixel (+%llu ZB cycles), %llu pixels shaded, %llu rsqrt lookups "
                        "and Newton steps, %llu log2 + %llu exp2 lookups, tables %llu bits on chip\n",

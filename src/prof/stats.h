@@ -1,9 +1,11 @@
 /* stats.h - the registries of statistics: the engines' (stat_defs: name,
  * description, field of engine_stats_t) and engine rtl's hardware counters
  * (hw_stat_defs: each block's counters as its header registers them next to
- * its *_stats_t, e.g. PS_STATS in rtl_model/ps.h). The text summary and the
- * --stats JSON read them; tests/test_stats.c checks that every field is
- * registered and documented in docs/stats.md. */
+ * its *_stats_t, e.g. PS_STATS in rtl_model/ps.h). The --stats JSON reads
+ * both, the VCD's closing comment hw_stat_defs, the text summary's counter
+ * table stat_defs (its hardware lines are a chosen few, to fit a 24-line
+ * screen); tests/test_stats.c checks that every key is registered once and
+ * documented in docs/stats.md, and in the JSON and the VCD. */
 #ifndef PL_STATS_H
 #define PL_STATS_H
 
