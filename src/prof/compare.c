@@ -262,7 +262,7 @@ int compare_run(const scene_t *scene, const camera_t *cam, const compare_opts_t 
         ro.piece_ctx = &fs;
         proj = &fs;
     }
-    if (ref == &engine_raycast) { /* the ground truth is opaque and has no scan lines */
+    if (!(ref->caps & ENGINE_CAP_VIS)) { /* the ground truth is opaque and has no scan lines */
         ro.visibility = VIS_ZBUFFER;
         ro.alpha = 1.0;
     }
