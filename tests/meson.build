@@ -33,7 +33,7 @@ foreach t : ['scene', 'camera', 'bezier', 'engine_float', 'cli', 'hwcfg',
              'fx', 'su', 'sg', 'zb', 'lo', 'ps', 'rtl', 'rtl_skip', 'rtl_store',
              'vcd', 'trace', 'perline', 'plot', 'synth',
              'raycast', 'compare', 'sweep', 'vertexerr', 'link', 'cull', 'shading', 'zb_shade', 'aa', 'vis',
-             'engine_blinn', 'engine_combined', 'robust', 'stats']
+             'engine_blinn', 'engine_combined', 'robust', 'stats', 'iface']
   exe = executable('test_' + t, 'test_' + t + '.c', link_with : ref_lib, dependencies : [core_dep, cmocka_dep])
   test(t, exe, env : test_env, timeout : 900, depends : [patchline_exe])
 endforeach
