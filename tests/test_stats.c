@@ -22,7 +22,7 @@ static void test_keys_once(void **state)
 {
     (void)state;
     for (size_t i = 0; i < stat_defs_count; i++) {
-        assert_true(stat_defs[i].desc[0] != 0);
+        assert_true(stat_defs[i].desc[0] && stat_defs[i].unit[0]);
         for (size_t j = 0; j < i; j++)
             assert_string_not_equal(stat_defs[i].name, stat_defs[j].name);
     }

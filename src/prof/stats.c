@@ -8,42 +8,46 @@
 #include "fileio.h"
 #include "zb_shade.h"
 
-#define S(field, desc) {#field, desc, offsetof(engine_stats_t, field)}
+#define S(field, unit, desc) {#field, desc, unit, offsetof(engine_stats_t, field)}
 const stat_def_t stat_defs[] = {
-    S(patches, "screen-space patches given to the engine"),
-    S(near_splits, "host splits that resolve near-plane crossings"),
-    S(near_culled, "pieces culled behind the near plane"),
-    S(splits, "de Casteljau splits at t = 1/2"),
-    S(flat_pieces, "pieces accepted as flat (become polygons)"),
-    S(culled_pieces, "pieces dropped off screen or covering no sample line"),
-    S(backface_culled, "pieces dropped as back-facing (back-face culling on)"),
-    S(rebucketed, "pieces sent back to the Y-sorted store"),
-    S(depth_capped, "pieces accepted because the depth cap was reached"),
-    S(max_depth, "deepest subdivision level"),
-    S(polygons, "flat-piece polygons entered in the active list"),
-    S(peak_active, "most active polygons on one scan line"),
-    S(peak_store, "most pieces waiting in the Y-sorted store"),
-    S(span_pixels, "pixel samples inside polygons (depth tests)"),
-    S(pixels_written, "depth tests passed (scanline buffer writes)"),
-    S(covered_pixels, "pixels covered in the final image"),
-    S(time_ns, "engine wall time in nanoseconds"),
-    S(peak_bytes, "peak bytes of the engine's working store"),
-    S(words_per_element, "32-bit words per stored element (paper's figure of merit)"),
-    S(newton_iters, "Newton iterations"),
-    S(newton_failures, "Newton solves that did not converge"),
-    S(fallbacks, "solves finished by the fallback method"),
-    S(edges, "edges created"),
-    S(silhouette_defaults, "silhouette generator defaults handled"),
-    S(aa_samples, "anti-aliasing samples per pixel (N x N; 0: off)"),
-    S(vis_spans, "spans buffered for x-before-z / z-before-x"),
-    S(vis_sort_compares, "span sort compares (left end; per-segment depth)"),
-    S(vis_isect_tests, "span intersection tests"),
-    S(vis_depth_compares, "x-before-z depth compares"),
-    S(vis_segments, "z-before-x segments painted"),
-    S(vis_overdraw, "pixels painted over later on the line"),
+    S(patches, "patches", "screen-space patches given to the engine"),
+    S(near_splits, "splits", "host splits that resolve near-plane crossings"),
+    S(near_culled, "pieces", "pieces culled behind the near plane"),
+    S(splits, "splits", "de Casteljau splits at t = 1/2"),
+    S(flat_pieces, "pieces", "pieces accepted as flat (become polygons)"),
+    S(culled_pieces, "pieces", "pieces dropped off screen or covering no sample line"),
+    S(backface_culled, "pieces", "pieces dropped as back-facing (back-face culling on)"),
+    S(rebucketed, "pieces", "pieces sent back to the Y-sorted store"),
+    S(depth_capped, "pieces", "pieces accepted because the depth cap was reached"),
+    S(max_depth, "levels", "deepest subdivision level"),
+    S(polygons, "polygons", "flat-piece polygons entered in the active list"),
+    S(peak_active, "polygons", "most active polygons on one scan line"),
+    S(peak_store, "pieces", "most pieces waiting in the Y-sorted store"),
+    S(span_pixels, "samples", "pixel samples inside polygons (depth tests)"),
+    S(pixels_written, "samples", "depth tests passed (scanline buffer writes)"),
+    S(covered_pixels, "pixels", "pixels covered in the final image"),
+    S(time_ns, "ns", "engine wall time in nanoseconds"),
+    S(peak_bytes, "bytes", "peak bytes of the engine's working store"),
+    S(words_per_element, "words", "32-bit words per stored element (paper's figure of merit)"),
+    S(newton_iters, "iterations", "Newton iterations"),
+    S(newton_failures, "solves", "Newton solves that did not converge"),
+    S(fallbacks, "solves", "solves finished by the fallback method"),
+    S(edges, "edges", "edges created"),
+    S(silhouette_defaults, "count", "silhouette generator defaults handled"),
+    S(aa_samples, "samples", "anti-aliasing samples per pixel (N x N; 0: off)"),
+    S(vis_spans, "spans", "spans buffered for x-before-z / z-before-x"),
+    S(vis_sort_compares, "compares", "span sort compares (left end; per-segment depth)"),
+    S(vis_isect_tests, "tests", "span intersection tests"),
+    S(vis_depth_compares, "compares", "x-before-z depth compares"),
+    S(vis_segments, "segments", "z-before-x segments painted"),
+    S(vis_overdraw, "pixels", "pixels painted over later on the line"),
 };
 #undef S
 const size_t stat_defs_count = sizeof stat_defs / sizeof stat_defs[0];
+/* every counter of engine_stats_t registered: its uint64_t fields and the ext pointer */
+_Static_assert(sizeof(engine_stats_t) ==
+                   sizeof stat_defs / sizeof stat_defs[0] * sizeof(uint64_t) + sizeof(engine_ext_t *),
+               "stat_defs: every field of engine_stats_t");
 
 uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def)
 {

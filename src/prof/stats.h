@@ -16,6 +16,7 @@
 typedef struct stat_def {
     const char *name;
     const char *desc;
+    const char *unit;
     size_t offset; /* of a uint64_t in engine_stats_t */
 } stat_def_t;
 
