@@ -50,15 +50,15 @@ static void test_caps_one_message(void **state)
 static void test_extensions_tagged(void **state)
 {
     (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teacup", 40, 30);
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.sg_max_active = 2; /* too few: rtl fails, so the options reached it */
-    render_opts_t o;
-    render_opts_default(&o);
     rtl_opts_t x;
     rtl_opts_init(&x, &hw);
+    fixture_t fx;
+    fixture_setup(&fx, "teacup", 40, 30);
+    render_opts_t o;
+    render_opts_default(&o);
     o.ext = &x.ext;
     framebuffer_t fb;
     engine_stats_t st;
