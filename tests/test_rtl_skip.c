@@ -1,5 +1,5 @@
 /* test_rtl_skip.c - idle-stretch skipping (rtl_pipe_step with skip on, the
- * default) against one rtl_pipe_tick per cycle (rtl_tick_each_cycle): the tea set
+ * default) against one rtl_pipe_tick per cycle (rtl_opts_t.tick_each_cycle): the tea set
  * rendered at several configurations (anti-aliasing among them) must give the
  * same rtl_report_t, byte for byte, and the same framebuffer (colour,
  * coverage, depth); also in the visibility modes x-before-z and z-before-x,

@@ -5,7 +5,7 @@
  * framebuffer and every counter.
  *
  * The clock advances with rtl_pipe_step, which skips quiet stretches (every
- * block only counting) at once; render_opts_t.rtl_tick_each_cycle makes it
+ * block only counting) at once; rtl_opts_t.tick_each_cycle (engine_rtl.h) makes it
  * tick one cycle at a time instead, for checking that both give the same
  * frame and counts (tests/test_rtl_skip.c).
  *
