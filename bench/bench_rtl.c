@@ -27,7 +27,7 @@ static int run(const char *name, int size, int reps)
         if (bench_render(&f, &engine_rtl, &o, &st))
             return 1;
         t_rtl[r] = st.time_ns;
-        cycles = st.hw.cycles_total;
+        cycles = rtl_stats_of(&st)->hw.cycles_total;
         if (bench_render(&f, &engine_float, &o, &st))
             return 1;
         t_flt[r] = st.time_ns;

@@ -56,7 +56,7 @@ static int speed_row(FILE *csv, const char *name, int size, int reps, double *ra
         if (bench_render(&f, &engine_rtl, &o, &st))
             return -1;
         tr[r] = (double)st.time_ns * 1e-9;
-        cycles = st.hw.cycles_total;
+        cycles = rtl_stats_of(&st)->hw.cycles_total;
         if (bench_render(&f, &engine_float, &o, &st))
             return -1;
         tf[r] = (double)st.time_ns * 1e-9;

@@ -1,6 +1,8 @@
 /* bench_util.c - the benchmarks' shared set-up and statistics (bench_util.h). */
 #include "bench_util.h"
 
+#include "engine_rtl.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -38,9 +40,15 @@ void bench_frame_close(bench_frame_t *f)
     scene_free(&f->s);
 }
 
+/* Engine rtl's counters of the latest bench_render with engine rtl (the
+ * benchmarks run one render at a time). */
+static rtl_stats_t bench__rs;
+
 int bench_render(bench_frame_t *f, const engine_t *eng, const render_opts_t *o, engine_stats_t *st)
 {
     memset(st, 0, sizeof *st);
+    if (eng == &engine_rtl)
+        rtl_stats_attach(st, &bench__rs);
     return eng->render(&f->ss, &f->cam, o, &f->fb, st, NULL);
 }
 

@@ -8,6 +8,7 @@
 
 #include "camera.h"
 #include "engine.h"
+#include "engine_rtl.h"
 #include "scene.h"
 
 typedef struct {
@@ -25,7 +26,9 @@ int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w
 void bench_frame_close(bench_frame_t *f);
 
 /* One render of f with eng and options o into f->fb, st zeroed first (its
- * time_ns is the engine's time). The engine's status (0: PL_OK). */
+ * time_ns is the engine's time) with engine rtl's counters attached
+ * (rtl_stats_of(st), valid until the next bench_render with engine rtl). The engine's status
+ * (0: PL_OK). */
 int bench_render(bench_frame_t *f, const engine_t *eng, const render_opts_t *o, engine_stats_t *st);
 
 /* Sorts v[0..n) and returns its upper median, v[n / 2]. */

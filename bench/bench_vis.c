@@ -38,9 +38,10 @@ static int run(int size, int reps)
             tr[r] = st.time_ns;
             tf[r] = sf.time_ns;
         }
-        const zb_vis_stats_t *z = &st.hw.zb.vis;
+        const rtl_stats_t *rs = rtl_stats_of(&st);
+        const zb_vis_stats_t *z = &rs->hw.zb.vis;
         printf("%-17s %9llu %8llu %8llu %8llu %8llu %8llu %8llu %8llu %9.1f %9.1f\n", modes[m].name,
-               (unsigned long long)st.hw.cycles_total, (unsigned long long)st.hw.unit[U_ZB].busy,
+               (unsigned long long)rs->hw.cycles_total, (unsigned long long)rs->hw.unit[U_ZB].busy,
                (unsigned long long)z->resolve_cycles, (unsigned long long)st.pixels_written,
                (unsigned long long)st.vis_sort_compares, (unsigned long long)z->isect_tests,
                (unsigned long long)(modes[m].vis == VIS_ZBUFFER ? st.span_pixels : z->depth_compares),

@@ -8,7 +8,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "engine.h" /* rtl_observer_t */
+#include "engine_rtl.h" /* rtl_observer_t */
 #include "pipeline.h"
 
 typedef struct su_capture {

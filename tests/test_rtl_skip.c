@@ -1,5 +1,5 @@
 /* test_rtl_skip.c - idle-stretch skipping (rtl_pipe_step with skip on, the
- * default) against one rtl_pipe_tick per cycle (rtl_tick_each_cycle): the tea set
+ * default) against one rtl_pipe_tick per cycle (rtl_opts_t.tick_each_cycle): the tea set
  * rendered at several configurations (anti-aliasing among them) must give the
  * same rtl_report_t, byte for byte, and the same framebuffer (colour,
  * coverage, depth); also in the visibility modes x-before-z and z-before-x,
@@ -112,13 +112,13 @@ static void check_scene(const char *scene, int w, int h)
         engine_stats_t sa, sb;
         int ra = render(&fx, &hw, 1, configs[k].vis, configs[k].alpha, &fa, &sa);
         int rb = render(&fx, &hw, 0, configs[k].vis, configs[k].alpha, &fb, &sb);
-        printf("# %s %dx%d %s: %llu cycles\n", scene, w, h, configs[k].name, (unsigned long long)sa.hw.cycles_total);
+        printf("# %s %dx%d %s: %llu cycles\n", scene, w, h, configs[k].name, (unsigned long long)fixture_rtl(&sa)->hw.cycles_total);
         assert_int_equal(ra, PL_OK);
         assert_int_equal(rb, PL_OK);
-        assert_int_equal(sa.hw.cycles_total, sb.hw.cycles_total);
+        assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
         if (configs[k].vis != VIS_ZBUFFER) /* the mode is on: lines were resolved */
-            assert_true(sa.hw.zb.vis.resolve_cycles > 0 && sa.hw.zb.vis.spans_buffered > 0);
-        assert_memory_equal(&sa.hw, &sb.hw, sizeof sa.hw);
+            assert_true(fixture_rtl(&sa)->hw.zb.vis.resolve_cycles > 0 && fixture_rtl(&sa)->hw.zb.vis.spans_buffered > 0);
+        assert_memory_equal(&fixture_rtl(&sa)->hw, &fixture_rtl(&sb)->hw, sizeof fixture_rtl(&sa)->hw);
         assert_memory_equal(fa.rgb, fb.rgb, npx * 3);
         assert_memory_equal(fa.mask, fb.mask, npx);
         assert_memory_equal(fa.depth, fb.depth, npx * sizeof *fa.depth);
@@ -186,9 +186,9 @@ static void test_shade_variants(void **state)
                 assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb[skip], &st[skip]), PL_OK);
             }
             printf("# teapot 160x120 %s config %zu: %llu cycles, %llu pixels shaded\n", shade_model_name(models[m]), k,
-                   (unsigned long long)st[1].hw.cycles_total, (unsigned long long)st[1].hw.zb.shade.pixels_shaded);
-            assert_true(st[1].hw.zb.shade.pixels_shaded > 0);
-            assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+                   (unsigned long long)fixture_rtl(&st[1])->hw.cycles_total, (unsigned long long)fixture_rtl(&st[1])->hw.zb.shade.pixels_shaded);
+            assert_true(fixture_rtl(&st[1])->hw.zb.shade.pixels_shaded > 0);
+            assert_memory_equal(&fixture_rtl(&st[0])->hw, &fixture_rtl(&st[1])->hw, sizeof fixture_rtl(&st[0])->hw);
             assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
             assert_memory_equal(fb[0].mask, fb[1].mask, npx);
             fb_free(&fb[0]);
@@ -238,7 +238,7 @@ static int draw_config(rtl_config_t *hw, shade_model_t *sm)
 /* The two frames (framebuffer and report) are one, byte for byte; frees them. */
 static void check_same_frames(const engine_stats_t st[2], framebuffer_t fb[2], size_t npx)
 {
-    assert_memory_equal(&st[0].hw, &st[1].hw, sizeof st[0].hw);
+    assert_memory_equal(&fixture_rtl(&st[0])->hw, &fixture_rtl(&st[1])->hw, sizeof fixture_rtl(&st[0])->hw);
     assert_memory_equal(fb[0].rgb, fb[1].rgb, npx * 3);
     assert_memory_equal(fb[0].mask, fb[1].mask, npx);
     assert_memory_equal(fb[0].depth, fb[1].depth, npx * sizeof *fb[0].depth);
@@ -271,7 +271,7 @@ static void test_random_configs(void **state)
                k, scene, w, h, hw.su_adders, hw.su_stack_depth, hw.su_shade_cycles, hw.ps_buffer, hw.mem_latency,
                hw.mem_burst, hw.mem_bus_bytes, hw.fifo_ps_su, hw.fifo_su_ps, hw.fifo_su_sg, hw.fifo_sg_zb,
                hw.sg_setup_cycles, hw.zb_setup_cycles, hw.zb_pixels_per_clock, (int)hw.su_rounding,
-               hw.zb_aa_samples, shade_model_name(sm), (unsigned long long)st[1].hw.cycles_total);
+               hw.zb_aa_samples, shade_model_name(sm), (unsigned long long)fixture_rtl(&st[1])->hw.cycles_total);
         assert_true(st[1].covered_pixels > 0);
         check_same_frames(st, fb, (size_t)w * (size_t)h);
         fixture_teardown(&fx);
@@ -439,7 +439,7 @@ static void test_lockstep_refuses_su_ops(void **state)
     framebuffer_t fb2;
     engine_stats_t st;
     assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb2, &st), PL_ERR_USAGE);
-    assert_int_equal(st.has_hw, 0);
+    assert_null(fixture_rtl(&st));
     fb_free(&fb2);
     fixture_teardown(&fx);
 }
@@ -540,7 +540,7 @@ static void test_lockstep_random(void **state)
             o.alpha = alpha;
             rc[m] = fixture_render_opts(&fx, &engine_rtl, &o, &fb[m], &st[m]);
         }
-        printf("#   status %d, %llu cycles\n", rc[1], (unsigned long long)st[1].hw.cycles_total);
+        printf("#   status %d, %llu cycles\n", rc[1], (unsigned long long)fixture_rtl(&st[1])->hw.cycles_total);
         assert_int_equal(rc[0], rc[1]); /* a lockstep difference would be an error of its own */
         if (rc[1] == PL_OK)
             assert_true(st[1].covered_pixels > 0);

@@ -14,6 +14,7 @@
 #include "cli.h"
 #include "cli_common.h"
 #include "engine.h"
+#include "engine_rtl.h"
 #include "hwcfg.h"
 #include "parse_opt.h"
 #include "scene.h"
@@ -145,12 +146,18 @@ int pls_stream_frame(plt_t *t, const pls_frame_t *f, const screen_scene_t *ss, c
     o.d = d;
     rtl_observer_t obs = {sobs_begin, sobs_step, NULL, &o};
     render_opts_t r = *ro;
+    rtl_opts_t x;
+    if (rtl_opts_of(ro))
+        x = *rtl_opts_of(ro);
+    else
+        rtl_opts_init(&x, NULL);
+    r.ext = &x.ext;
     int slot = 0;
-    while (slot < RENDER_MAX_OBSERVERS && r.observers[slot])
+    while (slot < RENDER_MAX_OBSERVERS && x.observers[slot])
         slot++;
     if (slot == RENDER_MAX_OBSERVERS)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "stream: no free observer slot");
-    r.observers[slot] = &obs;
+    x.observers[slot] = &obs;
 
     int rc = pls_enc_begin(&o.enc, f, &o.buf);
     if (rc) {
@@ -234,16 +241,11 @@ static void stream_help(FILE *f)
           "      --orbit DEG         turn the eye DEG degrees per frame about the look-at point,\n"
           "                          around the up axis (default 0)\n"
           "      --format F          rgb565 (default) or rgb888\n"
-          "      --compress C        none (default) or rld565 (needs rgb565)\n"
-          "      --size WxH          frame size (default 320x240); must fit the board's display\n"
-          "      --eye X,Y,Z  --look-at X,Y,Z  --up X,Y,Z  --fov DEG  --light X,Y,Z\n"
-          "                          the view, as for patchline render\n"
-          "      --tolerance PX      flatness tolerance in pixels, [1/64, 64] (su.flatness_px)\n"
-          CLI_PROJ_HELP
-          "      --hw FILE.ini       hardware description for engine rtl\n"
-          "      --hw-set KEY=VALUE  set one hardware key, after --hw (repeatable)\n"
-          "  -q, --quiet             print nothing but errors\n"
-          "  -h, --help              this help\n"
+          "      --compress C        none (default) or rld565 (needs rgb565)\n",
+          f);
+    cli_groups_help(f, CLI_G_VIEW | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP);
+    fputs("\n"
+          "--size is the frame size here (default 320x240); it must fit the board's display.\n"
           "\n"
           "Prints a line per frame (bytes sent, the board's CRC) and a summary: frames per\n"
           "second, bytes per frame against the raw frame (W*H*bytes per pixel) and the\n"
@@ -311,13 +313,13 @@ static const char *fmt_name(uint8_t f) { return f == PLP_FMT_RGB565 ? "RGB565" :
 
 int cmd_stream(int argc, char **argv)
 {
-    static const struct option longopts[] = {
+    static const struct option own[] = {
         {"device", required_argument, NULL, 'd'},      {"frames", required_argument, NULL, OPT_FRAMES},
         {"orbit", required_argument, NULL, OPT_ORBIT}, {"format", required_argument, NULL, OPT_FORMAT},
-        {"compress", required_argument, NULL, OPT_COMPRESS}, {"quiet", no_argument, NULL, 'q'},
-        {"help", no_argument, NULL, 'h'},              CLI_VIEW_HW_LONGOPTS,
-        {NULL, 0, NULL, 0},
+        {"compress", required_argument, NULL, OPT_COMPRESS}, {NULL, 0, NULL, 0},
     };
+    struct option longopts[CLI_MAX_LONGOPTS];
+    cli_longopts(CLI_G_VIEW | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP, own, longopts, CLI_MAX_LONGOPTS);
     const char *device = NULL;
     cli_view_opts_t vo;
     cli_hw_opts_t ho;
@@ -361,7 +363,7 @@ int cmd_stream(int argc, char **argv)
                 return usage_error("--compress takes none or rld565, not", optarg);
             break;
         default:
-            if ((rc = cli_view_hw_option("stream", c, argv, &vo, &ho)))
+            if ((rc = cli_group_option("stream", c, argv, &vo, &ho, NULL)))
                 return rc;
         }
     }
@@ -378,7 +380,7 @@ int cmd_stream(int argc, char **argv)
     if (comp == PLP_COMP_RLD565 && format != PLP_FMT_RGB565)
         return usage_error("--compress rld565 needs --format rgb565", "");
     rtl_config_t hw;
-    if ((rc = cli_hw_build(&ho, &hw)))
+    if ((rc = cli_hw_build(&ho, NULL, &hw)))
         return rc;
     int w = vo.w, h = vo.h;
     const char *scene_arg = argv[optind];
@@ -433,8 +435,10 @@ int cmd_stream(int argc, char **argv)
     render_opts_t ro;
     render_opts_default(&ro);
     ro.flat_tol = hw.su_flatness_px;
-    ro.hw = &hw;
-    ro.projection = hw.su_projection; /* --projection sets both engines, as --tolerance does */
+    rtl_opts_t rx;
+    rtl_opts_init(&rx, &hw);
+    ro.ext = &rx.ext;
+    ro.projection = (render_proj_t)hw.su_projection; /* --projection sets both engines, as --tolerance does */
 
     pls_frame_t f = {0, (uint16_t)w, (uint16_t)h, format, comp, 0};
     uint64_t bytes_sum = 0;

@@ -8,7 +8,7 @@
  * them) and the framebuffer.
  *
  * The clock mode is sim.skip (top.h): quiet stretches at once (the default),
- * every clock (0; render_opts_t.rtl_tick_each_cycle asks for it too), or
+ * every clock (0; rtl_opts_t.tick_each_cycle, engine_rtl.h, asks for it too), or
  * lockstep, both compared after every step (tests/test_rtl_skip.c).
  *
  * Memory: each screen-space piece is quantised straight into its patch-memory
@@ -23,7 +23,7 @@
 #include <time.h>
 
 #include "bezier.h"
-#include "engine.h"
+#include "engine_rtl.h"
 #include "top.h"
 #include "rtl_shade.h"
 #include "sstream.h"
@@ -42,7 +42,8 @@ typedef struct host {
     int narrow;
     int32_t base;      /* cfg.ps_buffer: the on-chip slots come first */
     int32_t n, cap;    /* host patches stored; slots allocated */
-    engine_stats_t *st;
+    rtl_stats_t *rs;        /* engine rtl's counters (the caller's, or rtl_render's own) */
+    const rtl_opts_t *x;    /* engine rtl's options (engine_rtl.h) */
     int aa;            /* anti-aliasing: zb.aa_samples N; patches are scaled by N (rtl_model/aa.h) */
 } host_t;
 
@@ -115,7 +116,7 @@ static int quantise(host_t *h, const spatch_t *p)
     rtl_piece_t qq, *q = &qq;
     memset(q, 0, sizeof *q);
     const rtl_config_t *c = &h->cfg;
-    uint64_t *ov = h->st->fmt_overflow;
+    uint64_t *ov = h->rs->fmt_overflow;
     int exact = c->su_projection == RTL_PROJ_EXACT;
     /* exact: the homogeneous points scaled so that the largest H is 1 (any
      * positive scale leaves the image unchanged); n' at the same scale. */
@@ -210,7 +211,7 @@ static int guard(host_t *h, const spatch_t *p, int depth)
     if (fits_xy(h, p))
         return quantise(h, p);
     if (depth >= GUARD_MAX_DEPTH) {
-        h->st->guard_dropped++;
+        h->rs->guard_dropped++;
         return PL_OK;
     }
     spatch_t lo, hi;
@@ -221,7 +222,7 @@ static int guard(host_t *h, const spatch_t *p, int depth)
     }
     int dir = du >= dv ? 0 : 1;
     spatch_split(p, dir, h->cfg.su_projection == RTL_PROJ_EXACT, &lo, &hi);
-    h->st->guard_splits++;
+    h->rs->guard_splits++;
     int rc = guard(h, &lo, depth + 1);
     return rc ? rc : guard(h, &hi, depth + 1);
 }
@@ -261,8 +262,8 @@ static uint8_t to8c(double v) { return v <= 0.0 ? 0 : v >= 1.0 ? 255 : (uint8_t)
  * checked before anything is allocated. */
 static int configure(host_t *h, const render_opts_t *o, const framebuffer_t *fb, pl_diag_t *d)
 {
-    if (o->hw)
-        h->cfg = *o->hw;
+    if (h->x->hw)
+        h->cfg = *h->x->hw;
     else
         rtl_config_default(&h->cfg);
     rtl_config_t *c = &h->cfg;
@@ -275,7 +276,7 @@ static int configure(host_t *h, const render_opts_t *o, const framebuffer_t *fb,
     c->colour[0] = to8c(o->colour.x);
     c->colour[1] = to8c(o->colour.y);
     c->colour[2] = to8c(o->colour.z);
-    if (o->rtl_tick_each_cycle && c->sim_skip == RTL_SKIP_ON) /* the API's switch for sim.skip = 0 */
+    if (h->x->tick_each_cycle && c->sim_skip == RTL_SKIP_ON) /* the API's switch for sim.skip = 0 */
         c->sim_skip = RTL_SKIP_OFF;
     if (c->sim_skip == RTL_SKIP_LOCKSTEP && c->sim_su)
         return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
@@ -332,8 +333,8 @@ static int configure(host_t *h, const render_opts_t *o, const framebuffer_t *fb,
 /* Quantises the scene into the patch memory's slots: on-chip slots first,
  * then the host's patches, then ps.memory_slots more for returned pieces
  * (rtl_patch_slots records, exactly). */
-static int quantise_scene(host_t *h, const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
-                          engine_stats_t *st, pl_diag_t *d)
+static int quantise_scene(host_t *h, const screen_scene_t *ss, const camera_t *cam, engine_stats_t *st,
+                          pl_diag_t *d)
 {
     /* Normalised world frame: centred on the look-at point, scaled by a power
      * of two so that the scene and the eye fit half the w format's range. */
@@ -348,7 +349,7 @@ static int quantise_scene(host_t *h, const screen_scene_t *ss, const camera_t *c
     h->wscale = ldexp(1.0, -e);
 
     h->base = h->cfg.ps_buffer;
-    h->narrow = !o->rtl_wide_slots;
+    h->narrow = !h->x->wide_slots;
     int64_t extra = h->cfg.ps_memory_slots;
     size_t est = sstream_is_lazy(ss) ? ss->src->count : ss->count;
     if (est > (size_t)INT32_MAX - (size_t)h->base - (size_t)extra)
@@ -376,8 +377,7 @@ static int quantise_scene(host_t *h, const screen_scene_t *ss, const camera_t *c
 }
 
 /* The frame constants SU and ZB's shader load. */
-static void frame_consts(const host_t *h, const camera_t *cam, const render_opts_t *o, rtl_frame_t *f,
-                         engine_stats_t *st)
+static void frame_consts(const host_t *h, const camera_t *cam, const render_opts_t *o, rtl_frame_t *f)
 {
     const rtl_config_t *c = &h->cfg;
     su_consts_t *k = &f->su;
@@ -385,10 +385,10 @@ static void frame_consts(const host_t *h, const camera_t *cam, const render_opts
     k->light[1] = (fx_t)lrint(cam->light_dir.y * 32768.0);
     k->light[2] = (fx_t)lrint(cam->light_dir.z * 32768.0);
     vec3 eye = v3_scale(v3_sub(cam->v.eye, h->worigin), h->wscale);
-    k->eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k->eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k->eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &st->fmt_overflow[2]);
-    k->refl = fx_from_double(o->reflectance, &c->a, c->overflow, &st->fmt_overflow[3]);
+    k->eye[0] = fx_from_double(eye.x, &c->w, c->overflow, &h->rs->fmt_overflow[2]);
+    k->eye[1] = fx_from_double(eye.y, &c->w, c->overflow, &h->rs->fmt_overflow[2]);
+    k->eye[2] = fx_from_double(eye.z, &c->w, c->overflow, &h->rs->fmt_overflow[2]);
+    k->refl = fx_from_double(o->reflectance, &c->a, c->overflow, &h->rs->fmt_overflow[3]);
     rtl_shade_consts(cam, o, &f->zbs);
 }
 
@@ -420,7 +420,7 @@ static int on_step(void *ctx, rtl_pipe_t *p, uint64_t adv)
 }
 
 /* Clocks the loaded pipeline to the end of the frame, with the observers. */
-static int run(rtl_pipe_t *pipe, const render_opts_t *o, pl_diag_t *d)
+static int run(rtl_pipe_t *pipe, const render_opts_t *o, const rtl_opts_t *x, pl_diag_t *d)
 {
     const rtl_config_t *c = &pipe->cfg;
     run_ctx_t r;
@@ -432,11 +432,11 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, pl_diag_t *d)
         pipe->su.tap_cap = RTL_TAP_CAP;
     }
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->begin)
-            o->observers[q]->begin(o->observers[q]->ctx, pipe);
+        if (x->observers[q] && x->observers[q]->begin)
+            x->observers[q]->begin(x->observers[q]->ctx, pipe);
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->step)
-            r.steps[r.nsteps++] = o->observers[q];
+        if (x->observers[q] && x->observers[q]->step)
+            r.steps[r.nsteps++] = x->observers[q];
     char why[256] = "";
     rtl_run_t rr = rtl_pipe_run(pipe, on_step, &r, why, sizeof why);
     pipe->su.tap = NULL; /* the buffer goes with this frame */
@@ -452,8 +452,8 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, pl_diag_t *d)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "rtl: sim.skip = lockstep: skipping and ticking differ: %s",
                            why);
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
-        if (o->observers[q] && o->observers[q]->end)
-            o->observers[q]->end(o->observers[q]->ctx, pipe);
+        if (x->observers[q] && x->observers[q]->end)
+            x->observers[q]->end(x->observers[q]->ctx, pipe);
     return PL_OK;
 }
 
@@ -462,9 +462,10 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, pl_diag_t *d)
 static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d)
 {
     const rtl_config_t *c = &h->cfg;
-    rtl_pipe_report(pipe, &st->hw);
-    st->has_hw = 1;
-    st->hw_cfg = *c;
+    rtl_stats_t *rs = h->rs;
+    rtl_pipe_report(pipe, &rs->hw);
+    rs->ext.filled = 1;
+    rs->hw_cfg = *c;
     size_t npx = (size_t)c->width * (size_t)c->height;
     /* depth * 2^-frac: a power-of-two scale is exact (as ldexp) for these
      * 32-bit depths, whatever the format. */
@@ -478,23 +479,23 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
     if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
         for (size_t q = 0; q < npx; q++)
             fb->cov[q] = tap_cnt ? (float)tap_cnt[q] / (float)(h->aa * h->aa) : (float)(fb->mask[q] != 0);
-    st->splits = st->hw.su.splits;
-    st->flat_pieces = st->hw.su.flat;
-    st->culled_pieces = st->hw.su.culled + st->hw.ps.dropped;
-    st->backface_culled = st->hw.su.backface_culled;
-    st->rebucketed = st->hw.su.returned;
-    st->depth_capped = st->hw.su.depth_limit_hits;
-    st->max_depth = st->hw.su.max_level;
-    st->polygons = st->hw.sg.quads_in - st->hw.sg.overflow;
-    st->peak_active = st->hw.sg.max_active;
-    st->peak_store = st->hw.ps.max_bucket;
+    st->splits = rs->hw.su.splits;
+    st->flat_pieces = rs->hw.su.flat;
+    st->culled_pieces = rs->hw.su.culled + rs->hw.ps.dropped;
+    st->backface_culled = rs->hw.su.backface_culled;
+    st->rebucketed = rs->hw.su.returned;
+    st->depth_capped = rs->hw.su.depth_limit_hits;
+    st->max_depth = rs->hw.su.max_level;
+    st->polygons = rs->hw.sg.quads_in - rs->hw.sg.overflow;
+    st->peak_active = rs->hw.sg.max_active;
+    st->peak_store = rs->hw.ps.max_bucket;
     /* a piece record in patch memory (rtl_piece_bytes: control points in the formats, link) */
     st->words_per_element = (rtl_piece_bytes(c) + 3u) / 4u;
     st->aa_samples = h->aa > 1 ? (uint64_t)h->aa * (uint64_t)h->aa : 0; /* span_pixels etc. count samples */
-    st->span_pixels = st->hw.zb.pixels_tested;
-    st->pixels_written = st->hw.zb.pixels_written;
+    st->span_pixels = rs->hw.zb.pixels_tested;
+    st->pixels_written = rs->hw.zb.pixels_written;
     if (c->zb_visibility != ZB_VIS_ZBUFFER) { /* zb_vis.h: painted, not depth-tested */
-        const zb_vis_stats_t *v = &st->hw.zb.vis;
+        const zb_vis_stats_t *v = &rs->hw.zb.vis;
         st->pixels_written = v->painted;
         st->vis_spans = v->spans_buffered;
         st->vis_sort_compares = v->sort_compares + v->seg_compares;
@@ -504,19 +505,19 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
         st->vis_overdraw = v->overdraw;
     }
     st->covered_pixels = fb_covered(fb);
-    if (st->hw.sg.overflow)
+    if (rs->hw.sg.overflow)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: the span generator's table overflowed at scan line %llu of %d (sg.max_active = "
                            "%d); the frame stops at the first quad dropped: raise sg.max_active or --tolerance "
                            "(su.flatness_px = %g)",
                            (unsigned long long)pipe->lo.st.lines, c->height, c->sg_max_active, c->su_flatness_px);
-    if (st->hw.zb.vis.span_overflow)
+    if (rs->hw.zb.vis.span_overflow)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: ZB's span buffer overflowed: %llu spans dropped (zb.span_buffer = %d, most on a "
                            "line %llu); raise zb.span_buffer",
-                           (unsigned long long)st->hw.zb.vis.span_overflow, c->zb_span_buffer,
-                           (unsigned long long)st->hw.zb.vis.max_spans);
-    if (st->hw.ps.slots_full)
+                           (unsigned long long)rs->hw.zb.vis.span_overflow, c->zb_span_buffer,
+                           (unsigned long long)rs->hw.zb.vis.max_spans);
+    if (rs->hw.ps.slots_full)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0,
                            "rtl: patch memory full at scan line %llu of %d: the frame stops at the first subpatch "
                            "lost: raise ps.memory_slots (%d) or --tolerance (su.flatness_px = %g), or lower --size",
@@ -528,10 +529,16 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
 static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                       engine_stats_t *st, pl_diag_t *d)
 {
+    static const rtl_opts_t no_opts = {{&engine_rtl, 0}, NULL, 0, 0, {NULL}};
+    const rtl_opts_t *x = rtl_opts_of(o) ? rtl_opts_of(o) : &no_opts;
+    rtl_stats_t own, *rs = st->ext && st->ext->engine == &engine_rtl ? (rtl_stats_t *)st->ext : &own;
+    memset(rs, 0, sizeof *rs); /* filled when the frame is done */
+    rs->ext.engine = &engine_rtl;
     host_t h;
     memset(&h, 0, sizeof h);
     h.cam = cam;
-    h.st = st;
+    h.rs = rs;
+    h.x = x;
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int rc = configure(&h, o, fb, d);
@@ -540,7 +547,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     rtl_pipe_t *pipe = NULL;
     su_hdl_t *hdl = NULL; /* sim.su = verilator: the RTL SU in place of su.c */
     int depth_raw = 0;    /* fb->depth holds LO's raw depth words, not yet floats */
-    if ((rc = quantise_scene(&h, ss, cam, o, st, d)))
+    if ((rc = quantise_scene(&h, ss, cam, st, d)))
         goto done;
 
     /* Load: the patch memory, LO's framebuffer and taps, the frame constants.
@@ -555,7 +562,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     f.fb_rgb = fb->rgb;
     f.tap_depth = (uint32_t *)(void *)fb->depth;
     f.tap_cov = fb->mask;
-    frame_consts(&h, cam, o, &f, st);
+    frame_consts(&h, cam, o, &f);
     /* LO writes every row of fb->rgb, fb->mask (the coverage tap) and fb->depth
      * once: nothing to clear first (on a failure, done: clears them) */
     depth_raw = 1;
@@ -579,7 +586,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
         pipe->su_ops = &su_hdl_ops;
         pipe->su_ctx = hdl;
     }
-    if ((rc = run(pipe, o, d)))
+    if ((rc = run(pipe, o, h.x, d)))
         goto done;
     rc = map_out(&h, pipe, fb, st, d);
     depth_raw = 0;
@@ -602,5 +609,46 @@ done:
 const engine_t engine_rtl = {
     .name = "rtl",
     .summary = "cycle-counted, bit-accurate fixed-point pipeline (rtl_model/)",
+    .caps = ENGINE_CAP_AA | ENGINE_CAP_CULL | ENGINE_CAP_VIS | ENGINE_CAP_OBSERVE | ENGINE_CAP_HW | ENGINE_CAP_STREAM |
+            ENGINE_CAP_PROJECTION,
     .render = rtl_render,
 };
+
+_Static_assert((int)RENDER_PROJ_EXACT == (int)RTL_PROJ_EXACT && (int)RENDER_PROJ_AFFINE == (int)RTL_PROJ_AFFINE,
+               "render_proj_t and su.projection share their values");
+
+void rtl_opts_init(rtl_opts_t *x, const rtl_config_t *hw)
+{
+    memset(x, 0, sizeof *x);
+    x->ext.engine = &engine_rtl;
+    x->hw = hw;
+}
+
+const rtl_opts_t *rtl_opts_of(const render_opts_t *o)
+{
+    return o->ext && o->ext->engine == &engine_rtl ? (const rtl_opts_t *)o->ext : NULL;
+}
+
+void rtl_stats_attach(engine_stats_t *st, rtl_stats_t *rs)
+{
+    memset(rs, 0, sizeof *rs);
+    rs->ext.engine = &engine_rtl;
+    st->ext = &rs->ext;
+}
+
+const rtl_stats_t *rtl_stats_of(const engine_stats_t *st)
+{
+    return st->ext && st->ext->engine == &engine_rtl && st->ext->filled ? (const rtl_stats_t *)st->ext : NULL;
+}
+
+void rtl_opts_apply(render_opts_t *o, rtl_opts_t *x, const rtl_config_t *hw)
+{
+    rtl_opts_init(x, hw);
+    o->ext = &x->ext;
+    if (!hw)
+        return;
+    o->projection = (render_proj_t)hw->su_projection;
+    o->cull_backfaces = hw->su_cull_backfaces;
+    o->aa = hw->zb_aa_samples;
+    o->merge_depth = ldexp((double)hw->zb_merge_depth, -(int)hw->z.frac_bits);
+}

@@ -36,8 +36,10 @@
 
 #include <stdio.h>
 
+#include "cli_common.h"
 #include "engine.h"
 #include "pl_error.h"
+#include "rtl.h"
 #include "scene.h"
 
 #define SWEEP_MAX_CONFIGS 100000L
@@ -57,6 +59,7 @@ typedef struct sweep_grid {
     long n, cap;     /* cap: slots in val, grown by doubling */
 } sweep_grid_t;
 
+#define SWEEP_MAX_PASS (CLI_MAX_HW_SET + 16)
 typedef struct sweep_plan {
     int ngrid;
     sweep_grid_t grid[SWEEP_MAX_GRIDS];
@@ -68,7 +71,10 @@ typedef struct sweep_plan {
     const char *size_arg[SWEEP_MAX_SIZES];
     long total; /* configurations, <= SWEEP_MAX_CONFIGS */
     const char *engine_name, *against_name;
-    const char *projection; /* --projection exact|affine, or NULL: the base su.projection */
+    cli_view_opts_t view;   /* --eye, --look-at, --up, --fov, --light (each size its own w, h) */
+    rtl_config_t base;      /* --hw, --hw-set, --tolerance, --projection: what the grid starts from */
+    int npass;              /* those options as given, for the lines of --emit-jobs */
+    const char *pass_opt[SWEEP_MAX_PASS], *pass_arg[SWEEP_MAX_PASS]; /* long name, value */
     const engine_t *engine, *against;
     char *header;  /* the CSV header line, no newline (owned) */
     int ncompare;  /* columns of compare_csv_header */

@@ -147,9 +147,9 @@ int sweep_emit(const sweep_plan_t *p, const char *jobs_path, const char *dir_arg
     sh_quote(tf, p->engine_name);
     fputs(" --against ", tf);
     sh_quote(tf, p->against_name);
-    if (p->projection) {
-        fputs(" --projection ", tf);
-        sh_quote(tf, p->projection);
+    for (int k = 0; k < p->npass; k++) { /* the view and the base hardware, as given */
+        fprintf(tf, " --%s ", p->pass_opt[k]);
+        sh_quote(tf, p->pass_arg[k]);
     }
     for (int z = 0; z < p->nsize; z++) {
         fputs(" --size ", tf);

@@ -1,5 +1,5 @@
 /* sweep_run.c - one configuration of a sweep: the hardware (defaults, the
- * base projection, the grid's assignments, the cross-field rules), the
+ * base configuration, the grid's assignments, the cross-field rules), the
  * scene's default camera, compare_run, and its CSV row or error row. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,10 +35,7 @@ int sweep_run_one(const sweep_plan_t *p, long id, char **row)
 
     /* The hardware: defaults, then the grid's assignments as one source
      * (a per-FIFO key wins over fifo.depth), then the cross-field rules. */
-    rtl_config_t hw;
-    rtl_config_default(&hw);
-    if (p->projection) /* the base value; a --grid su.projection wins */
-        hw.su_projection = strcmp(p->projection, "affine") == 0 ? RTL_PROJ_AFFINE : RTL_PROJ_EXACT;
+    rtl_config_t hw = p->base; /* --hw, --hw-set, --tolerance, --projection; a --grid key wins */
     char *assign[SWEEP_MAX_GRIDS] = {0};
     int rc = PL_OK;
     for (int g = 0; g < p->ngrid && rc == PL_OK; g++) {
@@ -59,7 +56,9 @@ int sweep_run_one(const sweep_plan_t *p, long id, char **row)
      * lights it by default (over the viewer's left shoulder). */
     camera_t cam;
     if (rc == PL_OK) {
-        cli_view_opts_t vo = {.w = p->w[zi], .h = p->h[zi]};
+        cli_view_opts_t vo = p->view;
+        vo.w = p->w[zi];
+        vo.h = p->h[zi];
         rc = cli_camera(&p->scene[si], &vo, &cam, &d);
     }
     if (rc == PL_OK) {
