@@ -439,7 +439,7 @@ static void test_lockstep_refuses_su_ops(void **state)
     framebuffer_t fb2;
     engine_stats_t st;
     assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb2, &st), PL_ERR_USAGE);
-    assert_null(fixture_rtl(&st));
+    assert_null(rtl_stats_of(&st)); /* no counters: nothing ran */
     fb_free(&fb2);
     fixture_teardown(&fx);
 }
