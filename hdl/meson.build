@@ -9,13 +9,31 @@
 #        12), a 2-entry stack: saturation, wrap-around and spills are common;
 #   a48  su.adders 48 (2 points a TEST cycle, 8 curves a SPLIT cycle), xy 11.4,
 #        z 16, w 2.12, attr 8, normals 10, a 1-entry stack.
+# These three are su.projection = affine; the e* models are exact:
+#   e16  the default configuration (exact, su.adders 16, su.multipliers 32,
+#        fmt.h_bits 24): co-simulation in the default mode and real frames;
+#   e5   su.adders 5, su.multipliers 3, a5's formats with fmt.h_bits 16, stack 2;
+#   e48  su.adders 48, su.multipliers 7, xy 15.16 with fmt.h_bits 26 (xy + h
+#        = 58 bits: su.c's 128-bit flatness path), z 16, w 2.12, stack 1.
 hdl_models = [
   {'name' : 'd16', 'adders' : 16, 'xy_int' : 15, 'xy_frac' : 8, 'z_bits' : 24, 'w_int' : 3, 'w_frac' : 20,
-   'attr_bits' : 12, 'normal_bits' : 14, 'stack_depth' : 16, 'has_cull' : 1},
+   'attr_bits' : 12, 'normal_bits' : 14, 'stack_depth' : 16, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
+   'mults' : 32},
   {'name' : 'a5', 'adders' : 5, 'xy_int' : 13, 'xy_frac' : 6, 'z_bits' : 20, 'w_int' : 3, 'w_frac' : 16,
-   'attr_bits' : 10, 'normal_bits' : 12, 'stack_depth' : 2, 'has_cull' : 1},
+   'attr_bits' : 10, 'normal_bits' : 12, 'stack_depth' : 2, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
+   'mults' : 32},
   {'name' : 'a48', 'adders' : 48, 'xy_int' : 11, 'xy_frac' : 4, 'z_bits' : 16, 'w_int' : 2, 'w_frac' : 12,
-   'attr_bits' : 8, 'normal_bits' : 10, 'stack_depth' : 1, 'has_cull' : 1},
+   'attr_bits' : 8, 'normal_bits' : 10, 'stack_depth' : 1, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
+   'mults' : 32},
+  {'name' : 'e16', 'adders' : 16, 'xy_int' : 15, 'xy_frac' : 8, 'z_bits' : 24, 'w_int' : 3, 'w_frac' : 20,
+   'attr_bits' : 12, 'normal_bits' : 14, 'stack_depth' : 16, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 24,
+   'mults' : 32},
+  {'name' : 'e5', 'adders' : 5, 'xy_int' : 13, 'xy_frac' : 6, 'z_bits' : 20, 'w_int' : 3, 'w_frac' : 16,
+   'attr_bits' : 10, 'normal_bits' : 12, 'stack_depth' : 2, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 16,
+   'mults' : 3},
+  {'name' : 'e48', 'adders' : 48, 'xy_int' : 15, 'xy_frac' : 16, 'z_bits' : 16, 'w_int' : 2, 'w_frac' : 12,
+   'attr_bits' : 8, 'normal_bits' : 10, 'stack_depth' : 1, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 26,
+   'mults' : 7},
 ]
 hdl_inc = include_directories('.')
 hdl_src = files('su_ports.c')
@@ -42,7 +60,9 @@ if have_verilator
                  '-GXY_FRAC=@0@'.format(m['xy_frac']), '-GZ_BITS=@0@'.format(m['z_bits']),
                  '-GW_INT=@0@'.format(m['w_int']), '-GW_FRAC=@0@'.format(m['w_frac']),
                  '-GA_BITS=@0@'.format(m['attr_bits']), '-GN_BITS=@0@'.format(m['normal_bits']),
-                 '-GSTACK_DEPTH=@0@'.format(m['stack_depth']), '-GHAS_CULL=@0@'.format(m['has_cull'])])
+                 '-GSTACK_DEPTH=@0@'.format(m['stack_depth']), '-GHAS_CULL=@0@'.format(m['has_cull']),
+                 '-GEXACT=@0@'.format(m['exact']), '-GH_BITS=@0@'.format(m['h_bits']),
+                 '-GMULTS=@0@'.format(m['mults'])])
     hdl_links += static_library('su_hdl_' + n, 'su_hdl_model.cpp', vt[1],
       cpp_args : ['-DSU_HDL_HEADER="Vsu_' + n + '.h"', '-DSU_HDL_CLASS=Vsu_' + n,
                   '-DSU_HDL_FACTORY=su_hdl_new_' + n],
@@ -50,9 +70,9 @@ if have_verilator
       override_options : ['cpp_std=c++17'],
       link_with : vt[0])
     decls += 'su_hdl_t *su_hdl_new_@0@(void);\n'.format(n)
-    entries += '    {"@0@", @1@, @2@, @3@, @4@, @5@, @6@, @7@, @8@, @9@, @10@, su_hdl_new_@0@},\n'.format(
+    entries += '    {"@0@", @1@, @2@, @3@, @4@, @5@, @6@, @7@, @8@, @9@, @10@, @11@, @12@, @13@, su_hdl_new_@0@},\n'.format(
       n, m['adders'], m['xy_int'], m['xy_frac'], m['z_bits'], m['w_int'], m['w_frac'], m['attr_bits'],
-      m['normal_bits'], m['stack_depth'], m['has_cull'])
+      m['normal_bits'], m['stack_depth'], m['has_cull'], m['exact'], m['h_bits'], m['mults'])
   endforeach
   models_c = configure_file(input : 'su_hdl_models.c.in', output : 'su_hdl_models.c',
     configuration : {'DECLS' : decls, 'ENTRIES' : entries, 'N' : hdl_models.length()})

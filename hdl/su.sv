@@ -38,12 +38,17 @@ module su #(
     parameter int A_BITS      = 12, // fmt.attr_bits (cfg.a is unsigned 1.A_BITS)
     parameter int N_BITS      = 14, // shade.normal_bits (normals s1.N_BITS)
     parameter int STACK_DEPTH = 16, // su.stack_depth: on-chip entries
-    parameter int HAS_CULL    = 1   // 0: no back-face datapath (cfg_cull must be 0)
+    parameter int HAS_CULL    = 1,  // 0: no back-face datapath (cfg_cull must be 0)
+    parameter int EXACT       = 0,  // su.projection: 0 affine (the paper's), 1 exact (homogeneous X, Y, H)
+    parameter int H_BITS      = 24, // fmt.h_bits (exact: H unsigned, 1 integer bit, H_BITS - 1 fraction bits)
+    parameter int MULTS       = 32  // su.multipliers (exact): TEST's multiplier stage, ceil(118/MULTS) cycles
 ) (
     input  logic clk,
     input  logic rst,
     // configuration registers
     input  logic [1:0]  cfg_rounding,   // 0 trunc, 1 half_up, 2 half_even
+    input  logic        cfg_halves,     // su.split_form: 0 paper, 1 halves
+    input  logic [9:0]  cfg_div_cycles, // su.div_cycles (exact), 1..1000
     input  logic        cfg_overflow,   // 0 saturate, 1 wrap
     input  logic        cfg_cull,       // su.cull_backfaces
     input  logic [5:0]  cfg_max_depth,  // su.max_depth, 1..48
@@ -85,7 +90,8 @@ module su #(
     output logic [7:0] cur_depth_o,
     output logic ev_test, ev_split, ev_flat, ev_depth, ev_cull, ev_back, ev_ret,
     output logic ev_spill, ev_fill, ev_shade, ev_quad, ev_eol,
-    output logic [7:0] ovf_inc
+    output logic [7:0] ovf_inc,
+    output logic [7:0] ovf_q     // exact: the PROJECT quotients' overflows, in the TEST cycle that makes a quad
 );
     // ---- widths ----
     localparam int XYW = 1 + XY_INT + XY_FRAC;
@@ -93,12 +99,19 @@ module su #(
     localparam int WW  = 1 + W_INT + W_FRAC;
     localparam int AW  = 1 + A_BITS;
     localparam int NW  = N_BITS + 2;
-    // internal component width: every component sign-extended (z zero-extended)
-    localparam int CW0 = XYW > ZW + 1 ? XYW : ZW + 1;
+    localparam int HW  = H_BITS;
+    localparam int ZC  = EXACT != 0 ? HW : ZW;  // component 2: z (affine) or H (exact), unsigned
+    localparam int HNW = EXACT != 0 ? HW : 0;   // n' in the piece header (exact)
+    // internal component width: every component sign-extended (z, H zero-extended)
+    localparam int CW0 = XYW > ZC + 1 ? XYW : ZC + 1;
     localparam int CW  = CW0 > WW ? CW0 : WW;
     localparam int EW  = CW + 2;     // sums and halvings of the split
     localparam int DW  = CW + 6;     // flatness deviations 9P - (...) and chord deviations
-    localparam int TOLW = DW - 1;    // |D| <= T with T < 2^(DW-1)
+    // T's register: affine |D| <= T with T < 2^(DW-1); exact: the flatness
+    // test's left side is below 2^LWX (su_exact_test), so T clamped to LWX
+    // bits changes no decision
+    localparam int LWX = (XYW + HW + 2) + HW + 5 + (HW - 1);
+    localparam int TOLW = EXACT != 0 ? LWX : DW - 1;
     localparam int BW  = 2 * XYW + 4; // back-face area terms
     localparam int CMPA = XYW + 2;
     localparam int CMPB = 36 + XY_FRAC;
@@ -106,7 +119,7 @@ module su #(
     localparam int SW = STACK_DEPTH > 1 ? $clog2(STACK_DEPTH) : 1; // stack index bits
 
     // ---- the message layout (LSB first); hdl/su_ports.h mirrors it ----
-    localparam int PTW      = 2 * XYW + ZW + 3 * WW;  // one control point
+    localparam int PTW      = 2 * XYW + ZC + 3 * WW;  // one control point
     localparam int OFF_KIND = 0;
     localparam int OFF_DEPTH = 1;
     localparam int OFF_LINE = 9;
@@ -116,7 +129,8 @@ module su #(
     localparam int OFF_V0   = OFF_U0 + 32;
     localparam int OFF_UL   = OFF_V0 + 32;
     localparam int OFF_VL   = OFF_UL + 8;
-    localparam int OFF_P    = OFF_VL + 8;
+    localparam int OFF_HN   = OFF_VL + 8;             // exact: n' (HNW bits)
+    localparam int OFF_P    = OFF_HN + HNW;
     localparam int PIECE_W  = OFF_P + 16 * PTW;
     localparam int Q_KIND = 0, Q_LINE = 1, Q_X = 33;
     localparam int Q_Y  = Q_X + 4 * XYW;
@@ -127,28 +141,35 @@ module su #(
     localparam int Q_EY = Q_EX + 8 * XYW;
     localparam int Q_PID = Q_EY + 8 * XYW;
     localparam int Q_U0 = Q_PID + 32, Q_V0 = Q_U0 + 32, Q_UL = Q_V0 + 32, Q_VL = Q_UL + 8;
-    localparam int QUAD_W = Q_VL + 8;
+    localparam int Q_HQ = Q_VL + 8;                    // exact: each corner's H (sideband)
+    localparam int QUAD_W = Q_HQ + (EXACT != 0 ? 4 * HW : 0);
 
     // ---- cycle costs (rtl_model/su.c) ----
     localparam int TEST_OPS = 519, CULL_OPS = 72, SPLIT_OPS = 144;
-    localparam int CT0 = (TEST_OPS + ADDERS - 1) / ADDERS;              // TEST, cull off
-    localparam int CT1 = (TEST_OPS + CULL_OPS + ADDERS - 1) / ADDERS;   // TEST, cull on
+    localparam int CT0A = (TEST_OPS + ADDERS - 1) / ADDERS;             // TEST, cull off (affine)
+    localparam int CT1A = (TEST_OPS + CULL_OPS + ADDERS - 1) / ADDERS;  // TEST, cull on (affine)
+    // exact: 667 adds and 118 multiplies (721 and 208 with back-face culling)
+    localparam int CT0X = (667 + ADDERS - 1) / ADDERS + (118 + MULTS - 1) / MULTS;
+    localparam int CT1X = (721 + ADDERS - 1) / ADDERS + (208 + MULTS - 1) / MULTS;
+    localparam int CT0 = EXACT != 0 ? CT0X : CT0A;
+    localparam int CT1 = EXACT != 0 ? CT1X : CT1A;
     localparam int CS  = (SPLIT_OPS + ADDERS - 1) / ADDERS;             // SPLIT
     // Datapath lanes: the TEST walks the 48 point-components (16 control
     // points, x y z) TP at a time in the CT0 - 1 cycles after the one that
     // takes the piece; the SPLIT forms SL of the 24 curve-components a cycle
     // in its CS cycles.
-    localparam int TP  = (48 + CT0 - 2) / (CT0 - 1);
+    localparam int TP  = (48 + CT0A - 2) / (CT0A - 1);
     localparam int TG  = (48 + TP - 1) / TP;
     localparam int SL  = (24 + CS - 1) / CS;
     localparam int SGN = (24 + SL - 1) / SL;
 
     localparam logic [3:0] P_IDLE = 4'd0, P_TEST = 4'd1, P_SPLIT = 4'd2, P_SHADE = 4'd3, P_OUT_SG = 4'd4,
-                           P_OUT_PS = 4'd5, P_SPILL = 4'd6, P_FILL = 4'd7, P_EOL_SG = 4'd8, P_EOL_PS = 4'd9;
+                           P_OUT_PS = 4'd5, P_SPILL = 4'd6, P_FILL = 4'd7, P_EOL_SG = 4'd8, P_EOL_PS = 4'd9,
+                           P_PROJECT = 4'd10;
     localparam logic [1:0] U_IDLE = 2'd0, U_BUSY = 2'd1, U_STALL_IN = 2'd2, U_STALL_OUT = 2'd3;
 
     // synthesis-time checks of the parameters (elaboration fails otherwise)
-    if (CT0 < 2) begin : g_bad_adders
+    if (CT0A < 2 && EXACT == 0) begin : g_bad_adders
         $error("su: ADDERS must be <= 518 so that TEST has a cycle after the take (docs/hdl.md)");
     end
     if (STACK_DEPTH < 1 || STACK_DEPTH > 63) begin : g_bad_depth
@@ -158,6 +179,7 @@ module su #(
     // ---- registers ----
     logic [3:0]  phase;
     logic [9:0]  cd;          // countdown of TEST / SPLIT
+    logic [15:0] pcd;         // countdown of PROJECT (exact)
     logic        issued;      // SPILL / FILL: the request is out
     logic [9:0]  sub;         // SHADE: cycles into the corner
     logic [1:0]  corner;      // SHADE: corner being shaded
@@ -168,6 +190,7 @@ module su #(
     logic [7:0]  c_depth, c_ul, c_vl;
     logic [31:0] c_line, c_pid, c_u0, c_v0;
     logic [ZW-1:0] c_ztol;
+    logic [HW-1:0] c_hn;      // exact: n'
     logic [96*CW-1:0] cur;
     // the split's high half (the staging slot), same fields
     logic [OFF_P-1:0] hi_hdr;     // its header (OFF_KIND .. OFF_P)
@@ -187,10 +210,10 @@ module su #(
     logic [96*CW-1:0] in_arr, rd_arr, top_arr;
     logic [PIECE_W-1:0] top_piece;
     function automatic integer cwid(input integer c);
-        cwid = c < 2 ? XYW : (c == 2 ? ZW : WW);
+        cwid = c < 2 ? XYW : (c == 2 ? ZC : WW);
     endfunction
     function automatic integer coff(input integer c);
-        coff = c < 2 ? c * XYW : (c == 2 ? 2 * XYW : 2 * XYW + ZW + (c - 3) * WW);
+        coff = c < 2 ? c * XYW : (c == 2 ? 2 * XYW : 2 * XYW + ZC + (c - 3) * WW);
     endfunction
 
     logic [6:0] top_idx, bot_idx, push_idx;
@@ -200,6 +223,27 @@ module su #(
         push_idx = 7'(sp % 7'(STACK_DEPTH));
     end
     assign top_piece = stk[top_idx[SW-1:0]];
+
+    // n' of the three sources (exact; 0 in affine)
+    logic [HW-1:0] in_hn, top_hn, rd_hn;
+    if (EXACT != 0) begin : g_hn
+        assign in_hn = HW'(in_data[OFF_HN +: HNW]);
+        assign top_hn = HW'(top_piece[OFF_HN +: HNW]);
+        assign rd_hn = HW'(spill_rdata[OFF_HN +: HNW]);
+    end else begin : g_nohn
+        assign in_hn = '0;
+        assign top_hn = '0;
+        assign rd_hn = '0;
+    end
+    // PROJECT: 28 quotients of su.div_cycles each beside SHADE's 4 corners
+    logic [15:0] pextra;
+    always_comb begin : proj_cost
+        logic [15:0] pq, sh;
+        pq = 16'(cfg_div_cycles) * 16'd28;
+        sh = 16'(cfg_shade_cycles) << 2;
+        pextra = EXACT != 0 && pq > sh ? pq - sh : 16'd0;
+    end
+    logic [7:0] q_ovf;
 
     logic [96*CW-1:0] push_arr;   // what a push writes: hi (SPILL) or hi_next (end of SPLIT)
     logic [PIECE_W-1:0] push_piece, cur_piece;
@@ -222,7 +266,12 @@ module su #(
     end
     // the high half's header: depth + 1, its sideband box the upper half
     // (rtl.h); formed at the end of SPLIT, held in hi_hdr through a SPILL
-    logic [OFF_P-1:0] hi_hdr_next;
+    logic [OFF_P-1:0] hi_hdr_next, hn_hdr;
+    if (EXACT != 0) begin : g_hnh
+        assign hn_hdr = OFF_P'(c_hn) << OFF_HN;
+    end else begin : g_nohnh
+        assign hn_hdr = '0;
+    end
     always_comb begin
         hi_hdr_next = '0;
         hi_hdr_next[OFF_DEPTH +: 8] = c_depth + 8'd1;
@@ -233,9 +282,14 @@ module su #(
         hi_hdr_next[OFF_V0 +: 32] = split_dir ? (c_v0 << 1) | 32'd1 : c_v0;
         hi_hdr_next[OFF_UL +: 8] = split_dir ? c_ul : c_ul + 8'd1;
         hi_hdr_next[OFF_VL +: 8] = split_dir ? c_vl + 8'd1 : c_vl;
+        hi_hdr_next = hi_hdr_next | hn_hdr;
     end
     assign push_piece[OFF_P-1:0] = phase == P_SPLIT ? hi_hdr_next : hi_hdr;
-    assign cur_piece[OFF_P-1:0]  = {c_vl, c_ul, c_v0, c_u0, c_pid, c_ztol, c_line, c_depth, 1'b0};
+    if (EXACT != 0) begin : g_hdr_x
+        assign cur_piece[OFF_P-1:0] = {HNW'(c_hn), c_vl, c_ul, c_v0, c_u0, c_pid, c_ztol, c_line, c_depth, 1'b0};
+    end else begin : g_hdr_a
+        assign cur_piece[OFF_P-1:0] = {c_vl, c_ul, c_v0, c_u0, c_pid, c_ztol, c_line, c_depth, 1'b0};
+    end
     assign cur_data = cur_piece;
 
     // ---- SPLIT lanes: curve q = g*SL + l, component q / 4, curve t = q % 4 ----
@@ -281,8 +335,9 @@ module su #(
             p2 = sel[2*CW +: CW];
             p3 = sel[3*CW +: CW];
         end
-        su_split_lane #(.CW(CW), .XYW(XYW), .ZW(ZW), .WW(WW)) lane (
+        su_split_lane #(.CW(CW), .XYW(XYW), .ZW(ZC), .WW(WW)) lane (
             .p0(p0), .p1(p1), .p2(p2), .p3(p3), .kind(kind), .rnd(cfg_rounding), .wrap(cfg_overflow),
+            .halves(cfg_halves),
             .q1(q1), .q2(q2), .q3(q3), .r1(r1), .r2(r2), .novf(lane_ovf[l]));
         assign lane_q[l][0] = p0;
         assign lane_q[l][1] = q1;
@@ -335,6 +390,7 @@ module su #(
     logic t_bk [0:TP-1];
     logic [DW-1:0] t_u [0:TP-1];
     logic [DW-1:0] t_w [0:TP-1];
+    if (EXACT == 0) begin : g_aff
     for (genvar l = 0; l < TP; l++) begin : g_test
         // item W = g*TP + l of this cycle: component W % 3 of point W / 3, the
         // points its terms need, and for x the back-face quad's x, y
@@ -390,6 +446,17 @@ module su #(
             .bx(bx), .do_bk(q), .i(pi), .j(pj), .tol(pc == 2'd2 ? TOLW'(ztol9) : cfg_tol9),
             .ok(t_ok[l]), .bk(t_bk[l]), .ud(t_u[l]), .vd(t_w[l]));
     end
+    end else begin : g_noaff // exact: the TEST decision is su_exact_test's (below)
+        for (genvar l = 0; l < TP; l++) begin : g_z
+            assign t_act[l] = 1'b0;
+            assign t_c[l] = 2'd0;
+            assign t_v[l] = '0;
+            assign t_ok[l] = 1'b1;
+            assign t_bk[l] = 1'b1;
+            assign t_u[l] = '0;
+            assign t_w[l] = '0;
+        end
+    end
     // the accumulators after this cycle's group
     logic signed [XYW-1:0] nxmin, nxmax, nymin, nymax;
     logic nokx, noky, nokz, nbk;
@@ -430,20 +497,30 @@ module su #(
         gt_half = (CMPW'(x) <<< 1) > ((CMPW'(c) <<< 1) - CMPW'(1)) <<< XY_FRAC;
     endfunction
     logic d_cull, d_ret, d_back, d_flat, d_dir, d_limit;
-    always_comb begin : decide
-        logic xy_ok;
-        logic [DW-1:0] du, dv;
-        d_cull = lt_half(nxmax, 34'sd0) | gt_half(nxmin, 34'(cfg_width)) | lt_half(nymax, 34'(line))
-               | gt_half(nymin, 34'(cfg_height));
-        d_ret = gt_half(nymin, 34'(line) + 34'sd1);
-        d_back = HAS_CULL != 0 && cfg_cull && nbk;
-        xy_ok = nokx & noky;
-        d_flat = xy_ok & nokz;
-        du = xy_ok ? nduz : nduxy;
-        dv = xy_ok ? ndvz : ndvxy;
-        d_dir = !(du >= dv);
-        d_limit = c_depth >= 8'(cfg_max_depth) || sp >= 7'd63;
+    if (EXACT == 0) begin : g_dec_a
+        always_comb begin : decide
+            logic xy_ok;
+            logic [DW-1:0] du, dv;
+            d_cull = lt_half(nxmax, 34'sd0) | gt_half(nxmin, 34'(cfg_width)) | lt_half(nymax, 34'(line))
+                   | gt_half(nymin, 34'(cfg_height));
+            d_ret = gt_half(nymin, 34'(line) + 34'sd1);
+            d_back = HAS_CULL != 0 && cfg_cull && nbk;
+            xy_ok = nokx & noky;
+            d_flat = xy_ok & nokz;
+            du = xy_ok ? nduz : nduxy;
+            dv = xy_ok ? ndvz : ndvxy;
+            d_dir = !(du >= dv);
+        end
+    end else begin : g_dec_x
+        // exact: the whole decision on the rational piece in cur, formed in
+        // one combinational block and taken in TEST's last cycle
+        logic x_back;
+        su_exact_test #(.CW(CW), .XYW(XYW), .XY_FRAC(XY_FRAC), .HW(HW), .ZW(ZW), .TOLW(TOLW), .HAS_CULL(HAS_CULL)) xt (
+            .cur(cur), .line(line), .width(cfg_width), .height(cfg_height), .tol9(cfg_tol9), .ztol(c_ztol),
+            .hn(c_hn), .cull(d_cull), .ret(d_ret), .flat(d_flat), .dir(d_dir), .back(x_back));
+        assign d_back = HAS_CULL != 0 && cfg_cull && x_back;
     end
+    assign d_limit = c_depth >= 8'(cfg_max_depth) || sp >= 7'd63;
 
     // ---- the control: one cycle of su_tick ----
     localparam logic [1:0] T_NONE = 2'd0, T_FIFO = 2'd1, T_STACK = 2'd2, T_FILL = 2'd3;
@@ -464,6 +541,7 @@ module su #(
         ev_test = 1'b0; ev_split = 1'b0; ev_flat = 1'b0; ev_depth = 1'b0; ev_cull = 1'b0; ev_back = 1'b0;
         ev_ret = 1'b0; ev_spill = 1'b0; ev_fill = 1'b0; ev_shade = 1'b0; ev_quad = 1'b0; ev_eol = 1'b0;
         ovf_inc = '0;
+        ovf_q = '0;
         case (phase)
             P_IDLE: begin
                 if (sp != 0) begin
@@ -491,6 +569,10 @@ module su #(
                 ustate = U_BUSY;
                 ovf_inc = split_ovf;
                 if (cd == 10'd1) fin_split = 1'b1;
+            end
+            P_PROJECT: begin // the divider's cycles beyond SHADE's (exact)
+                ustate = U_BUSY;
+                if (pcd == 16'd1) n_phase = P_SHADE;
             end
             P_SHADE: begin
                 ustate = U_BUSY;
@@ -555,6 +637,10 @@ module su #(
                 ev_back = 1'b1; n_phase = P_IDLE;
             end else if (d_flat || d_limit) begin
                 ev_flat = 1'b1; ev_depth = !d_flat; n_phase = P_SHADE;
+                if (EXACT != 0) begin
+                    ovf_q = q_ovf;
+                    if (pextra != 16'd0) n_phase = P_PROJECT;
+                end
             end else n_phase = P_SPLIT;
         end
         if (fin_split) begin
@@ -578,6 +664,7 @@ module su #(
     // the quad of the flat piece in cur: corners (0,0) (3,0) (3,3) (0,3), edge k
     // from corner k to k+1, its two interior control points in order along it
     logic [QUAD_W-1:0] quad_item;
+    if (EXACT == 0) begin : g_quad_a
     for (genvar k = 0; k < 4; k++) begin : g_corner
         localparam int CI = k == 1 || k == 2 ? 3 : 0;
         localparam int CJ = k >= 2 ? 3 : 0;
@@ -591,6 +678,42 @@ module su #(
             localparam int JJ = CJ + (BJ - CJ) * t / 3;
             assign quad_item[Q_EX + (k * 2 + t - 1) * XYW +: XYW] = cur[((II * 4 + JJ) * 6 + 0) * CW +: XYW];
             assign quad_item[Q_EY + (k * 2 + t - 1) * XYW +: XYW] = cur[((II * 4 + JJ) * 6 + 1) * CW +: XYW];
+        end
+    end
+        assign q_ovf = '0;
+    end else begin : g_quad_x
+        // PROJECT: x = X/H, y = Y/H (fitted to xy, counted), zs = 1 - n'/H of
+        // the corners and x, y of the edges' interior points: 28 quotients,
+        // rounded to nearest, ties away from zero (su.c div_xy, div_zs)
+        logic [23:0] qo;
+        for (genvar k = 0; k < 4; k++) begin : g_corner
+            localparam int CI = k == 1 || k == 2 ? 3 : 0;
+            localparam int CJ = k >= 2 ? 3 : 0;
+            localparam int BI = k == 0 || k == 1 ? 3 : 0;
+            localparam int BJ = k == 1 || k == 2 ? 3 : 0;
+            localparam int NC = CI * 4 + CJ;
+            su_div_xy #(.XYW(XYW), .HW(HW)) dx (.num(cur[(NC * 6 + 0) * CW +: XYW]), .h(cur[(NC * 6 + 2) * CW +: HW]),
+                .wrap(cfg_overflow), .q(quad_item[Q_X + k * XYW +: XYW]), .ovf(qo[k * 6 + 0]));
+            su_div_xy #(.XYW(XYW), .HW(HW)) dy (.num(cur[(NC * 6 + 1) * CW +: XYW]), .h(cur[(NC * 6 + 2) * CW +: HW]),
+                .wrap(cfg_overflow), .q(quad_item[Q_Y + k * XYW +: XYW]), .ovf(qo[k * 6 + 1]));
+            su_div_zs #(.ZW(ZW), .HW(HW)) dz (.hn(c_hn), .h(cur[(NC * 6 + 2) * CW +: HW]),
+                .zs(quad_item[Q_Z + k * ZW +: ZW]));
+            assign quad_item[Q_HQ + k * HW +: HW] = cur[(NC * 6 + 2) * CW +: HW];
+            for (genvar t = 1; t <= 2; t++) begin : g_edge
+                localparam int II = CI + (BI - CI) * t / 3;
+                localparam int JJ = CJ + (BJ - CJ) * t / 3;
+                localparam int NE = II * 4 + JJ;
+                su_div_xy #(.XYW(XYW), .HW(HW)) ex (.num(cur[(NE * 6 + 0) * CW +: XYW]),
+                    .h(cur[(NE * 6 + 2) * CW +: HW]), .wrap(cfg_overflow),
+                    .q(quad_item[Q_EX + (k * 2 + t - 1) * XYW +: XYW]), .ovf(qo[k * 6 + 2 * t]));
+                su_div_xy #(.XYW(XYW), .HW(HW)) ey (.num(cur[(NE * 6 + 1) * CW +: XYW]),
+                    .h(cur[(NE * 6 + 2) * CW +: HW]), .wrap(cfg_overflow),
+                    .q(quad_item[Q_EY + (k * 2 + t - 1) * XYW +: XYW]), .ovf(qo[k * 6 + 2 * t + 1]));
+            end
+        end
+        always_comb begin : qcount
+            q_ovf = '0;
+            for (int b = 0; b < 24; b++) q_ovf = q_ovf + 8'(qo[b]);
         end
     end
     assign quad_item[Q_KIND] = 1'b0;
@@ -624,7 +747,7 @@ module su #(
     // ---- state update ----
     always_ff @(posedge clk) begin
         if (rst) begin
-            phase <= P_IDLE; cd <= '0; issued <= 1'b0; sub <= '0; corner <= '0; split_dir <= 1'b0;
+            phase <= P_IDLE; cd <= '0; pcd <= '0; c_hn <= '0; issued <= 1'b0; sub <= '0; corner <= '0; split_dir <= 1'b0;
             sp <= '0; spilled <= '0; line <= '0; eol_line <= '0;
             c_depth <= '0; c_ul <= '0; c_vl <= '0; c_line <= '0; c_pid <= '0; c_u0 <= '0; c_v0 <= '0;
             c_ztol <= '0; cur <= '0; hi <= '0; hi_hdr <= '0; qa <= '0; qn <= '0;
@@ -646,6 +769,7 @@ module su #(
                     c_v0 <= src[OFF_V0 +: 32];
                     c_ul <= src[OFF_UL +: 8];
                     c_vl <= src[OFF_VL +: 8];
+                    c_hn <= take == T_FIFO ? in_hn : (take == T_STACK ? top_hn : rd_hn);
                     if (take != T_FIFO) sp <= sp - 7'd1;
                     if (take == T_FILL) spilled <= spilled - 7'd1;
                 end
@@ -670,9 +794,11 @@ module su #(
                 cd <= 10'(CS);
                 split_dir <= d_dir;
             end
-            if (fin_test && n_phase == P_SHADE) begin
+            if (fin_test && (n_phase == P_SHADE || n_phase == P_PROJECT)) begin
                 sub <= '0; corner <= '0; qa <= '0; qn <= '0;
             end
+            if (fin_test && n_phase == P_PROJECT) pcd <= pextra;
+            else if (phase == P_PROJECT) pcd <= pcd - 16'd1;
             // SPLIT: lo in place, hi to the staging slot
             if (phase == P_SPLIT) begin
                 cur <= cur_next;
@@ -728,6 +854,7 @@ module su_split_lane #(
     input  logic [1:0] kind,
     input  logic [1:0] rnd,   // 0 trunc, 1 half_up, 2 half_even
     input  logic wrap,
+    input  logic halves,      // su.split_form = halves: M = (P1+P2)>>1, Q2 = (Q1+M)>>1, R1 = (M+R2)>>1
     output logic signed [CW-1:0] q1, q2, q3, r1, r2,
     output logic [2:0] novf
 );
@@ -771,11 +898,11 @@ module su_split_lane #(
         f1 = fit(s1, lo, hi, wrap, z);
         s2 = shr(EW'(p2) + EW'(p3), 1, rnd);
         f2 = fit(s2, lo, hi, wrap, z);
-        s3 = shr(EW'(p1) + EW'(p2), 2, rnd);
+        s3 = halves ? shr(EW'(p1) + EW'(p2), 1, rnd) : shr(EW'(p1) + EW'(p2), 2, rnd);
         fm = fit(s3, lo, hi, wrap, z);
-        s4 = shr(EW'(f1), 1, rnd) + EW'(fm);
+        s4 = halves ? shr(EW'(f1) + EW'(fm), 1, rnd) : shr(EW'(f1), 1, rnd) + EW'(fm);
         f3 = fit(s4, lo, hi, wrap, z);
-        s5 = EW'(fm) + shr(EW'(f2), 1, rnd);
+        s5 = halves ? shr(EW'(fm) + EW'(f2), 1, rnd) : EW'(fm) + shr(EW'(f2), 1, rnd);
         f4 = fit(s5, lo, hi, wrap, z);
         s6 = shr(EW'(f3) + EW'(f4), 1, rnd);
         f5 = fit(s6, lo, hi, wrap, z);
@@ -835,5 +962,243 @@ module su_test_lane #(
         d2y = BW'(signed'(bx[5*CW +: CW])) - BW'(signed'(bx[7*CW +: CW]));
         area = HAS_CULL != 0 ? d1x * d2y - d1y * d2x : BW'(1);
         bk = !do_bk || area > 0;
+    end
+endmodule
+
+// PROJECT: q = X / H (X in xy units, H unsigned 1.(HW-1)), i.e. round(X
+// 2^(HW-1) / H) to nearest with ties away from zero, H = 0 dividing as 1, then
+// fitted to the xy format by the overflow policy (ovf: it did not fit).
+// rtl_model/su.c div_xy. Combinational; the FSM charges su.div_cycles a quotient.
+module su_div_xy #(parameter int XYW = 24, parameter int HW = 24) (
+    input  logic signed [XYW-1:0] num,
+    input  logic [HW-1:0] h,
+    input  logic wrap,
+    output logic signed [XYW-1:0] q,
+    output logic ovf
+);
+    localparam int NW = XYW + HW, NW1 = NW + 1;
+    logic neg;
+    logic [XYW-1:0] an;
+    logic [NW-1:0] mag, d, qm, r;
+    logic signed [NW:0] qs, lo, hi;
+    always_comb begin
+        neg = num[XYW-1];
+        an = neg ? XYW'(-num) : XYW'(num);
+        mag = NW'(an) << (HW - 1);
+        d = h == '0 ? NW'(1) : NW'(h);
+        qm = mag / d;
+        r = mag % d;
+        qm = qm + NW'(r >= d - r);
+        qs = NW1'(qm);
+        if (neg) qs = -qs;
+        lo = NW1'(1) <<< (XYW - 1);
+        lo = -lo;
+        hi = (NW1'(1) <<< (XYW - 1)) - NW1'(1);
+        ovf = qs < lo || qs > hi;
+        if (!ovf || wrap) q = XYW'(qs);
+        else q = qs < lo ? XYW'(lo) : XYW'(hi);
+    end
+endmodule
+
+// PROJECT: zs = 1 - n'/H in the z format (unsigned pure fraction of ZW bits):
+// 2^ZW - round(n' 2^ZW / H) (ties away from zero, H = 0 as 1), clamped to
+// [0, 2^ZW - 1]. rtl_model/su.c div_zs.
+module su_div_zs #(parameter int ZW = 24, parameter int HW = 24) (
+    input  logic [HW-1:0] hn,
+    input  logic [HW-1:0] h,
+    output logic [ZW-1:0] zs
+);
+    localparam int NW = ZW + HW + 1, NW2 = NW + 2;
+    logic [NW-1:0] n, d, qm, r;
+    logic signed [NW+1:0] v;
+    always_comb begin
+        n = NW'(hn) << ZW;
+        d = h == '0 ? NW'(1) : NW'(h);
+        qm = n / d;
+        r = n % d;
+        qm = qm + NW'(r >= d - r);
+        v = (NW2'(1) <<< ZW) - NW2'(qm);
+        if (v < 0) zs = '0;
+        else if (v > (NW2'(1) <<< ZW) - NW2'(1)) zs = {ZW{1'b1}};
+        else zs = ZW'(v);
+    end
+endmodule
+
+// TEST of su.projection = exact on the rational piece (rtl_model/su.c
+// exact_bounds, flat_exact64/128, su_backfacing_exact; docs/fixed-point.md
+// "Exact perspective"): every decision by cross-multiplication, no division,
+// in integers wide enough for every input of the formats (widths below), so
+// the decisions are the C model's for each of its two integer widths.
+//   cull/return: sign(X_i 2^(FH+1) - (2k+1) H_i 2^FX) for k = 0, W-1, line, H-1;
+//   flat: for x and y  (h_min max|D^S| + max|S| max|D^H|) 2^FH <= T H00 hc_min h_min,
+//         and (max|D^H| n') 2^ZW <= 9 ztol h_min hc_min, S = H00 P - P00 H;
+//   direction: the chords' deviations of S (x, y failed) or of H;
+//   back: every projected net quad's area numerator N1 x N2 > 0.
+module su_exact_test #(
+    parameter int CW = 26, parameter int XYW = 24, parameter int XY_FRAC = 8, parameter int HW = 24,
+    parameter int ZW = 24, parameter int TOLW = 100,
+    parameter int HAS_CULL = 1                  // 0: no back-face datapath (back = 0)
+) (
+    input  logic [96*CW-1:0] cur,
+    input  logic signed [31:0] line,
+    input  logic [14:0] width, height,
+    input  logic [TOLW-1:0] tol9,
+    input  logic [ZW-1:0] ztol,
+    input  logic [HW-1:0] hn,
+    output logic cull, ret, flat, dir, back
+);
+    localparam int FH = HW - 1, FX = XY_FRAC;
+    localparam int SW = XYW + HW + 2;           // S, |S| < 2^(SW-2); also N of the back-face test
+    localparam int DSW = SW + 5;                // deviations 9 S - (...) and chords
+    localparam int HDW = HW + 6;                // deviations of H
+    localparam int BA = XYW + FH + 3, BB = 36 + HW + FX;
+    localparam int BXW = (BA > BB ? BA : BB) + 2;
+    localparam int LW0 = DSW + HW + FH + 3, RW0 = TOLW + 3 * HW + 1;
+    localparam int PW = (LW0 > RW0 ? LW0 : RW0) + 1;
+    localparam int ZA = HDW + HW + ZW + 1, ZB = ZW + 4 + 2 * HW + 1;
+    localparam int PZ = (ZA > ZB ? ZA : ZB) + 1;
+    localparam int XW = 2 * SW + 2;
+
+    logic signed [XYW-1:0] X [0:15];
+    logic signed [XYW-1:0] Y [0:15];
+    logic [HW-1:0] H [0:15];
+    for (genvar n = 0; n < 16; n++) begin : g_pt
+        assign X[n] = cur[(n * 6 + 0) * CW +: XYW];
+        assign Y[n] = cur[(n * 6 + 1) * CW +: XYW];
+        assign H[n] = cur[(n * 6 + 2) * CW +: HW];
+    end
+
+    // ---- hull decisions ----
+    always_comb begin : bounds
+        logic signed [BXW-1:0] xs, ys, hs, kl, kr, ky, kb;
+        logic al, ar, aa, ab, bl;
+        kl = BXW'(1);
+        kr = (BXW'(width) <<< 1) - BXW'(1);
+        kb = (BXW'(height) <<< 1) - BXW'(1);
+        ky = ({{(BXW - 32){line[31]}}, line} <<< 1) + BXW'(1);
+        al = 1'b1; ar = 1'b1; aa = 1'b1; ab = 1'b1; bl = 1'b1;
+        for (int n = 0; n < 16; n++) begin
+            xs = {{(BXW - XYW){X[n][XYW-1]}}, X[n]} <<< (FH + 1);
+            ys = {{(BXW - XYW){Y[n][XYW-1]}}, Y[n]} <<< (FH + 1);
+            hs = BXW'(H[n]) <<< FX;
+            al = al & (xs < kl * hs);
+            ar = ar & (xs > kr * hs);
+            aa = aa & (ys < ky * hs);
+            bl = bl & (ys > ky * hs);
+            ab = ab & (ys > kb * hs);
+        end
+        cull = al | ar | aa | ab;
+        ret = bl;
+    end
+
+    // ---- S = H00 P - P00 H (x and y) ----
+    logic signed [SW-1:0] S [0:2][0:15];   // [0] x, [1] y, [2] H itself (the H chords)
+    always_comb begin : form_s
+        logic signed [SW-1:0] h00, x00, y00, hv, xv, yv;
+        h00 = SW'(H[0]);
+        x00 = {{(SW - XYW){X[0][XYW-1]}}, X[0]};
+        y00 = {{(SW - XYW){Y[0][XYW-1]}}, Y[0]};
+        for (int n = 0; n < 16; n++) begin
+            hv = SW'(H[n]);
+            xv = {{(SW - XYW){X[n][XYW-1]}}, X[n]};
+            yv = {{(SW - XYW){Y[n][XYW-1]}}, Y[n]};
+            S[0][n] = h00 * xv - x00 * hv;
+            S[1][n] = h00 * yv - y00 * hv;
+            S[2][n] = hv;
+        end
+    end
+
+    // ---- flatness ----
+    logic xy_ok, z_ok;
+    always_comb begin : flatness
+        logic signed [DSW-1:0] d, a;
+        logic [DSW-1:0] ds [0:1];
+        logic [SW-1:0] ms [0:1];
+        logic [HDW-1:0] dh;
+        logic [HW-1:0] hmin, hc;
+        logic [PW-1:0] lhs, rhs;
+        logic [PZ-1:0] lz, rz;
+        int w00, w30, w03, w33;
+        ds[0] = '0; ds[1] = '0; ms[0] = '0; ms[1] = '0; dh = '0;
+        hmin = H[0];
+        for (int n = 1; n < 16; n++) if (H[n] < hmin) hmin = H[n];
+        hc = H[0];
+        if (H[12] < hc) hc = H[12];
+        if (H[3] < hc) hc = H[3];
+        if (H[15] < hc) hc = H[15];
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++)
+                if (!((i == 0 || i == 3) && (j == 0 || j == 3))) begin
+                    w00 = (3 - i) * (3 - j); w30 = i * (3 - j); w03 = (3 - i) * j; w33 = i * j;
+                    for (int c = 0; c < 3; c++) begin
+                        d = DSW'(9) * DSW'(S[c][i * 4 + j])
+                          - (DSW'(w00) * DSW'(S[c][0]) + DSW'(w30) * DSW'(S[c][12]) + DSW'(w03) * DSW'(S[c][3])
+                             + DSW'(w33) * DSW'(S[c][15]));
+                        a = d < 0 ? -d : d;
+                        if (c < 2) begin
+                            if (DSW'(a) > ds[c]) ds[c] = DSW'(a);
+                        end else if (HDW'(a) > dh) dh = HDW'(a);
+                    end
+                end
+        for (int n = 1; n < 16; n++)
+            for (int c = 0; c < 2; c++) begin
+                a = DSW'(S[c][n]);
+                a = a < 0 ? -a : a;
+                if (SW'(a) > ms[c]) ms[c] = SW'(a);
+            end
+        rhs = PW'(tol9) * PW'(H[0]) * PW'(hc) * PW'(hmin);
+        xy_ok = 1'b1;
+        for (int c = 0; c < 2; c++) begin
+            lhs = (PW'(ds[c]) * PW'(hmin) + PW'(ms[c]) * PW'(dh)) << FH;
+            xy_ok = xy_ok & (lhs <= rhs);
+        end
+        lz = (PZ'(dh) * PZ'(hn)) << ZW;
+        rz = PZ'(ztol) * PZ'(9) * PZ'(hmin) * PZ'(hc);
+        z_ok = lz <= rz;
+    end
+    assign flat = xy_ok & z_ok;
+
+    // ---- split direction: chord deviations of S (x, y failed) or of H ----
+    always_comb begin : direction
+        logic signed [DSW-1:0] du, dv, p, p0, p3, q, q0, q3;
+        logic [DSW-1:0] m0, m1;
+        m0 = '0; m1 = '0;
+        for (int c = 0; c < 3; c++)
+            if ((xy_ok && c == 2) || (!xy_ok && c < 2))
+                for (int b = 0; b < 4; b++)
+                    for (int a = 1; a <= 2; a++) begin
+                        p = DSW'(S[c][a * 4 + b]); p0 = DSW'(S[c][b]); p3 = DSW'(S[c][12 + b]);
+                        q = DSW'(S[c][b * 4 + a]); q0 = DSW'(S[c][b * 4]); q3 = DSW'(S[c][b * 4 + 3]);
+                        du = DSW'(3) * p - (DSW'(3 - a) * p0 + DSW'(a) * p3);
+                        dv = DSW'(3) * q - (DSW'(3 - a) * q0 + DSW'(a) * q3);
+                        du = du < 0 ? -du : du;
+                        dv = dv < 0 ? -dv : dv;
+                        if (DSW'(du) > m0) m0 = DSW'(du);
+                        if (DSW'(dv) > m1) m1 = DSW'(dv);
+                    end
+        dir = !(m0 >= m1);
+    end
+
+    // ---- back-face on the projected net ----
+    always_comb begin : backface
+        logic signed [SW-1:0] xa, ya, ha, xb, yb, hb, xc, yc, hc2, xd, yd, hd, n1x, n1y, n2x, n2y;
+        logic signed [XW-1:0] cr;
+        int na, nb, nc, nd;
+        back = 1'b1;
+        for (int i = 0; i < 3; i++)
+            for (int j = 0; j < 3; j++) begin
+                na = i * 4 + j; nb = (i + 1) * 4 + j + 1; nc = i * 4 + j + 1; nd = (i + 1) * 4 + j;
+                xa = {{(SW - XYW){X[na][XYW-1]}}, X[na]}; ya = {{(SW - XYW){Y[na][XYW-1]}}, Y[na]}; ha = SW'(H[na]);
+                xb = {{(SW - XYW){X[nb][XYW-1]}}, X[nb]}; yb = {{(SW - XYW){Y[nb][XYW-1]}}, Y[nb]}; hb = SW'(H[nb]);
+                xc = {{(SW - XYW){X[nc][XYW-1]}}, X[nc]}; yc = {{(SW - XYW){Y[nc][XYW-1]}}, Y[nc]}; hc2 = SW'(H[nc]);
+                xd = {{(SW - XYW){X[nd][XYW-1]}}, X[nd]}; yd = {{(SW - XYW){Y[nd][XYW-1]}}, Y[nd]}; hd = SW'(H[nd]);
+                n1x = xb * ha - xa * hb;
+                n1y = yb * ha - ya * hb;
+                n2x = xc * hd - xd * hc2;
+                n2y = yc * hd - yd * hc2;
+                cr = XW'(n1x) * XW'(n2y) - XW'(n1y) * XW'(n2x);
+                back = back & (cr > 0);
+            end
+        if (HAS_CULL == 0) back = 1'b0;
     end
 endmodule

@@ -16,36 +16,40 @@ static int fits(const su_hdl_model_t *m, const rtl_config_t *c)
            m->w_int == c->w.int_bits && m->w_frac == c->w.frac_bits && c->w.is_signed &&
            m->attr_bits == c->a.frac_bits && c->a.int_bits == 1 && !c->a.is_signed &&
            m->normal_bits == c->shade_normal_bits && m->stack_depth == c->su_stack_depth &&
-           (m->has_cull || !c->su_cull_backfaces) && c->su_projection == RTL_PROJ_AFFINE &&
-           c->su_split_form == RTL_SPLIT_PAPER;
+           (m->has_cull || !c->su_cull_backfaces) && m->exact == (c->su_projection == RTL_PROJ_EXACT) &&
+           (!m->exact || (m->h_bits == fx_width(&c->h) && c->h.int_bits == 1 && !c->h.is_signed &&
+                          m->multipliers == c->su_multipliers));
 }
 
 extern "C" int su_hdl_available(void) { return su_hdl_n_models > 0; }
 
 extern "C" const su_hdl_model_t *su_hdl_find(const rtl_config_t *c, char *msg, size_t cap)
 {
-    /* The RTL implements the paper's datapath only (docs/hdl.md). */
-    if (c->su_projection != RTL_PROJ_AFFINE || c->su_split_form != RTL_SPLIT_PAPER) {
-        if (msg && cap)
-            std::snprintf(msg, cap,
-                          "the Verilated SU implements su.projection = affine with su.split_form = paper only; "
-                          "give --projection affine (or --hw-set su.projection=affine)");
-        return nullptr;
-    }
     for (int i = 0; i < su_hdl_n_models; i++)
         if (fits(&su_hdl_models[i], c))
             return &su_hdl_models[i];
     if (msg && cap) {
+        int ex = c->su_projection == RTL_PROJ_EXACT;
         int n = std::snprintf(msg, cap,
-                              "no Verilated SU for su.adders=%d su.stack_depth=%d fmt.xy=%d.%d fmt.z_bits=%d "
-                              "fmt.w=%d.%d fmt.attr_bits=%d shade.normal_bits=%d%s; this build has:",
-                              c->su_adders, c->su_stack_depth, c->xy.int_bits, c->xy.frac_bits, c->z.frac_bits,
-                              c->w.int_bits, c->w.frac_bits, c->a.frac_bits, c->shade_normal_bits,
-                              c->su_cull_backfaces ? " su.cull_backfaces=1" : "");
+                              "no Verilated SU for su.projection=%s su.adders=%d su.stack_depth=%d fmt.xy=%d.%d "
+                              "fmt.z_bits=%d fmt.w=%d.%d fmt.attr_bits=%d shade.normal_bits=%d",
+                              ex ? "exact" : "affine", c->su_adders, c->su_stack_depth, c->xy.int_bits,
+                              c->xy.frac_bits, c->z.frac_bits, c->w.int_bits, c->w.frac_bits, c->a.frac_bits,
+                              c->shade_normal_bits);
+        if (ex && n > 0 && (size_t)n < cap)
+            n += std::snprintf(msg + n, cap - (size_t)n, " fmt.h_bits=%d su.multipliers=%d", fx_width(&c->h),
+                               c->su_multipliers);
+        if (n > 0 && (size_t)n < cap)
+            n += std::snprintf(msg + n, cap - (size_t)n, "%s; this build has:",
+                               c->su_cull_backfaces ? " su.cull_backfaces=1" : "");
         for (int i = 0; i < su_hdl_n_models && n > 0 && (size_t)n < cap; i++) {
             const su_hdl_model_t *m = &su_hdl_models[i];
-            n += std::snprintf(msg + n, cap - (size_t)n, " [su.adders=%d su.stack_depth=%d fmt.xy=%d.%d z=%d w=%d.%d]",
-                               m->adders, m->stack_depth, m->xy_int, m->xy_frac, m->z_bits, m->w_int, m->w_frac);
+            n += std::snprintf(msg + n, cap - (size_t)n, " [%s su.adders=%d su.stack_depth=%d fmt.xy=%d.%d z=%d w=%d.%d",
+                               m->exact ? "exact" : "affine", m->adders, m->stack_depth, m->xy_int, m->xy_frac,
+                               m->z_bits, m->w_int, m->w_frac);
+            if (n > 0 && (size_t)n < cap)
+                n += std::snprintf(msg + n, cap - (size_t)n, m->exact ? " h=%d su.multipliers=%d]" : "]", m->h_bits,
+                                   m->multipliers);
         }
     }
     return nullptr;
@@ -58,7 +62,7 @@ extern "C" su_hdl_t *su_hdl_attach(su_t *s, const su_hdl_model_t *m, char *msg, 
             std::snprintf(msg, cap, "the Verilated SU model does not match the configuration");
         return nullptr;
     }
-    if (s->cfg.su_adders > 518) { // su.sv: TEST needs a cycle after the take
+    if (s->cfg.su_adders > 518 && !m->exact) { // su.sv: the affine TEST needs a cycle after the take
         if (msg && cap)
             std::snprintf(msg, cap, "the RTL SU supports su.adders <= 518");
         return nullptr;

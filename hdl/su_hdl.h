@@ -33,6 +33,9 @@ typedef struct su_hdl su_hdl_t;
 typedef struct su_hdl_model {
     const char *name;
     int adders, xy_int, xy_frac, z_bits, w_int, w_frac, attr_bits, normal_bits, stack_depth, has_cull;
+    int exact;       /* su.projection: 0 affine, 1 exact */
+    int h_bits;      /* exact: fmt.h_bits */
+    int multipliers; /* exact: su.multipliers */
     su_hdl_t *(*create)(void);
 } su_hdl_model_t;
 
@@ -41,9 +44,11 @@ extern const int su_hdl_n_models;
 
 /* 1 if this build has Verilated models. */
 int su_hdl_available(void);
-/* The model whose parameters match cfg (su.adders, the formats, su.stack_depth,
- * shade.normal_bits; su.cull_backfaces needs has_cull), or NULL with a message
- * in msg naming what is missing. */
+/* The model whose parameters match cfg (su.projection, su.adders, the formats,
+ * su.stack_depth, shade.normal_bits, and in exact mode fmt.h_bits and
+ * su.multipliers; su.cull_backfaces needs has_cull), or NULL with a message in
+ * msg naming what is missing. su.rounding, fmt.overflow, su.split_form,
+ * su.div_cycles and the other run-time keys are registers of every model. */
 const su_hdl_model_t *su_hdl_find(const rtl_config_t *cfg, char *msg, size_t cap);
 /* Binds model m to the initialised su_t s (su_init done; s->k loaded). NULL
  * with a message when m does not fit s->cfg or the model cannot be made. */

@@ -10,16 +10,20 @@ void su_port_geom(const rtl_config_t *cfg, su_port_geom_t *g)
     g->ww = (unsigned)fx_width(&cfg->w);
     g->aw = (unsigned)fx_width(&cfg->a);
     g->nw = (unsigned)cfg->shade_normal_bits + 2u;
+    /* exact: H in the place of z, n' in the header, each quad corner's H */
+    g->hw = cfg->su_projection == RTL_PROJ_EXACT ? (unsigned)fx_width(&cfg->h) : 0u;
+    g->zcw = g->hw ? g->hw : g->zw;
 }
 
-static unsigned point_bits(const su_port_geom_t *g) { return 2u * g->xyw + g->zw + 3u * g->ww; }
-static unsigned off_p(const su_port_geom_t *g) { return 41u + g->zw + 3u * 32u + 16u; }
+static unsigned point_bits(const su_port_geom_t *g) { return 2u * g->xyw + g->zcw + 3u * g->ww; }
+static unsigned off_hn(const su_port_geom_t *g) { return 41u + g->zw + 3u * 32u + 16u; }
+static unsigned off_p(const su_port_geom_t *g) { return off_hn(g) + g->hw; }
 
 unsigned su_port_piece_bits(const su_port_geom_t *g) { return off_p(g) + 16u * point_bits(g); }
 
 unsigned su_port_quad_bits(const su_port_geom_t *g)
 {
-    return 33u + 8u * g->xyw + 4u * g->zw + 4u * g->aw + 12u * g->nw + 16u * g->xyw + 3u * 32u + 16u;
+    return 33u + 8u * g->xyw + 4u * g->zw + 4u * g->aw + 12u * g->nw + 16u * g->xyw + 3u * 32u + 16u + 4u * g->hw;
 }
 
 /* Bits [pos, pos + n) of the word array, n <= 64. */
@@ -56,10 +60,10 @@ static fx_t sget(const uint32_t *w, unsigned pos, unsigned n)
 }
 
 /* component c's width and offset within a point */
-static unsigned cwid(const su_port_geom_t *g, int c) { return c <= C_Y ? g->xyw : c == C_Z ? g->zw : g->ww; }
+static unsigned cwid(const su_port_geom_t *g, int c) { return c <= C_Y ? g->xyw : c == C_Z ? g->zcw : g->ww; }
 static unsigned coff(const su_port_geom_t *g, int c)
 {
-    return c <= C_Y ? (unsigned)c * g->xyw : c == C_Z ? 2u * g->xyw : 2u * g->xyw + g->zw + (unsigned)(c - C_WX) * g->ww;
+    return c <= C_Y ? (unsigned)c * g->xyw : c == C_Z ? 2u * g->xyw : 2u * g->xyw + g->zcw + (unsigned)(c - C_WX) * g->ww;
 }
 
 void su_port_pack_piece(const su_port_geom_t *g, const rtl_piece_t *p, uint32_t *w)
@@ -75,6 +79,8 @@ void su_port_pack_piece(const su_port_geom_t *g, const rtl_piece_t *p, uint32_t 
     put(w, o + 64u, 32, p->v0);
     put(w, o + 96u, 8, p->ul);
     put(w, o + 104u, 8, p->vl);
+    if (g->hw)
+        put(w, off_hn(g), g->hw, (uint64_t)p->hn);
     for (int n = 0; n < 16; n++)
         for (int c = 0; c < RTL_NCOMP; c++)
             put(w, off_p(g) + (unsigned)n * point_bits(g) + coff(g, c), cwid(g, c), (uint64_t)p->p[n / 4][n % 4][c]);
@@ -93,10 +99,12 @@ void su_port_unpack_piece(const su_port_geom_t *g, const uint32_t *w, rtl_piece_
     p->v0 = (uint32_t)get(w, o + 64u, 32);
     p->ul = (uint8_t)get(w, o + 96u, 8);
     p->vl = (uint8_t)get(w, o + 104u, 8);
+    if (g->hw)
+        p->hn = (fx_t)get(w, off_hn(g), g->hw);
     for (int n = 0; n < 16; n++)
         for (int c = 0; c < RTL_NCOMP; c++) {
             unsigned pos = off_p(g) + (unsigned)n * point_bits(g) + coff(g, c);
-            p->p[n / 4][n % 4][c] = c == C_Z ? (fx_t)get(w, pos, g->zw) : sget(w, pos, cwid(g, c));
+            p->p[n / 4][n % 4][c] = c == C_Z ? (fx_t)get(w, pos, g->zcw) : sget(w, pos, cwid(g, c));
         }
 }
 
@@ -124,6 +132,8 @@ void su_port_unpack_quad(const su_port_geom_t *g, const uint32_t *w, rtl_quad_t 
     q->v0 = (uint32_t)get(w, opid + 64u, 32);
     q->ul = (uint8_t)get(w, opid + 96u, 8);
     q->vl = (uint8_t)get(w, opid + 104u, 8);
+    for (unsigned k = 0; k < 4 && g->hw; k++)
+        q->hq[k] = (fx_t)get(w, opid + 112u + k * g->hw, g->hw);
 }
 
 void su_port_pack_normal(const su_port_geom_t *g, const fx_t n[3], uint32_t *w)
@@ -136,7 +146,7 @@ void su_port_pack_normal(const su_port_geom_t *g, const fx_t n[3], uint32_t *w)
 int su_port_piece_eq(const rtl_piece_t *a, const rtl_piece_t *b)
 {
     if (a->kind != b->kind || a->depth != b->depth || a->line != b->line || a->ztol != b->ztol ||
-        a->pid != b->pid || a->u0 != b->u0 || a->v0 != b->v0 || a->ul != b->ul || a->vl != b->vl)
+        a->pid != b->pid || a->u0 != b->u0 || a->v0 != b->v0 || a->ul != b->ul || a->vl != b->vl || a->hn != b->hn)
         return 0;
     return memcmp(a->p, b->p, sizeof a->p) == 0;
 }
@@ -149,5 +159,5 @@ int su_port_quad_eq(const rtl_quad_t *a, const rtl_quad_t *b)
     return memcmp(a->x, b->x, sizeof a->x) == 0 && memcmp(a->y, b->y, sizeof a->y) == 0 &&
            memcmp(a->z, b->z, sizeof a->z) == 0 && memcmp(a->a, b->a, sizeof a->a) == 0 &&
            memcmp(a->n, b->n, sizeof a->n) == 0 && memcmp(a->ex, b->ex, sizeof a->ex) == 0 &&
-           memcmp(a->ey, b->ey, sizeof a->ey) == 0;
+           memcmp(a->ey, b->ey, sizeof a->ey) == 0 && memcmp(a->hq, b->hq, sizeof a->hq) == 0;
 }

@@ -4,13 +4,13 @@
  * su.sv's localparams OFF_* and Q_*, LSB first; change both together.
  *
  * Piece: kind 1 | depth 8 | line 32 | ztol ZW | pid 32 | u0 32 | v0 32 | ul 8 |
- *        vl 8 | 16 control points n = 4 i + j ([u][v]), each x XYW, y XYW,
- *        z ZW, wx WW, wy WW, wz WW.
+ *        vl 8 | [exact: hn HW] | 16 control points n = 4 i + j ([u][v]), each
+ *        x XYW, y XYW, z ZW (exact: H HW), wx WW, wy WW, wz WW.
  * Quad:  kind 1 | line 32 | x[4] XYW | y[4] XYW | z[4] ZW | a[4] AW |
  *        n[4][3] NW | ex[4][2] XYW | ey[4][2] XYW | pid 32 | u0 32 | v0 32 |
- *        ul 8 | vl 8.
- * x, y, wx..wz and n are signed (two's complement in their width), z, ztol and
- * a unsigned. Ports are arrays of 32-bit words (Verilator's VlWide layout).
+ *        ul 8 | vl 8 | [exact: hq[4] HW].
+ * x, y, wx..wz and n are signed (two's complement in their width), z, H, hn,
+ * hq, ztol and a unsigned. Ports are arrays of 32-bit words (Verilator's VlWide layout).
  */
 #ifndef PL_HDL_SU_PORTS_H
 #define PL_HDL_SU_PORTS_H
@@ -26,6 +26,8 @@ extern "C" {
 /* Field widths of one configuration (its formats). */
 typedef struct su_port_geom {
     unsigned xyw, zw, ww, aw, nw;
+    unsigned hw;  /* su.projection = exact: fmt.h_bits; 0 in affine (no hn, no hq) */
+    unsigned zcw; /* component C_Z: hw in exact, else zw */
 } su_port_geom_t;
 
 void su_port_geom(const rtl_config_t *cfg, su_port_geom_t *g);

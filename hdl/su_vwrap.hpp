@@ -41,7 +41,7 @@ template <class V> struct su_hdl_impl final : su_hdl {
     uint64_t in_pops = UINT64_MAX; // s->in->pops when inbuf was packed (UINT64_MAX: not packed)
     uint32_t spill[64][SU_HDL_WORDS]; // the spill memory's contents, by entry
     int rd_addr = -1;
-    uint32_t test_ops = 0, piece_bytes = 0;
+    uint32_t test_ops = 0, test_muls = 0, piece_bytes = 0;
     uint64_t ovf_pending = 0;
 
     su_hdl_impl() : m(new V(&ctx, "su")) {}
@@ -64,22 +64,24 @@ template <class V> struct su_hdl_impl final : su_hdl {
         su_port_geom(&c->cfg, &g);
         const rtl_config_t *k = &c->cfg;
         m->cfg_rounding = (CData)k->su_rounding;
+        m->cfg_halves = (CData)(k->su_split_form == RTL_SPLIT_HALVES);
+        m->cfg_div_cycles = (SData)k->su_div_cycles;
         m->cfg_overflow = (CData)(k->overflow == FX_WRAP);
         m->cfg_cull = (CData)k->su_cull_backfaces;
         m->cfg_max_depth = (CData)k->su_max_depth;
         m->cfg_width = (SData)k->width;
         m->cfg_height = (SData)k->height;
         m->cfg_shade_cycles = (SData)k->su_shade_cycles;
-        // T, clamped to the datapath's TOLW bits: |D| < 2^(TOLW - 1) (docs/hdl.md), so the
-        // clamp changes no comparison
-        unsigned cw = g.xyw > g.zw + 1 ? g.xyw : g.zw + 1;
+        // T, clamped to the datapath's TOLW bits (su.sv): affine |D| < 2^(TOLW - 1), exact
+        // the flatness test's left side < 2^TOLW (docs/hdl.md), so the clamp changes no comparison
+        unsigned cw = g.xyw > g.zcw + 1 ? g.xyw : g.zcw + 1;
         cw = cw > g.ww ? cw : g.ww;
-        unsigned tolw = cw + 5;
+        unsigned tolw = g.hw ? (g.xyw + g.hw + 2) + g.hw + 5 + (g.hw - 1) : cw + 5;
         uint64_t tmax = tolw >= 64 ? UINT64_MAX : ((uint64_t)1 << tolw) - 1;
         uint64_t t = c->tol9 < 0 ? 0 : (uint64_t)c->tol9;
-        uint32_t tw[2] = {(uint32_t)(t > tmax ? tmax : t), (uint32_t)((t > tmax ? tmax : t) >> 32)};
+        uint32_t tw[8] = {(uint32_t)(t > tmax ? tmax : t), (uint32_t)((t > tmax ? tmax : t) >> 32), 0, 0, 0, 0, 0, 0};
         su_vw::set(m->cfg_tol9, tw);
-        test_ops = su_test_adds() + (k->su_cull_backfaces ? su_cull_adds() : 0u);
+        su_test_ops(k, &test_ops, &test_muls);
         piece_bytes = rtl_piece_bytes(k);
         m->in_valid = 0;
         m->sg_ready = 0;
@@ -159,8 +161,16 @@ template <class V> struct su_hdl_impl final : su_hdl {
         }
         // the cycle's accounting and statistics
         unit_count(&c->st.u, (unit_state_t)m->ustate);
-        if (m->ev_test)
+        if (m->ev_test) {
             c->st.adds += test_ops;
+            c->st.muls += test_muls;
+        }
+        // exact: a quad's 28 quotients, and their overflows, in the TEST cycle that
+        // makes it (su.c quad_geometry)
+        if (m->ev_flat && c->cfg.su_projection == RTL_PROJ_EXACT) {
+            c->st.quotients += su_project_quotients();
+            c->ovf += m->ovf_q;
+        }
         c->st.culled += m->ev_cull;
         c->st.backface_culled += m->ev_back;
         c->st.flat += m->ev_flat;

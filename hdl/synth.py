@@ -7,7 +7,13 @@ For each su.adders setting at the default formats (xy 15.8, z 24, w 3.20):
             yosys synth_ice40, then nextpnr-ice40 --hx8k (fmax, placed cells);
   su        su_synth_full: the whole SU (stack of su.stack_depth pieces,
             registers, control): yosys synth_ice40 only when it cannot fit
-            (more logic cells than the part has), else placed as well.
+            (more logic cells than the part has), else placed as well;
+  exact-datapath  su_synth_xdp: su.projection = exact's datapath (fmt.h_bits
+            24): the TEST decision block with its multiplier stage (the
+            HX8K has no DSP blocks: every product is LUTs and carry chains),
+            the SPLIT lanes for that su.adders, one x/y and one zs divider.
+--only exact-datapath (or any comma list of designs) runs just those and
+merges the rows into an existing synth-su.json.
 Writes OUT/synth-su.json: a list of {design, adders, test_lanes, split_lanes,
 lut, ff, carry, bram, lc_estimate, fits, fmax_mhz, note}. fmax_mhz is null when
 not placed. Slow (minutes per configuration); not a test.
@@ -88,17 +94,29 @@ def main():
     ap.add_argument('--out', required=True)
     ap.add_argument('--adders', default='4,8,16,48')
     ap.add_argument('--full-adders', default='16')
+    ap.add_argument('--exact-adders', default='4,16')
+    ap.add_argument('--only', default='', help='comma list of designs to run; rows merge into the json')
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     srcs = [os.path.join(a.src, 'su.sv'), os.path.join(a.src, 'synth_top.sv')]
     rows = []
     jobs = [('datapath', int(x)) for x in a.adders.split(',') if x] + \
-           [('su', int(x)) for x in a.full_adders.split(',') if x]
+           [('su', int(x)) for x in a.full_adders.split(',') if x] + \
+           [('exact-datapath', int(x)) for x in a.exact_adders.split(',') if x]
+    out_json = os.path.join(a.out, 'synth-su.json')
+    if a.only:
+        keep = set(a.only.split(','))
+        jobs = [j for j in jobs if j[0] in keep]
+        if os.path.exists(out_json):
+            rows = [r for r in json.load(open(out_json)) if (r['design'], r['adders']) not in set(jobs)]
     for design, adders in jobs:
         tp, sl = lanes(adders)
         tag = 'synth-%s-a%d' % (design, adders)
         if design == 'datapath':
             js, st = yosys_stat(a.yosys, srcs, 'su_synth_dp', {'TP': tp, 'SL': sl}, a.out, tag)
+        elif design == 'exact-datapath':
+            tp = 0  # no TEST lanes: one decision block
+            js, st = yosys_stat(a.yosys, srcs, 'su_synth_xdp', {'SL': sl}, a.out, tag)
         else:
             js, st = yosys_stat(a.yosys, srcs, 'su_synth_full', {'ADDERS': adders}, a.out, tag)
         # a logic cell holds one LUT4 and one FF; packing pairs them where it can
@@ -120,7 +138,7 @@ def main():
         print('synth-su: %-8s adders %3d: %6d LUT %6d FF %4d BRAM  fits %-5s fmax %s MHz  %s'
               % (design, adders, row['lut'], row['ff'], row['bram'], row['fits'], row['fmax_mhz'], row['note']),
               flush=True)
-        with open(os.path.join(a.out, 'synth-su.json'), 'w') as f:
+        with open(out_json, 'w') as f:
             json.dump(rows, f, indent=1)
             f.write('\n')
     return 0

@@ -7,6 +7,11 @@
 // point-component each) and SL SPLIT lanes (su.sv's counts for that setting), with registered inputs and
 // outputs, so the reported fmax is the lanes' register-to-register path.
 // su_synth_full: the whole SU (its stack and piece registers too).
+// su_synth_xdp: the datapath of su.projection = exact for one su.adders
+// setting: su_exact_test (the whole TEST decision with its multipliers, one
+// block whatever su.adders and su.multipliers), SL SPLIT lanes at H's width,
+// and ONE x/y divider and ONE zs divider (what PROJECT needs at su.div_cycles
+// = 1, a quotient a cycle; su.sv as written has 28, all reading the piece).
 module su_synth_dp #(
     parameter int TP = 1, parameter int SL = 3,
     parameter int CW = 25, parameter int XYW = 24, parameter int ZW = 24, parameter int WW = 24
@@ -46,7 +51,7 @@ module su_synth_dp #(
         su_split_lane #(.CW(CW), .XYW(XYW), .ZW(ZW), .WW(WW)) lane (
             .p0(in_r[B +: CW]), .p1(in_r[B + CW +: CW]), .p2(in_r[B + 2*CW +: CW]), .p3(in_r[B + 3*CW +: CW]),
             .kind(in_r[B + 4*CW +: 2]), .rnd(in_r[B + 4*CW + 2 +: 2]), .wrap(in_r[B + 4*CW + 4]),
-            .q1(q1), .q2(q2), .q3(q3), .r1(r1), .r2(r2), .novf(novf));
+            .halves(lfsr[l % 128]), .q1(q1), .q2(q2), .q3(q3), .r1(r1), .r2(r2), .novf(novf));
         assign s_out[l*(5*CW+3) +: 5*CW+3] = {q1, q2, q3, r1, r2, novf};
     end
     logic [TP*TOUT-1:0] t_r;
@@ -85,7 +90,7 @@ module su_synth_full #(parameter int ADDERS = 16, parameter int STACK_DEPTH = 16
     logic e0, e1, e2, e3, e4, e5, e6, e7, e8, e9, e10, e11;
     su #(.ADDERS(ADDERS), .STACK_DEPTH(STACK_DEPTH), .HAS_CULL(0)) u (
         .clk(clk), .rst(lfsr[0] & lfsr[1] & lfsr[2] & lfsr[3] & lfsr[4] & lfsr[5]),
-        .cfg_rounding(lfsr[9:8]), .cfg_overflow(lfsr[10]), .cfg_cull(1'b0), .cfg_max_depth(6'd24),
+        .cfg_rounding(lfsr[9:8]), .cfg_halves(lfsr[15]), .cfg_div_cycles(10'd1), .cfg_overflow(lfsr[10]), .cfg_cull(1'b0), .cfg_max_depth(6'd24),
         .cfg_width(15'd512), .cfg_height(15'd512), .cfg_shade_cycles(10'd4), .cfg_tol9(in_r[29:0]),
         .in_valid(lfsr[11]), .in_data(in_r), .in_pop(in_pop),
         .sg_valid(sg_valid), .sg_data(sg_data), .sg_ready(lfsr[12]),
@@ -96,7 +101,7 @@ module su_synth_full #(parameter int ADDERS = 16, parameter int STACK_DEPTH = 16
         .shade_n(lfsr[75:28]),
         .ustate(ustate), .phase_o(phase), .sp_o(sp), .spilled_o(spilled), .line_o(line), .cur_depth_o(depth),
         .ev_test(e0), .ev_split(e1), .ev_flat(e2), .ev_depth(e3), .ev_cull(e4), .ev_back(e5), .ev_ret(e6),
-        .ev_spill(e7), .ev_fill(e8), .ev_shade(e9), .ev_quad(e10), .ev_eol(e11), .ovf_inc(ovf));
+        .ev_spill(e7), .ev_fill(e8), .ev_shade(e9), .ev_quad(e10), .ev_eol(e11), .ovf_inc(ovf), .ovf_q());
     always_ff @(posedge clk) begin
         led[0] <= ^sg_data;
         led[1] <= ^ps_data;
@@ -106,5 +111,69 @@ module su_synth_full #(parameter int ADDERS = 16, parameter int STACK_DEPTH = 16
         led[5] <= ^sp ^ ^spilled ^ ^line ^ ^depth ^ ^ovf;
         led[6] <= e0 ^ e1 ^ e2 ^ e3 ^ e4 ^ e5;
         led[7] <= e6 ^ e7 ^ e8 ^ e9 ^ e10 ^ e11;
+    end
+endmodule
+
+module su_synth_xdp #(
+    parameter int SL = 3, parameter int CW = 25, parameter int XYW = 24, parameter int XY_FRAC = 8,
+    parameter int HW = 24, parameter int ZW = 24, parameter int WW = 24, parameter int HAS_CULL = 0
+) (
+    input  logic clk,
+    output logic [7:0] led
+);
+    localparam int TOLW = (XYW + HW + 2) + HW + 5 + (HW - 1);
+    localparam int XIN = 48 * CW;                       // X, Y, H of the 16 control points
+    localparam int SIN = 4 * CW + 5;
+    localparam int DIN = XYW + 2 * HW;                  // one x/y quotient and one zs
+    localparam int NIN = XIN + SL * SIN + DIN;
+    logic [127:0] lfsr = 128'h1;
+    logic [NIN-1:0] in_r;
+    always_ff @(posedge clk) begin
+        lfsr <= {lfsr[126:0], lfsr[127] ^ lfsr[125] ^ lfsr[100] ^ lfsr[98]};
+        in_r <= {in_r[NIN-9:0], lfsr[7:0]};
+    end
+    logic [96*CW-1:0] cur;
+    for (genvar n = 0; n < 16; n++) begin : g_p
+        assign cur[(n * 6) * CW +: 3 * CW] = in_r[n * 3 * CW +: 3 * CW];
+        assign cur[(n * 6 + 3) * CW +: 3 * CW] = '0;
+    end
+    logic cull, ret, flat, dir, back;
+    su_exact_test #(.CW(CW), .XYW(XYW), .XY_FRAC(XY_FRAC), .HW(HW), .ZW(ZW), .TOLW(TOLW), .HAS_CULL(HAS_CULL)) xt (
+        .cur(cur), .line({16'd0, lfsr[47:32]}), .width(15'd512), .height(15'd512), .tol9(TOLW'(lfsr[63:48])),
+        .ztol(ZW'(lfsr[95:64])), .hn(HW'(lfsr[127:96])), .cull(cull), .ret(ret), .flat(flat), .dir(dir),
+        .back(back));
+    logic [SL*(5*CW+3)-1:0] s_out;
+    for (genvar l = 0; l < SL; l++) begin : g_s
+        localparam int B = XIN + l * SIN;
+        logic signed [CW-1:0] q1, q2, q3, r1, r2;
+        logic [2:0] novf;
+        su_split_lane #(.CW(CW), .XYW(XYW), .ZW(HW), .WW(WW)) lane (
+            .p0(in_r[B +: CW]), .p1(in_r[B + CW +: CW]), .p2(in_r[B + 2*CW +: CW]), .p3(in_r[B + 3*CW +: CW]),
+            .kind(in_r[B + 4*CW +: 2]), .rnd(in_r[B + 4*CW + 2 +: 2]), .wrap(in_r[B + 4*CW + 4]),
+            .halves(lfsr[l % 128]), .q1(q1), .q2(q2), .q3(q3), .r1(r1), .r2(r2), .novf(novf));
+        assign s_out[l*(5*CW+3) +: 5*CW+3] = {q1, q2, q3, r1, r2, novf};
+    end
+    localparam int DB = XIN + SL * SIN;
+    logic signed [XYW-1:0] qx;
+    logic qovf;
+    logic [ZW-1:0] zs;
+    su_div_xy #(.XYW(XYW), .HW(HW)) dxy (.num(in_r[DB +: XYW]), .h(in_r[DB + XYW +: HW]), .wrap(lfsr[3]),
+        .q(qx), .ovf(qovf));
+    su_div_zs #(.ZW(ZW), .HW(HW)) dzs (.hn(in_r[DB + XYW + HW +: HW]), .h(in_r[DB + XYW +: HW]), .zs(zs));
+    logic [4:0] t_r;
+    logic [SL*(5*CW+3)-1:0] s_r;
+    logic [XYW+ZW:0] d_r;
+    always_ff @(posedge clk) begin
+        t_r <= {cull, ret, flat, dir, back};
+        s_r <= s_out;
+        d_r <= {qovf, qx, zs};
+        led[0] <= ^t_r;
+        led[1] <= ^s_r;
+        led[2] <= ^d_r;
+        led[3] <= t_r[0] ^ t_r[2];
+        led[4] <= ^s_r[SL*(5*CW+3)-1 -: 8];
+        led[5] <= ^d_r[XYW+ZW -: 8];
+        led[6] <= t_r[1];
+        led[7] <= t_r[3] ^ t_r[4];
     end
 endmodule

@@ -54,7 +54,11 @@ static const su_hdl_model_t *model(const char *name)
 static void model_cfg(const su_hdl_model_t *m, int w, int h, rtl_config_t *c)
 {
     rtl_config_default(c);
-    c->su_projection = RTL_PROJ_AFFINE; /* the RTL's datapath (docs/hdl.md) */
+    c->su_projection = m->exact ? RTL_PROJ_EXACT : RTL_PROJ_AFFINE;
+    if (m->exact) {
+        c->h.frac_bits = (uint8_t)(m->h_bits - 1);
+        c->su_multipliers = m->multipliers;
+    }
     c->width = w;
     c->height = h;
     c->su_adders = m->adders;
@@ -74,8 +78,9 @@ static int check(const char *what, const su_hdl_model_t *m, const rtl_config_t *
     int rc = ls_run(m, cfg, k, s, n, o, r);
     if (rc) {
         failures++;
-        printf("FAIL %s (model %s, rounding %d, overflow %d): at cycle %llu: %s\n", what, m->name,
-               (int)cfg->su_rounding, (int)cfg->overflow, (unsigned long long)r->mismatch_cycle, r->why);
+        printf("FAIL %s (model %s, rounding %d, overflow %d, split_form %d, div_cycles %d): at cycle %llu: %s\n",
+               what, m->name, (int)cfg->su_rounding, (int)cfg->overflow, (int)cfg->su_split_form,
+               cfg->su_div_cycles, (unsigned long long)r->mismatch_cycle, r->why);
     }
     return rc;
 }
@@ -140,7 +145,7 @@ static int capture(const char *scene, int w, int h, const view_t *over, const rt
     return rc == PL_OK && !c->bad ? 0 : -1;
 }
 
-static uint64_t real_pieces;
+static uint64_t real_pieces, real_pieces_exact;
 
 static void real_frames(const char *mname, int sizes_n, const int *sizes)
 {
@@ -172,6 +177,10 @@ static void real_frames(const char *mname, int sizes_n, const int *sizes)
                 model_cfg(m, w, h, &hw);
                 hw.su_cull_backfaces = vi == 1;
                 hw.su_rounding = (fx_round_t)((si + zi + vi) % 3);
+                if (m->exact) { /* the divider's speed, and the other split form on one view */
+                    hw.su_div_cycles = 1 + (si + vi) % 3;
+                    hw.su_split_form = si == 1 && vi == 0 ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
+                }
                 cap_t c;
                 memset(&c, 0, sizeof c);
                 if (capture(scenes[si], w, h, vi ? &views[vi] : NULL, &hw, &c)) {
@@ -191,6 +200,8 @@ static void real_frames(const char *mname, int sizes_n, const int *sizes)
                 snprintf(what, sizeof what, "real %s %dx%d view %d", scenes[si], w, h, vi);
                 if (!check(what, m, &c.cfg, &c.k, c.v, c.n, &o, &r)) {
                     real_pieces += r.pieces;
+                    if (m->exact)
+                        real_pieces_exact += r.pieces;
                     printf("ok   %-34s model %-3s %7zu in, %7llu pieces tested, %6llu quads, %5llu returned, "
                            "%4llu spills, %9llu cycles\n",
                            what, m->name, c.n, (unsigned long long)r.pieces, (unsigned long long)r.quads,
@@ -217,6 +228,28 @@ static fx_t pick(const fx_fmt_t *f, int extreme, double v)
     }
     fx_t x = (fx_t)llround(ldexp(v, f->frac_bits));
     return x < fx_min(f) ? fx_min(f) : x > fx_max(f) ? fx_max(f) : x;
+}
+
+/* su.projection = exact: the piece's homogeneous form, X = x H, Y = y H, with
+ * H varying over the net (perspective) around a random depth, n' below the
+ * nearest H; with extreme, values at the formats' ends (H = 0 included). */
+static void homogenise(const rtl_config_t *c, int extreme, rtl_piece_t *p)
+{
+    double hb = 0.15 + 1.7 * rnd_unit(), slope = (rnd_unit() - 0.5) * 0.6, hmin = 4.0;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) {
+            double u = i / 3.0, v = j / 3.0;
+            double h = hb * (1.0 + slope * (u - v) + 0.2 * slope * u * v) + 0.01 * rnd_unit();
+            fx_t H = pick(&c->h, extreme, h);
+            double hr = ldexp((double)H, -(int)c->h.frac_bits);
+            hmin = hr < hmin ? hr : hmin;
+            double x = ldexp((double)p->p[i][j][C_X], -(int)c->xy.frac_bits);
+            double y = ldexp((double)p->p[i][j][C_Y], -(int)c->xy.frac_bits);
+            p->p[i][j][C_X] = pick(&c->xy, extreme, x * hr);
+            p->p[i][j][C_Y] = pick(&c->xy, extreme, y * hr);
+            p->p[i][j][C_Z] = H;
+        }
+    p->hn = extreme && rnd64() % 2 ? rnd_range(0, fx_max(&c->h)) : pick(&c->h, 0, hmin * 0.9 * rnd_unit());
 }
 
 /* A piece around scan line `line` of a w x h frame: a bent grid, a net folded
@@ -259,6 +292,8 @@ static void random_piece(const rtl_config_t *c, int line, int max_depth, rtl_pie
     p->v0 = (uint32_t)rnd64();
     p->ul = (uint8_t)rnd64();
     p->vl = (uint8_t)rnd64();
+    if (c->su_projection == RTL_PROJ_EXACT)
+        homogenise(c, extreme, p);
 }
 
 static void random_runs(const char *mname, int runs, uint64_t *pieces_out)
@@ -276,6 +311,7 @@ static void random_runs(const char *mname, int runs, uint64_t *pieces_out)
         c.su_rounding = (fx_round_t)(run % 3);
         c.overflow = (fx_overflow_t)((run / 3) % 2);
         c.su_cull_backfaces = (run / 6) % 2;
+        c.su_split_form = run % 7 == 3 ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
         /* Tolerance 0 subdivides every piece on the scan line to the depth
          * cap (2^(depth/2) pieces along the line): a low cap then; with a
          * tolerance any cap up to 48 (the stack then goes deepest). */
@@ -289,6 +325,13 @@ static void random_runs(const char *mname, int runs, uint64_t *pieces_out)
             c.su_max_depth = m->stack_depth + (int)rnd_range(3, 8);
         }
         c.su_shade_cycles = (int)rnd_range(1, 6);
+        if (m->exact) { /* PROJECT beyond SHADE, or within it (no PROJECT phase) */
+            c.su_div_cycles = (int)rnd_range(1, 5);
+            if (run % 5 == 0) {
+                c.su_div_cycles = 1;
+                c.su_shade_cycles = (int)rnd_range(7, 10);
+            }
+        }
         c.shade_model = (int)(rnd64() % 3);
         c.fifo_ps_su = (int)rnd_range(1, 4);
         c.fifo_su_sg = (int)rnd_range(1, 4);
@@ -322,7 +365,7 @@ static void random_runs(const char *mname, int runs, uint64_t *pieces_out)
                  * z rough with tolerance 0: every low half keeps that corner
                  * and splits again, every high half is culled when popped, so
                  * the stack holds one entry per level, to the cap */
-                if (deep) {
+                if (deep && !m->exact) {
                     fx_t e = fx_one(&c.xy) / 16;
                     for (int i = 0; i < 4; i++)
                         for (int j = 0; j < 4; j++) {
@@ -331,6 +374,26 @@ static void random_runs(const char *mname, int runs, uint64_t *pieces_out)
                                                 (fx_t)(j * 3 + i) * e;
                             s[n].p[i][j][C_Z] = pick(&c.z, 0, 0.5 + 0.3 * (rnd_unit() - 0.5));
                         }
+                    s[n].depth = 0;
+                    s[n].ztol = 0;
+                } else if (deep) {
+                    /* the same in homogeneous form: x = X/H exactly as above,
+                     * H rough (the z test fails with tolerance 0), each H a
+                     * multiple of 2^(fh + 1 - fx) so that X00 = H00 / 2 is exact */
+                    unsigned fh = c.h.frac_bits, fxb = c.xy.frac_bits;
+                    fx_t step = fh + 1 > fxb ? (fx_t)1 << (fh + 1 - fxb) : 1;
+                    fx_t e = fx_one(&c.xy) / 16;
+                    for (int i = 0; i < 4; i++)
+                        for (int j = 0; j < 4; j++) {
+                            fx_t H = pick(&c.h, 0, 0.5 + 0.2 * (rnd_unit() - 0.5)) / step * step;
+                            fx_t x = fx_one(&c.xy) / 2 - (fx_t)(i * 3 + j) * e;
+                            fx_t y = (fx_t)(line0 + L) * fx_one(&c.xy) + fx_one(&c.xy) / 2 - (fx_t)(j * 3 + i) * e;
+                            /* X = x H in xy units: x (fx) times H (fh), exact for the corner */
+                            s[n].p[i][j][C_X] = fx_shr(x * H, fh, FX_TRUNC);
+                            s[n].p[i][j][C_Y] = fx_shr(y * H, fh, FX_TRUNC);
+                            s[n].p[i][j][C_Z] = H;
+                        }
+                    s[n].hn = s[n].p[0][0][C_Z] / 4;
                     s[n].depth = 0;
                     s[n].ztol = 0;
                 }
@@ -385,20 +448,34 @@ int main(int argc, char **argv)
         return 1;
     }
     uint64_t rnd_pieces = 0;
-    if (getenv("PL_HDL_ONLY_D16"))
-        random_runs("d16", 8, &rnd_pieces);
+    const char *only = getenv("PL_HDL_ONLY"); /* a development aid: one model's random runs */
+    if (only) {
+        random_runs(only, 32, &rnd_pieces);
+        printf("%llu random pieces, %d failure(s)\n", (unsigned long long)rnd_pieces, failures);
+        return failures ? 1 : 0;
+    }
+    /* su.projection = affine (the paper's datapath) */
     random_runs("a5", quick ? 16 : 32, &rnd_pieces);
     random_runs("a48", quick ? 16 : 32, &rnd_pieces);
     random_runs("d16", quick ? 8 : 16, &rnd_pieces);
+    /* su.projection = exact (the default) */
+    random_runs("e5", quick ? 16 : 32, &rnd_pieces);
+    random_runs("e48", quick ? 8 : 24, &rnd_pieces);
+    if (!quick)
+        random_runs("e16", 12, &rnd_pieces);
     if (!failures) {
-        static const int s_d16[] = {256}, s_a5[] = {256, 384}, s_a48[] = {192};
+        static const int s_d16[] = {256}, s_a5[] = {256, 384}, s_a48[] = {192}, s_e16[] = {256}, s_e5[] = {256};
         if (!quick)
             real_frames("d16", 1, s_d16);
         real_frames("a5", quick ? 1 : 2, s_a5);
         if (!quick)
             real_frames("a48", 1, s_a48);
+        if (!quick)
+            real_frames("e16", 1, s_e16);
+        real_frames("e5", 1, s_e5);
     }
-    printf("%llu pieces of real frames, %llu random pieces, %d failure(s)\n", (unsigned long long)real_pieces,
+    printf("%llu pieces of real frames (%llu of them exact), %llu random pieces, %d failure(s)\n",
+           (unsigned long long)real_pieces, (unsigned long long)real_pieces_exact,
            (unsigned long long)rnd_pieces, failures);
     if (!quick && real_pieces < 100000) {
         printf("FAIL fewer than 100,000 pieces of real frames\n");

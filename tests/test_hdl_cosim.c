@@ -1,11 +1,13 @@
 /* test_hdl_cosim.c - co-simulation: the Verilated RTL SU (hdl/su.sv) in place
  * of rtl_model/su.c inside the whole rtl pipeline (sim.su = verilator). The
- * teapot and the teacup at 256 x 256 must give the C model's frame pixel for
- * pixel (colour, depth, coverage) and its counters: cycles_total, every unit's
- * busy / stall_in / stall_out / idle, the SU's statistics, the memory traffic
- * and the FIFOs' occupancy. Also the CLI: --hw-set sim.su=verilator gives the
- * same PNG, and an SU configuration with no Verilated model is refused with a
- * message naming the keys.
+ * teapot and the teacup at 256 x 256 in the default mode (su.projection =
+ * exact, model e16) must give the C model's frame pixel for pixel (colour,
+ * depth, coverage) and its counters: cycles_total, every unit's busy /
+ * stall_in / stall_out / idle, the SU's statistics, the memory traffic and the
+ * FIFOs' occupancy; so must the teapot with Phong (exact) and the teacup in
+ * the paper's mode (affine, model d16). Also the CLI: --hw-set
+ * sim.su=verilator gives the same PNG, and an SU configuration with no
+ * Verilated model is refused with a message naming the keys.
  */
 #include <setjmp.h>
 #include <stdarg.h>
@@ -20,13 +22,14 @@
 #include "runcli.h"
 #include "su_hdl.h"
 
-static void render(const char *scene, int sim, int shading, framebuffer_t *fb, engine_stats_t *st)
+static void render(const char *scene, rtl_projection_t proj, int sim, int shading, framebuffer_t *fb,
+                   engine_stats_t *st)
 {
     fixture_t fx;
     fixture_setup(&fx, scene, 256, 256);
     rtl_config_t hw;
     rtl_config_default(&hw);
-    hw.su_projection = RTL_PROJ_AFFINE; /* the RTL's datapath (docs/hdl.md) */
+    hw.su_projection = proj;
     hw.sim_su = sim;
     render_opts_t o;
     fixture_opts(&o, &hw, 0, NULL, NULL);
@@ -35,18 +38,19 @@ static void render(const char *scene, int sim, int shading, framebuffer_t *fb, e
     fixture_teardown(&fx);
 }
 
-static void same_frame(const char *scene, int shading)
+static void same_frame(const char *scene, rtl_projection_t proj, int shading)
 {
     framebuffer_t fc, fv;
     engine_stats_t sc, sv;
-    render(scene, 0, shading, &fc, &sc);
-    render(scene, 1, shading, &fv, &sv);
+    render(scene, proj, 0, shading, &fc, &sc);
+    render(scene, proj, 1, shading, &fv, &sv);
     size_t npx = (size_t)fc.width * (size_t)fc.height;
     assert_memory_equal(fc.rgb, fv.rgb, npx * 3);
     assert_memory_equal(fc.depth, fv.depth, npx * sizeof *fc.depth);
     assert_memory_equal(fc.mask, fv.mask, npx);
     const rtl_report_t *a = &sc.hw, *b = &sv.hw;
-    printf("%s: %llu cycles; SU busy %llu stall_in %llu stall_out %llu idle %llu (both)\n", scene,
+    printf("%s (%s): %llu cycles; SU busy %llu stall_in %llu stall_out %llu idle %llu (both)\n", scene,
+           proj == RTL_PROJ_EXACT ? "exact" : "affine",
            (unsigned long long)a->cycles_total, (unsigned long long)a->unit[U_SU].busy,
            (unsigned long long)a->unit[U_SU].stall_in, (unsigned long long)a->unit[U_SU].stall_out,
            (unsigned long long)a->unit[U_SU].idle);
@@ -67,6 +71,8 @@ static void same_frame(const char *scene, int shading)
     assert_memory_equal(a->fifo_full_cycles, b->fifo_full_cycles, sizeof a->fifo_full_cycles);
     assert_int_equal(a->datapath_overflow, b->datapath_overflow);
     assert_true(a->su.quads_out > 1000); /* a real frame, not an empty one */
+    if (proj == RTL_PROJ_EXACT)
+        assert_true(a->su.quotients > 0 && a->su.muls > 0); /* the exact datapath ran */
     fb_free(&fc);
     fb_free(&fv);
 }
@@ -74,20 +80,27 @@ static void same_frame(const char *scene, int shading)
 static void teapot(void **state)
 {
     (void)state;
-    same_frame("teapot", 0);
+    same_frame("teapot", RTL_PROJ_EXACT, 0);
 }
 
 static void teacup(void **state)
 {
     (void)state;
-    same_frame("teacup", 0);
+    same_frame("teacup", RTL_PROJ_EXACT, 0);
 }
 
 /* Phong: the corner normals come through the shade port too. */
 static void teapot_phong(void **state)
 {
     (void)state;
-    same_frame("teapot", 1);
+    same_frame("teapot", RTL_PROJ_EXACT, 1);
+}
+
+/* the paper's mode */
+static void teacup_affine(void **state)
+{
+    (void)state;
+    same_frame("teacup", RTL_PROJ_AFFINE, 0);
 }
 
 static int files_equal(const char *a, const char *b)
@@ -118,12 +131,12 @@ static void cli(void **state)
     snprintf(a, sizeof a, "%s/c.png", dir);
     snprintf(b, sizeof b, "%s/v.png", dir);
     static runcli_result_t r;
-    runcli_capture(&r, prog, (const char *const[]){"render", "teacup", "--size", "128x128", "--projection", "affine", "-o", a, NULL}, dir,
+    runcli_capture(&r, prog, (const char *const[]){"render", "teacup", "--size", "128x128", "-o", a, NULL}, dir,
                    NULL, 120000);
     assert_int_equal(r.status, 0);
     runcli_capture(&r, prog,
-                   (const char *const[]){"render", "teacup", "--size", "128x128", "--projection", "affine", "-o", b,
-                                         "--hw-set", "sim.su=verilator", NULL},
+                   (const char *const[]){"render", "teacup", "--size", "128x128", "-o", b, "--hw-set",
+                                         "sim.su=verilator", NULL},
                    dir, NULL, 300000);
     assert_int_equal(r.status, 0);
     assert_int_equal(files_equal(a, b), 1);
@@ -135,13 +148,14 @@ static void cli(void **state)
     assert_int_not_equal(r.status, 0);
     assert_non_null(strstr(r.err, "sim.su=verilator"));
     assert_non_null(strstr(r.err, "su.adders=7"));
-    /* exact perspective (the default) is not in the RTL: refused, naming the key */
+    /* exact (the default) with su.multipliers = 5: no model either */
     runcli_capture(&r, prog,
                    (const char *const[]){"render", "teacup", "--size", "64x64", "-o", b, "--hw-set",
-                                         "sim.su=verilator", NULL},
+                                         "sim.su=verilator", "--hw-set", "su.multipliers=5", NULL},
                    dir, NULL, 60000);
     assert_int_not_equal(r.status, 0);
-    assert_non_null(strstr(r.err, "su.projection"));
+    assert_non_null(strstr(r.err, "su.projection=exact"));
+    assert_non_null(strstr(r.err, "su.multipliers=5"));
     remove(a);
     remove(b);
     remove(dir);
@@ -153,6 +167,7 @@ int main(void)
         cmocka_unit_test(teapot),
         cmocka_unit_test(teacup),
         cmocka_unit_test(teapot_phong),
+        cmocka_unit_test(teacup_affine),
         cmocka_unit_test(cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
