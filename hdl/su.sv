@@ -1,8 +1,10 @@
 // su.sv - the Bernstein subdivision unit (SU) of patchline, synthesisable
 // SystemVerilog (the subset Verilator 5.006 and Yosys 0.23 both accept).
 //
-// It is the RTL of rtl_model/su.c (affine projection), matched bit for bit and
-// cycle for cycle by the lockstep bench (tests/test_hdl.cpp). docs/hdl.md has
+// It is the RTL of rtl_model/su.c in both projection modes (parameter EXACT:
+// 0 the paper's affine datapath, 1 exact perspective, the C model's default),
+// matched bit for bit and cycle for cycle by the lockstep bench
+// (tests/test_hdl.c). docs/hdl.md has
 // the design; the port layout of a piece and a quad is written down ONCE, here
 // (localparams OFF_* / Q_*), and mirrored once in hdl/su_ports.h.
 //
@@ -1120,6 +1122,7 @@ module su_exact_test #(
         logic [PZ-1:0] lz, rz;
         int w00, w30, w03, w33;
         ds[0] = '0; ds[1] = '0; ms[0] = '0; ms[1] = '0; dh = '0;
+        d = '0; a = '0; w00 = 0; w30 = 0; w03 = 0; w33 = 0;
         hmin = H[0];
         for (int n = 1; n < 16; n++) if (H[n] < hmin) hmin = H[n];
         hc = H[0];
@@ -1163,6 +1166,7 @@ module su_exact_test #(
         logic signed [DSW-1:0] du, dv, p, p0, p3, q, q0, q3;
         logic [DSW-1:0] m0, m1;
         m0 = '0; m1 = '0;
+        du = '0; dv = '0; p = '0; p0 = '0; p3 = '0; q = '0; q0 = '0; q3 = '0;
         for (int c = 0; c < 3; c++)
             if ((xy_ok && c == 2) || (!xy_ok && c < 2))
                 for (int b = 0; b < 4; b++)

@@ -11,7 +11,10 @@ For each su.adders setting at the default formats (xy 15.8, z 24, w 3.20):
   exact-datapath  su_synth_xdp: su.projection = exact's datapath (fmt.h_bits
             24): the TEST decision block with its multiplier stage (the
             HX8K has no DSP blocks: every product is LUTs and carry chains),
-            the SPLIT lanes for that su.adders, one x/y and one zs divider.
+            the SPLIT lanes for that su.adders, one x/y and one zs divider;
+  mul, div  su_synth_mul / su_synth_div: one multiplier of the exact TEST's
+            stage (24 x 25 bits) and one PROJECT divider, registered, placed
+            (adders is 0 in their rows).
 --only exact-datapath (or any comma list of designs) runs just those and
 merges the rows into an existing synth-su.json.
 Writes OUT/synth-su.json: a list of {design, adders, test_lanes, split_lanes,
@@ -102,7 +105,7 @@ def main():
     rows = []
     jobs = [('datapath', int(x)) for x in a.adders.split(',') if x] + \
            [('su', int(x)) for x in a.full_adders.split(',') if x] + \
-           [('exact-datapath', int(x)) for x in a.exact_adders.split(',') if x]
+           [('exact-datapath', int(x)) for x in a.exact_adders.split(',') if x] + [('mul', 0), ('div', 0)]
     out_json = os.path.join(a.out, 'synth-su.json')
     if a.only:
         keep = set(a.only.split(','))
@@ -110,10 +113,12 @@ def main():
         if os.path.exists(out_json):
             rows = [r for r in json.load(open(out_json)) if (r['design'], r['adders']) not in set(jobs)]
     for design, adders in jobs:
-        tp, sl = lanes(adders)
+        tp, sl = lanes(adders) if adders else (0, 0)
         tag = 'synth-%s-a%d' % (design, adders)
         if design == 'datapath':
             js, st = yosys_stat(a.yosys, srcs, 'su_synth_dp', {'TP': tp, 'SL': sl}, a.out, tag)
+        elif design in ('mul', 'div'):
+            js, st = yosys_stat(a.yosys, srcs, 'su_synth_' + design, {}, a.out, tag)
         elif design == 'exact-datapath':
             tp = 0  # no TEST lanes: one decision block
             js, st = yosys_stat(a.yosys, srcs, 'su_synth_xdp', {'SL': sl}, a.out, tag)

@@ -177,3 +177,45 @@ module su_synth_xdp #(
         led[7] <= t_r[3] ^ t_r[4];
     end
 endmodule
+
+// su_synth_mul: one multiplier of the exact TEST's stage at the default
+// formats (an xy value times an H value, S = H00 P - P00 H), registered in and
+// out: what one of su.multipliers costs on a part without DSP blocks.
+// su_synth_div: one PROJECT divider (su_div_xy: X 2^fh / H, rounded, fitted),
+// registered in and out: a quotient a cycle, su.div_cycles = 1.
+module su_synth_mul #(parameter int AW = 24, parameter int BW = 25) (
+    input  logic clk,
+    output logic [7:0] led
+);
+    logic [127:0] lfsr = 128'h1;
+    logic signed [AW-1:0] a;
+    logic signed [BW-1:0] b;
+    logic signed [AW+BW-1:0] p;
+    always_ff @(posedge clk) begin
+        lfsr <= {lfsr[126:0], lfsr[127] ^ lfsr[125] ^ lfsr[100] ^ lfsr[98]};
+        a <= lfsr[AW-1:0];
+        b <= lfsr[64 +: BW];
+        p <= a * b;
+        led <= p[AW+BW-1 -: 8] ^ p[7:0];
+    end
+endmodule
+
+module su_synth_div #(parameter int XYW = 24, parameter int HW = 24) (
+    input  logic clk,
+    output logic [7:0] led
+);
+    logic [127:0] lfsr = 128'h1;
+    logic signed [XYW-1:0] x;
+    logic [HW-1:0] h;
+    logic signed [XYW-1:0] q, q_r;
+    logic ovf, ovf_r;
+    always_ff @(posedge clk) begin
+        lfsr <= {lfsr[126:0], lfsr[127] ^ lfsr[125] ^ lfsr[100] ^ lfsr[98]};
+        x <= lfsr[XYW-1:0];
+        h <= lfsr[64 +: HW];
+        q_r <= q;
+        ovf_r <= ovf;
+        led <= q_r[XYW-1 -: 8] ^ q_r[7:0] ^ {7'd0, ovf_r};
+    end
+    su_div_xy #(.XYW(XYW), .HW(HW)) d (.num(x), .h(h), .wrap(lfsr[100]), .q(q), .ovf(ovf));
+endmodule
