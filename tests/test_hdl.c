@@ -15,8 +15,10 @@
  *    rounding mode and overflow policy, several FIFO depths, memory timings,
  *    shade cycles and shading models, on every model (three adders settings
  *    and format sets).
+ * Both projection modes: affine (models d16, a5, a48) and exact (e16, e5,
+ * e48: homogeneous pieces, the exact TEST, PROJECT's quotients).
  * The run fails on the first difference. At least 100,000 pieces of real
- * frames are required (the count is printed).
+ * frames are required in each mode (the counts are printed).
  */
 #include <math.h>
 #include <stdio.h>
@@ -464,21 +466,21 @@ int main(int argc, char **argv)
     if (!quick)
         random_runs("e16", 12, &rnd_pieces);
     if (!failures) {
-        static const int s_d16[] = {256}, s_a5[] = {256, 384}, s_a48[] = {192}, s_e16[] = {256}, s_e5[] = {256};
+        static const int s_d16[] = {256}, s_a5[] = {256, 384}, s_a48[] = {192}, s_e16[] = {256, 384}, s_e5[] = {256, 384};
         if (!quick)
             real_frames("d16", 1, s_d16);
         real_frames("a5", quick ? 1 : 2, s_a5);
         if (!quick)
             real_frames("a48", 1, s_a48);
         if (!quick)
-            real_frames("e16", 1, s_e16);
-        real_frames("e5", 1, s_e5);
+            real_frames("e16", 2, s_e16);
+        real_frames("e5", quick ? 1 : 2, s_e5);
     }
     printf("%llu pieces of real frames (%llu of them exact), %llu random pieces, %d failure(s)\n",
            (unsigned long long)real_pieces, (unsigned long long)real_pieces_exact,
            (unsigned long long)rnd_pieces, failures);
-    if (!quick && real_pieces < 100000) {
-        printf("FAIL fewer than 100,000 pieces of real frames\n");
+    if (!quick && (real_pieces - real_pieces_exact < 100000 || real_pieces_exact < 100000)) {
+        printf("FAIL fewer than 100,000 pieces of real frames in a projection mode\n");
         failures++;
     }
     return failures ? 1 : 0;
