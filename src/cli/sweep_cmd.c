@@ -93,7 +93,7 @@ int cmd_sweep(int argc, char **argv)
     struct option longopts[CLI_MAX_LONGOPTS];
     cli_longopts(CLI_G_CAMERA | CLI_G_HW | CLI_G_QUIET | CLI_G_HELP, own, longopts, CLI_MAX_LONGOPTS);
     cli_hw_opts_t ho;
-    char *hw_abs = NULL; /* --hw's file, absolute, for the lines of --emit-jobs */
+    char *hw_abs[SWEEP_MAX_PASS] = {0}; /* by pass index: --hw's file, absolute, for the lines of --emit-jobs */
     sweep_plan_t *p = calloc(1, sizeof *p);
     if (!p) {
         fprintf(stderr, "patchline: out of memory\n");
@@ -168,13 +168,16 @@ int cmd_sweep(int argc, char **argv)
             if ((status = cli_group_option("sweep", c, argv, &p->view, &ho, NULL)))
                 goto done;
             status = 1;
-            if (c == CLI_OPT_HW && !(optarg = hw_abs = sweep_abs(optarg))) {
-                fprintf(stderr, "patchline: %s: %s\n", ho.file, strerror(errno));
-                goto done;
-            }
             if (p->npass == SWEEP_MAX_PASS) {
                 status = sweep_usage("too many view and hardware options, at most 272:", optarg);
                 goto done;
+            }
+            if (c == CLI_OPT_HW) { /* each --hw given (the last wins), absolute, owned until the end */
+                if (!(hw_abs[p->npass] = sweep_abs(optarg))) {
+                    fprintf(stderr, "patchline: %s: %s\n", ho.file, strerror(errno));
+                    goto done;
+                }
+                optarg = hw_abs[p->npass];
             }
             for (int k = 0; longopts[k].name; k++)
                 if (longopts[k].val == c)
@@ -337,7 +340,8 @@ int cmd_sweep(int argc, char **argv)
     }
     sweep_table_free(&t);
 done:
-    free(hw_abs);
+    for (int k = 0; k < SWEEP_MAX_PASS; k++)
+        free(hw_abs[k]);
     sweep_plan_free(p);
     free(p);
     return status;
