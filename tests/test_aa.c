@@ -9,15 +9,13 @@
  *  - the resolve unit alone (aa.c) against a hand computation;
  *  - N = 1 is today's frame; bad values are refused by the CLI. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "aa.h"
 #include "blockbench.h"
 #include "fifo.h"
@@ -625,15 +623,5 @@ static int group_teardown(void **state)
     return runcli_teardown(state);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_resolve_unit),  cmocka_unit_test(test_zb_bench),
-        cmocka_unit_test(test_polygon_float),
-        cmocka_unit_test(test_polygon_rtl),   cmocka_unit_test(test_teapot_area),
-        cmocka_unit_test(test_float_rtl_agree), cmocka_unit_test(test_rtl_costs),
-        cmocka_unit_test(test_off_unchanged), cmocka_unit_test(test_api),
-        cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
-}
+PL_TEST_MAIN(group_setup, group_teardown, test_resolve_unit, test_zb_bench, test_polygon_float, test_polygon_rtl,
+             test_teapot_area, test_float_rtl_agree, test_rtl_costs, test_off_unchanged, test_api, test_cli)

@@ -1,14 +1,12 @@
 /* test_bezier.c - de Casteljau identities, the flatness measures, corner normals
  * and the Y-sorted store's bucket order. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "engine_float.h"
 #include "ysort.h"
@@ -209,13 +207,5 @@ static void test_bucket_order(void **state)
     assert_int_equal(ysort_line_of(7.2), 7);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_curve_halves),     cmocka_unit_test(test_patch_halves),
-        cmocka_unit_test(test_flatness_measure), cmocka_unit_test(test_flatness_converges),
-        cmocka_unit_test(test_corner_normals),
-        cmocka_unit_test(test_bucket_order),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_curve_halves, test_patch_halves, test_flatness_measure, test_flatness_converges,
+             test_corner_normals, test_bucket_order)

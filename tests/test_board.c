@@ -7,16 +7,14 @@
  * Build: gcc -std=c11 ... -Iinclude -Ifirmware/core tests/test_board.c
  *        firmware/core/plb.c firmware/core/rld565.c -lcmocka -lz
  */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 #include <zlib.h>
 
+#include "pl_test.h"
 #include "pl_proto.h"
 #include "plb.h"
 #include "rld565.h"
@@ -1294,34 +1292,9 @@ static void test_rld_gouraud_size(void **state)
     assert_true(t * 100 < 2 * 249 * 60);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_crc_matches_zlib),
-        cmocka_unit_test(test_frame_rgb565),
-        cmocka_unit_test(test_frame_rgb888),
-        cmocka_unit_test(test_frame_rld565),
-        cmocka_unit_test(test_frame_edges),
-        cmocka_unit_test(test_splits_identical),
-        cmocka_unit_test(test_bad_magic_resync),
-        cmocka_unit_test(test_bad_length),
-        cmocka_unit_test(test_bad_type),
-        cmocka_unit_test(test_span_beyond_width),
-        cmocka_unit_test(test_span_overlap_order),
-        cmocka_unit_test(test_line_order_range),
-        cmocka_unit_test(test_spans_missing_or_extra),
-        cmocka_unit_test(test_no_begin),
-        cmocka_unit_test(test_truncated_frame),
-        cmocka_unit_test(test_wrong_crc),
-        cmocka_unit_test(test_unsupported_format),
-        cmocka_unit_test(test_rld_overrun),
-        cmocka_unit_test(test_rld_bad_delta),
-        cmocka_unit_test(test_get_info),
-        cmocka_unit_test(test_get_status),
-        cmocka_unit_test(test_reset),
-        cmocka_unit_test(test_rld_round_trip),
-        cmocka_unit_test(test_rld_decode_errors),
-        cmocka_unit_test(test_rld_gouraud_size),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_crc_matches_zlib, test_frame_rgb565, test_frame_rgb888, test_frame_rld565,
+             test_frame_edges, test_splits_identical, test_bad_magic_resync, test_bad_length, test_bad_type,
+             test_span_beyond_width, test_span_overlap_order, test_line_order_range, test_spans_missing_or_extra,
+             test_no_begin, test_truncated_frame, test_wrong_crc, test_unsupported_format, test_rld_overrun,
+             test_rld_bad_delta, test_get_info, test_get_status, test_reset, test_rld_round_trip,
+             test_rld_decode_errors, test_rld_gouraud_size)

@@ -1,13 +1,11 @@
 /* test_camera.c - camera maths against hand-computed projections, view
  * validation, and the host's near-plane handling. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "camera.h"
 
 static view_t simple_view(void)
@@ -187,12 +185,5 @@ static void test_default_view(void **state)
     scene_free(&s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_hand_projection), cmocka_unit_test(test_pixel_centre_ray),
-        cmocka_unit_test(test_depth_monotone),  cmocka_unit_test(test_view_validation),
-        cmocka_unit_test(test_near_plane),      cmocka_unit_test(test_default_view),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_hand_projection, test_pixel_centre_ray, test_depth_monotone, test_view_validation,
+             test_near_plane, test_default_view)

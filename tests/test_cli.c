@@ -5,12 +5,9 @@
  * checks the exit status and the messages. A watchdog kills a child that
  * runs too long, so a hang fails the test instead of blocking the suite.
  */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
 #include <dirent.h>
 #include <errno.h>
@@ -22,6 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 
@@ -781,32 +779,17 @@ static void test_builtin(void **state)
 
 int main(void)
 {
-    static const struct CMUnitTest fixed[] = {
-        cmocka_unit_test(test_no_args),
-        cmocka_unit_test(test_help),
-        cmocka_unit_test(test_version),
-        cmocka_unit_test(test_unknown_subcommand),
-        cmocka_unit_test(test_render_help),
-        cmocka_unit_test(test_print_hw),
-        cmocka_unit_test(test_rtl_stats),
-        cmocka_unit_test(test_depth_limit_warning),
-        cmocka_unit_test(test_render_all_outputs_quiet),
-        cmocka_unit_test(test_render_summary),
-        cmocka_unit_test(test_projection_option),
-        cmocka_unit_test(test_default_output_name),
-        cmocka_unit_test(test_output_dir_missing),
-        cmocka_unit_test(test_depth_dir_missing),
-        cmocka_unit_test(test_stats_dir_missing),
-    };
-    size_t nfixed = sizeof fixed / sizeof fixed[0];
-    size_t total = nfixed + N_ERROR_CASES + N_SCENE_CASES + N_BUILTINS;
+    enum { N_FIXED = 15 }; /* the tests PL_TEST_LIST lists below */
+    size_t total = N_FIXED + N_ERROR_CASES + N_SCENE_CASES + N_BUILTINS;
     struct CMUnitTest *tests = calloc(total, sizeof *tests);
     static char builtin_names[N_BUILTINS][48];
     if (!tests)
         return 1;
-    size_t n = 0;
-    for (size_t k = 0; k < nfixed; k++)
-        tests[n++] = fixed[k];
+    size_t n = PL_TEST_LIST(tests, N_FIXED, test_no_args, test_help, test_version, test_unknown_subcommand,
+                            test_render_help, test_print_hw, test_rtl_stats, test_depth_limit_warning,
+                            test_render_all_outputs_quiet, test_render_summary, test_projection_option,
+                            test_default_output_name, test_output_dir_missing, test_depth_dir_missing,
+                            test_stats_dir_missing);
     for (size_t k = 0; k < N_ERROR_CASES; k++) {
         struct CMUnitTest t = {error_cases[k].name, test_error_case, NULL, NULL, NULL};
         t.initial_state = (void *)(uintptr_t)&error_cases[k];

@@ -2,19 +2,17 @@
  * on two hand-made frames, rtl against float on the teapot, an engine against
  * itself, degraded hardware, the JSON, the heat map, and `patchline compare`. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
 #include <json-c/json.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "compare.h"
 #include "fixture.h"
 #include "hwcfg.h"
@@ -459,14 +457,8 @@ int main(void)
         c = cli_abs;
     }
     g_cli = c;
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_metric_definitions), cmocka_unit_test(test_rtl_vs_float),
-        cmocka_unit_test(test_teapot_512_defaults),
-        cmocka_unit_test(test_self),               cmocka_unit_test(test_degraded_coverage),
-        cmocka_unit_test(test_degraded_vertex_error), cmocka_unit_test(test_json_and_csv),
-        cmocka_unit_test(test_cli),
-    };
-    int rc = cmocka_run_group_tests(tests, NULL, NULL);
+    int rc = PL_TEST_RUN(NULL, NULL, test_metric_definitions, test_rtl_vs_float, test_teapot_512_defaults, test_self,
+                         test_degraded_coverage, test_degraded_vertex_error, test_json_and_csv, test_cli);
     rm_tmp();
     return rc;
 }

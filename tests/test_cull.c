@@ -3,15 +3,13 @@
  * orientation, and on the closed sphere the same image with culling on and
  * off while the subdivision work drops. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "engine_float.h"
 #include "fixture.h"
@@ -294,13 +292,5 @@ static void test_teapot_report(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sphere_outward),   cmocka_unit_test(test_convention_front),
-        cmocka_unit_test(test_convention_back),  cmocka_unit_test(test_edge_on_kept),
-        cmocka_unit_test(test_sphere_float_256), cmocka_unit_test(test_sphere_rtl_256),
-        cmocka_unit_test(test_sphere_rtl_512),   cmocka_unit_test(test_teapot_report),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_sphere_outward, test_convention_front, test_convention_back, test_edge_on_kept,
+             test_sphere_float_256, test_sphere_rtl_256, test_sphere_rtl_512, test_teapot_report)

@@ -4,16 +4,14 @@
  * dome whose scan lines start as closed loops), and the tea set against the
  * ray-cast ground truth. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "camera.h"
 #include "compare.h"
@@ -780,24 +778,7 @@ static void test_cli(void **state)
     assert_int_equal(runcli_rmtree(g_tmp), 0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_newton_plane),
-        cmocka_unit_test(test_newton_bilinear),
-        cmocka_unit_test(test_newton_parabolic_cylinder),
-        cmocka_unit_test(test_newton_extremum),
-        cmocka_unit_test(test_boundary_roots),
-        cmocka_unit_test(test_perspective),
-        cmocka_unit_test(test_collapsed_edge_fallback),
-        cmocka_unit_test(test_loop_round_extremum),
-        cmocka_unit_test(test_edges_dome),
-        cmocka_unit_test(test_teaset_against_raycast),
-        cmocka_unit_test(test_wild_patches),
-        cmocka_unit_test(test_degenerate_patches),
-        cmocka_unit_test(test_teapot_pole),
-        cmocka_unit_test(test_determinism_and_empty),
-        cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_newton_plane, test_newton_bilinear, test_newton_parabolic_cylinder,
+             test_newton_extremum, test_boundary_roots, test_perspective, test_collapsed_edge_fallback,
+             test_loop_round_extremum, test_edges_dome, test_teaset_against_raycast, test_wild_patches,
+             test_degenerate_patches, test_teapot_pole, test_determinism_and_empty, test_cli)

@@ -7,15 +7,13 @@
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "compare.h"
 #include "engine_combined.h"
@@ -701,26 +699,8 @@ static void test_cli(void **state)
     free(r);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_expand_is_subpatch),
-        cmocka_unit_test(test_expand_matches_split_chain),
-        cmocka_unit_test(test_jacobian_bernstein_form),
-        cmocka_unit_test(test_jacobian_sign),
-        cmocka_unit_test(test_plane_dev),
-        cmocka_unit_test(test_normal_cone),
-        cmocka_unit_test(test_monotone_cuts),
-        cmocka_unit_test(test_solve_closed_form),
-        cmocka_unit_test(test_shared_curved_edge_no_holes),
-        cmocka_unit_test(test_store_accounting),
-        cmocka_unit_test(test_edge_cases),
-        cmocka_unit_test(test_teaset_no_holes),
-        cmocka_unit_test(test_teaset_vs_raycast),
-        cmocka_unit_test(test_coarse_tolerance_keeps_silhouettes),
-        cmocka_unit_test(test_shading_and_determinism),
-        cmocka_unit_test(test_cull_backfaces),
-        cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_expand_is_subpatch, test_expand_matches_split_chain, test_jacobian_bernstein_form,
+             test_jacobian_sign, test_plane_dev, test_normal_cone, test_monotone_cuts, test_solve_closed_form,
+             test_shared_curved_edge_no_holes, test_store_accounting, test_edge_cases, test_teaset_no_holes,
+             test_teaset_vs_raycast, test_coarse_tolerance_keeps_silhouettes, test_shading_and_determinism,
+             test_cull_backfaces, test_cli)

@@ -2,15 +2,13 @@
  * against an independent dense tessellation, no cracks or strays, stats
  * invariants, determinism. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "refimage.h"
 
@@ -159,13 +157,5 @@ static void test_offscreen_and_near(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_teapot_coverage_512), cmocka_unit_test(test_teapot_lid_cracks_1024),
-        cmocka_unit_test(test_teaset_coverage_256),
-        cmocka_unit_test(test_same_frame_twice),    cmocka_unit_test(test_stats_and_values),
-        cmocka_unit_test(test_offscreen_and_near),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_teapot_coverage_512, test_teapot_lid_cracks_1024, test_teaset_coverage_256,
+             test_same_frame_twice, test_stats_and_values, test_offscreen_and_near)

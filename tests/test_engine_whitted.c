@@ -5,15 +5,13 @@
  * generator's defaults, coverage of folded patches, the tea set against the
  * ray-cast ground truth, the stats, refused options. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "compare.h"
 #include "engine_whitted.h"
@@ -868,16 +866,7 @@ static void test_cli(void **state)
     remove(js);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_monotone_split),   cmocka_unit_test(test_newton_seeded),
-        cmocka_unit_test(test_newton_fallback),  cmocka_unit_test(test_silhouette_closed_form), cmocka_unit_test(test_newton_on_surface),
-        cmocka_unit_test(test_silhouette_defaults), cmocka_unit_test(test_fold_coverage),   cmocka_unit_test(test_edge_overlay),
-        cmocka_unit_test(test_interior_edges),   cmocka_unit_test(test_teapot),
-        cmocka_unit_test(test_teacup),           cmocka_unit_test(test_teaspoon),          cmocka_unit_test(test_close_views),
-        cmocka_unit_test(test_stats),            cmocka_unit_test(test_shading),
-        cmocka_unit_test(test_refused),          cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
-}
+PL_TEST_MAIN(runcli_setup, runcli_teardown, test_monotone_split, test_newton_seeded, test_newton_fallback,
+             test_silhouette_closed_form, test_newton_on_surface, test_silhouette_defaults, test_fold_coverage,
+             test_edge_overlay, test_interior_edges, test_teapot, test_teacup, test_teaspoon, test_close_views,
+             test_stats, test_shading, test_refused, test_cli)

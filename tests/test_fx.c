@@ -4,15 +4,13 @@
  * and fx_from_double's ties-to-even, NaN and out-of-range handling. */
 #include <float.h>
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fx.h"
 #include "testrng.h"
 
@@ -267,14 +265,4 @@ static void test_div_round_fast(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_shr_known),
-        cmocka_unit_test(test_shr_random),
-        cmocka_unit_test(test_fit_edges),
-        cmocka_unit_test(test_from_double),
-        cmocka_unit_test(test_div_round_fast),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_shr_known, test_shr_random, test_fit_edges, test_from_double, test_div_round_fast)

@@ -9,15 +9,13 @@
  * sim.su=verilator gives the same PNG, and an SU configuration with no
  * Verilated model is refused with a message naming the keys.
  */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 #include "su_hdl.h"
@@ -161,14 +159,4 @@ static void cli(void **state)
     remove(dir);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(teapot),
-        cmocka_unit_test(teacup),
-        cmocka_unit_test(teapot_phong),
-        cmocka_unit_test(teacup_affine),
-        cmocka_unit_test(cli),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, teapot, teacup, teapot_phong, teacup_affine, cli)

@@ -7,8 +7,6 @@
  */
 #include <errno.h>
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -18,8 +16,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "hwcfg.h"
 
@@ -961,24 +959,7 @@ static void test_docs_table_current(void **state)
     free(want);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_defaults),
-        cmocka_unit_test(test_printed_defaults_are_defaults),
-        cmocka_unit_test(test_set_each_key),
-        cmocka_unit_test(test_bounds_every_key),
-        cmocka_unit_test(test_set_errors),
-        cmocka_unit_test(test_fifo_precedence),
-        cmocka_unit_test(test_cross_checks),
-        cmocka_unit_test(test_round_trip),
-        cmocka_unit_test(test_print_format),
-        cmocka_unit_test(test_markdown),
-        cmocka_unit_test(test_file_ok),
-        cmocka_unit_test(test_file_errors),
-        cmocka_unit_test(test_file_io),
-        cmocka_unit_test(test_file_size_limit),
-        cmocka_unit_test(test_docs_table_current),
-    };
-    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
-}
+PL_TEST_MAIN(fixture_tmp_setup, fixture_tmp_teardown, test_defaults, test_printed_defaults_are_defaults,
+             test_set_each_key, test_bounds_every_key, test_set_errors, test_fifo_precedence, test_cross_checks,
+             test_round_trip, test_print_format, test_markdown, test_file_ok, test_file_errors, test_file_io,
+             test_file_size_limit, test_docs_table_current)

@@ -3,17 +3,15 @@
  * one place with one message, engine rtl's extension structs taken only by
  * their own engine, compare's --cull-backfaces, and sweep's view options and
  * base hardware description. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 
@@ -223,13 +221,5 @@ static int cli_teardown(void **state)
     return 0;
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_caps_one_message),
-        cmocka_unit_test(test_extensions_tagged),
-        cmocka_unit_test(test_compare_cull),
-        cmocka_unit_test(test_sweep_view_and_base),
-    };
-    return cmocka_run_group_tests(tests, cli_setup, cli_teardown);
-}
+PL_TEST_MAIN(cli_setup, cli_teardown, test_caps_one_message, test_extensions_tagged, test_compare_cull,
+             test_sweep_view_and_base)

@@ -3,18 +3,16 @@
  * sizes, the exact drain rate, link- versus pipeline-bound frames, link.speed
  * = none leaving the golden count alone, quiet-stretch skipping, and the
  * hwcfg keys. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#include <cmocka.h>
 
 #include <json-c/json.h>
 
+#include "pl_test.h"
 #include "pl_proto.h"
 #include "fixture.h"
 #include "goldens.h"
@@ -432,13 +430,5 @@ static void test_keys(void **state)
     assert_int_equal(link_init(&l, &c), -1);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_drain_rate),    cmocka_unit_test(test_quiet_room),
-        cmocka_unit_test(test_line_bytes),    cmocka_unit_test(test_teapot_320x240),
-        cmocka_unit_test(test_none_is_golden), cmocka_unit_test(test_skip_equal),
-        cmocka_unit_test(test_keys),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_drain_rate, test_quiet_room, test_line_bytes, test_teapot_320x240, test_none_is_golden,
+             test_skip_equal, test_keys)

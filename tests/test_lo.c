@@ -1,13 +1,11 @@
 /* test_lo.c - line out: the MEM_FB write (bytes, cycles against mem_cost),
  * the framebuffer row and taps it leaves, and the cleared buffer. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "blockbench.h"
 #include "lo.h"
 #include "mem.h"
@@ -218,13 +216,4 @@ static void test_init(void **state)
     assert_int_equal(l.st.lines, 0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_write),
-        cmocka_unit_test(test_no_taps_bus_shape),
-        cmocka_unit_test(test_contention),
-        cmocka_unit_test(test_init),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_write, test_no_taps_bus_shape, test_contention, test_init)

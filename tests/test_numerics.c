@@ -2,14 +2,12 @@
  * nm_quad_roots, nm_bisect, nm_nudged_normal) and Lane-Carpenter line steps
  * (lc_loop.c), each against values worked out by hand. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "grow.h"
 #include "lc_loop.h"
@@ -254,12 +252,5 @@ static void test_line_out(void **state)
     fb_free(&fb);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_to8),          cmocka_unit_test(test_quad_roots), cmocka_unit_test(test_bisect),
-        cmocka_unit_test(test_nudged_normal), cmocka_unit_test(test_first_line), cmocka_unit_test(test_subdivide_line),
-        cmocka_unit_test(test_line_out),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_to8, test_quad_roots, test_bisect, test_nudged_normal, test_first_line,
+             test_subdivide_line, test_line_out)

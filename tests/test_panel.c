@@ -2,13 +2,11 @@
  * hand-worked cases for each dimension, the run clipping at every edge, and
  * an exhaustive cross-check of panel_clip_run against the per-pixel rule on
  * small sizes. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "panel.h"
 
 static void test_map_cases(void **state)
@@ -107,12 +105,4 @@ static void test_clip_exhaustive(void **state)
         }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_map_cases),
-        cmocka_unit_test(test_clip_edges),
-        cmocka_unit_test(test_clip_exhaustive),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_map_cases, test_clip_edges, test_clip_exhaustive)

@@ -5,17 +5,15 @@
  * more than the empty rows above it, and that skipping quiet stretches gives
  * the same file as ticking every cycle. */
 #include <inttypes.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "perline.h"
 #include "pipeline.h"
@@ -243,15 +241,5 @@ static void test_perline_write_error(void **state)
     assert_non_null(strstr(d.msg, "cannot write"));
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_perline_teapot_256),
-        cmocka_unit_test(test_perline_teacup_256),
-        cmocka_unit_test(test_perline_skip_invariant),
-        cmocka_unit_test(test_perline_open_fails),
-        cmocka_unit_test(test_perline_no_frame),
-        cmocka_unit_test(test_perline_write_error),
-    };
-    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
-}
+PL_TEST_MAIN(fixture_tmp_setup, fixture_tmp_teardown, test_perline_teapot_256, test_perline_teacup_256,
+             test_perline_skip_invariant, test_perline_open_fails, test_perline_no_frame, test_perline_write_error)

@@ -3,12 +3,9 @@
  * profile gives a 1200x800 PNG (when gnuplot is installed; otherwise those
  * checks are skipped with a message); bad files are refused as FILE:LINE
  * before gnuplot is looked for; usage errors exit 2. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +13,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 
@@ -250,13 +248,5 @@ static int group_setup(void **state)
     return runcli_setup(state);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_good),         cmocka_unit_test(test_output_dir_missing),
-        cmocka_unit_test(test_bad_csv),      cmocka_unit_test(test_too_many_rows),
-        cmocka_unit_test(test_too_large),    cmocka_unit_test(test_missing_file),
-        cmocka_unit_test(test_no_gnuplot),   cmocka_unit_test(test_usage),
-    };
-    return cmocka_run_group_tests(tests, group_setup, runcli_teardown);
-}
+PL_TEST_MAIN(group_setup, runcli_teardown, test_good, test_output_dir_missing, test_bad_csv, test_too_many_rows,
+             test_too_large, test_missing_file, test_no_gnuplot, test_usage)

@@ -1,13 +1,11 @@
 /* test_ps.c - test bench of the Y-sorted patch store: bucket order, end-of-line
  * protocol, returned pieces, on-chip buffer versus patch-memory traffic, and
  * back-pressure. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "ps.h"
 #include "su.h"
 
@@ -179,13 +177,4 @@ static void test_store_backpressure(void **state)
     run_store(1, 7);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_top_line),
-        cmocka_unit_test(test_store_onchip),
-        cmocka_unit_test(test_store_memory),
-        cmocka_unit_test(test_store_backpressure),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_top_line, test_store_onchip, test_store_memory, test_store_backpressure)

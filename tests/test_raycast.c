@@ -2,15 +2,13 @@
  * the true surface, agreement with the float engine, shading, poles,
  * determinism. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "camera.h"
 #include "engine.h"
@@ -364,13 +362,5 @@ static void test_empty(void **state)
     teardown(&su);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_flat_square), cmocka_unit_test(test_hits_on_surface),
-        cmocka_unit_test(test_against_float_256), cmocka_unit_test(test_shading),
-        cmocka_unit_test(test_pole), cmocka_unit_test(test_determinism),
-        cmocka_unit_test(test_empty),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_flat_square, test_hits_on_surface, test_against_float_256, test_shading, test_pole,
+             test_determinism, test_empty)

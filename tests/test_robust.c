@@ -11,12 +11,9 @@
  * reading or allocating is checked by the child's peak RSS (wait4).
  */
 #define _DEFAULT_SOURCE /* wait4 */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
 #include <errno.h>
 #include <fcntl.h>
@@ -32,6 +29,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fileio.h"
 #include "runcli.h"
 
@@ -596,17 +594,8 @@ static void test_raycast_no_depth_warning(void **state)
     assert_true(atol(dc + strlen("\"depth_capped\":")) > 0);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_stdout_full),       cmocka_unit_test(test_stdout_closed),
-        cmocka_unit_test(test_special_files),     cmocka_unit_test(test_first_impossible_byte),
-        cmocka_unit_test(test_bounded_work),      cmocka_unit_test(test_bounded_memory),
-        cmocka_unit_test(test_rounds_to_nothing), cmocka_unit_test(test_nothing_drawn),
-        cmocka_unit_test(test_default_view_far),  cmocka_unit_test(test_outputs),
-        cmocka_unit_test(test_exit_codes),        cmocka_unit_test(test_obj_index_echo),
-        cmocka_unit_test(test_merge_overflowing_id), cmocka_unit_test(test_compare_engine_itself),
-        cmocka_unit_test(test_sweep_jobs_capped), cmocka_unit_test(test_raycast_no_depth_warning),
-    };
-    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
-}
+PL_TEST_MAIN(runcli_setup, runcli_teardown, test_stdout_full, test_stdout_closed, test_special_files,
+             test_first_impossible_byte, test_bounded_work, test_bounded_memory, test_rounds_to_nothing,
+             test_nothing_drawn, test_default_view_far, test_outputs, test_exit_codes, test_obj_index_echo,
+             test_merge_overflowing_id, test_compare_engine_itself, test_sweep_jobs_capped,
+             test_raycast_no_depth_warning)

@@ -2,15 +2,13 @@
  * formats, no holes at the defaults, golden frame checksums and cycle counts,
  * sensitivity to the design's throughput, accounting invariants. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "goldens.h"
 #include "refimage.h"
@@ -309,13 +307,5 @@ static void test_xy_range_vs_frame(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_agrees_with_float_wide), cmocka_unit_test(test_no_holes_at_defaults),
-        cmocka_unit_test(test_golden),                 cmocka_unit_test(test_accounting),
-        cmocka_unit_test(test_xy_range_vs_frame),
-        cmocka_unit_test(test_sensitivity),            cmocka_unit_test(test_overflow_reported),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_agrees_with_float_wide, test_no_holes_at_defaults, test_golden, test_accounting,
+             test_xy_range_vs_frame, test_sensitivity, test_overflow_reported)

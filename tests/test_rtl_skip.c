@@ -8,16 +8,14 @@
  * configurations drawn from a seed that changes from run to run (printed;
  * PL_SKIP_SEED=N repeats one), it must find no difference, and it must find
  * the differences a test plants. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "fileio.h"
 #include "runcli.h"
@@ -593,19 +591,6 @@ static void test_cli_sim_skip(void **state)
     remove(dir);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_shade_variants),
-        cmocka_unit_test(test_teapot),
-        cmocka_unit_test(test_teacup),
-        cmocka_unit_test(test_teaspoon),
-        cmocka_unit_test(test_random_configs),
-        cmocka_unit_test(test_storage_sizes),
-        cmocka_unit_test(test_lockstep_plants),
-        cmocka_unit_test(test_lockstep_refuses_su_ops),
-        cmocka_unit_test(test_lockstep_random),
-        cmocka_unit_test(test_cli_sim_skip),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_shade_variants, test_teapot, test_teacup, test_teaspoon, test_random_configs,
+             test_storage_sizes, test_lockstep_plants, test_lockstep_refuses_su_ops, test_lockstep_random,
+             test_cli_sim_skip)

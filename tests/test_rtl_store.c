@@ -7,16 +7,14 @@
  *    `patchline render` gives engine rtl) against the projected one, with
  *    several chunks and near-plane splits;
  *  - the slot record round trip itself, and fb_covered. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 #include <math.h>
 
+#include "pl_test.h"
 #include "camera.h"
 #include "fixture.h"
 #include "ps.h"
@@ -397,13 +395,5 @@ static void test_writes_every_pixel(void **state)
     teardown(&s);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_slot_records),      cmocka_unit_test(test_narrow_wide_random),
-        cmocka_unit_test(test_widen_on_the_way),  cmocka_unit_test(test_streamed),
-        cmocka_unit_test(test_streamed_pids),     cmocka_unit_test(test_fb_covered),
-        cmocka_unit_test(test_writes_every_pixel),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_slot_records, test_narrow_wide_random, test_widen_on_the_way, test_streamed,
+             test_streamed_pids, test_fb_covered, test_writes_every_pixel)

@@ -5,8 +5,6 @@
  * which exits 77 when it is absent) and PL_TEST_DATA (tests/data).
  */
 #include <errno.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -18,8 +16,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fileio.h"
 #include "scene.h"
 
@@ -1004,30 +1002,10 @@ int main(int argc, char **argv)
         };
         return cmocka_run_group_tests_name("scene_shared", shared, NULL, NULL);
     }
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_builtin_counts),
-        cmocka_unit_test(test_builtin_first_patch),
-        cmocka_unit_test(test_bounds),
-        cmocka_unit_test(test_bpt_good),
-        cmocka_unit_test(test_bpt_bad_count),
-        cmocka_unit_test(test_bpt_bad_degree),
-        cmocka_unit_test(test_bpt_bad_fields),
-        cmocka_unit_test(test_bpt_bad_numbers),
-        cmocka_unit_test(test_bpt_truncated),
-        cmocka_unit_test(test_bpt_huge_declared_count),
-        cmocka_unit_test(test_bpt_binary),
-        cmocka_unit_test(test_obj_good),
-        cmocka_unit_test(test_obj_order),
-        cmocka_unit_test(test_obj_roundtrip),
-        cmocka_unit_test(test_obj_bad_vertex),
-        cmocka_unit_test(test_obj_bad_type),
-        cmocka_unit_test(test_obj_bad_statement),
-        cmocka_unit_test(test_obj_bad_surf),
-        cmocka_unit_test(test_obj_bad_parm),
-        cmocka_unit_test(test_obj_empty_and_binary),
-        cmocka_unit_test(test_obj_many),
-        cmocka_unit_test(test_load_file),
-        cmocka_unit_test(test_load_file_errors),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return PL_TEST_RUN(NULL, NULL, test_builtin_counts, test_builtin_first_patch, test_bounds, test_bpt_good,
+                       test_bpt_bad_count, test_bpt_bad_degree, test_bpt_bad_fields, test_bpt_bad_numbers,
+                       test_bpt_truncated, test_bpt_huge_declared_count, test_bpt_binary, test_obj_good,
+                       test_obj_order, test_obj_roundtrip, test_obj_bad_vertex, test_obj_bad_type,
+                       test_obj_bad_statement, test_obj_bad_surf, test_obj_bad_parm, test_obj_empty_and_binary,
+                       test_obj_many, test_load_file, test_load_file_errors);
 }

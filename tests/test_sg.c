@@ -3,14 +3,12 @@
  * cycle-level bench with real FIFOs (order, back-pressure, overflow, exact
  * cycle counts). */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "blockbench.h"
 #include "fifo.h"
 #include "rtl.h"
@@ -772,20 +770,5 @@ static void test_setup_cycles(void **state)
     assert_int_equal(b.out.count, 1);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_div),
-        cmocka_unit_test(test_square),
-        cmocka_unit_test(test_slanted),
-        cmocka_unit_test(test_cover),
-        cmocka_unit_test(test_bowtie),
-        cmocka_unit_test(test_nonzero),
-        cmocka_unit_test(test_init),
-        cmocka_unit_test(test_bench_stream),
-        cmocka_unit_test(test_bench_stall_exact),
-        cmocka_unit_test(test_overflow),
-        cmocka_unit_test(test_setup_cycles),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_div, test_square, test_slanted, test_cover, test_bowtie, test_nonzero, test_init,
+             test_bench_stream, test_bench_stall_exact, test_overflow, test_setup_cycles)

@@ -3,15 +3,13 @@
  * engine's per-pixel models on the teapot against Gouraud and against the
  * ray caster, and the CLI options. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "engine.h"
 #include "fixture.h"
 #include "runcli.h"
@@ -336,14 +334,6 @@ static int group_teardown(void **state)
     return runcli_teardown(state);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_normal_incidence),  cmocka_unit_test(test_oblique),
-        cmocka_unit_test(test_grazing_and_behind), cmocka_unit_test(test_sweep_no_nan),
-        cmocka_unit_test(test_names),             cmocka_unit_test(test_gouraud_unchanged),
-        cmocka_unit_test(test_phong_g0_close_to_gouraud), cmocka_unit_test(test_highlights),
-        cmocka_unit_test(test_raycast_agrees),    cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, group_setup, group_teardown);
-}
+PL_TEST_MAIN(group_setup, group_teardown, test_normal_incidence, test_oblique, test_grazing_and_behind,
+             test_sweep_no_nan, test_names, test_gouraud_unchanged, test_phong_g0_close_to_gouraud, test_highlights,
+             test_raycast_agrees, test_cli)

@@ -2,18 +2,16 @@
  * every key documented in docs/stats.md, and the --stats JSON carrying each
  * registered counter with its field's value, as the VCD's closing comment does. (That every field of the blocks'
  * *_stats_t is registered is checked at compile time in src/prof/stats.c.) */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
 #include <json-c/json.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "stats.h"
 #include "vcd.h"
@@ -232,13 +230,5 @@ static void test_vcd_lists_every_counter(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_keys_once),
-        cmocka_unit_test(test_documented),
-        cmocka_unit_test(test_json_carries_every_counter),
-        cmocka_unit_test(test_vcd_lists_every_counter),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_keys_once, test_documented, test_json_carries_every_counter,
+             test_vcd_lists_every_counter)

@@ -4,12 +4,9 @@
  * CLI (env PL_CLI; skipped without it): the virtual board's PNG against
  * render's, a missing USB board, bad device strings.
  */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -20,6 +17,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "cli_common.h"
 #include "engine_rtl.h"
@@ -759,25 +757,7 @@ static int teardown(void **state)
     return runcli_rmtree(g_tmp);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_find_spans),
-        cmocka_unit_test(test_rgb565),
-        cmocka_unit_test(test_message_bytes),
-        cmocka_unit_test(test_crc_zlib),
-        cmocka_unit_test(test_rld565_virtual),
-        cmocka_unit_test(test_device_spec),
-        cmocka_unit_test(test_orbit),
-        cmocka_unit_test(test_crc_mismatch),
-        cmocka_unit_test(test_e2e_rgb888_orbit),
-        cmocka_unit_test(test_e2e_rgb565_rld565),
-        cmocka_unit_test(test_e2e_rgb565_none),
-        cmocka_unit_test(test_cli_png_equals_render),
-        cmocka_unit_test(test_cli_frames_orbit_rld),
-        cmocka_unit_test(test_cli_board_counters),
-        cmocka_unit_test(test_cli_no_device),
-        cmocka_unit_test(test_cli_usage),
-    };
-    return cmocka_run_group_tests(tests, setup, teardown);
-}
+PL_TEST_MAIN(setup, teardown, test_find_spans, test_rgb565, test_message_bytes, test_crc_zlib, test_rld565_virtual,
+             test_device_spec, test_orbit, test_crc_mismatch, test_e2e_rgb888_orbit, test_e2e_rgb565_rld565,
+             test_e2e_rgb565_none, test_cli_png_equals_render, test_cli_frames_orbit_rld, test_cli_board_counters,
+             test_cli_no_device, test_cli_usage)

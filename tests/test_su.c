@@ -11,15 +11,13 @@
  *    stack spill / fill traffic, the depth limit.
  */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "engine_float.h"
 #include "scene.h"
 #include "su.h"
@@ -1526,31 +1524,8 @@ static void test_exact_flat_twin(void **state)
     assert_true(nflat > 100 && nsplit > 100);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_test_adds),
-        cmocka_unit_test(test_split_bitexact),
-        cmocka_unit_test(test_split_fit_random),
-        cmocka_unit_test(test_flat_exact_random),
-        cmocka_unit_test(test_split_exact_rational),
-        cmocka_unit_test(test_exact_decisions),
-        cmocka_unit_test(test_exact_flat_piece),
-        cmocka_unit_test(test_exact_flat_twin),
-        cmocka_unit_test(test_split_convergence),
-        cmocka_unit_test(test_flatness),
-        cmocka_unit_test(test_init_validation),
-        cmocka_unit_test(test_bench_flat_piece),
-        cmocka_unit_test(test_bench_one_split),
-        cmocka_unit_test(test_bench_decisions),
-        cmocka_unit_test(test_bench_curved),
-        cmocka_unit_test(test_bench_backpressure),
-        cmocka_unit_test(test_bench_adders),
-        cmocka_unit_test(test_bench_spill),
-        cmocka_unit_test(test_bench_depth_limit),
-        cmocka_unit_test(test_bench_split_fit),
-        cmocka_unit_test(test_shade_exact),
-        cmocka_unit_test(test_shade_teapot),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_test_adds, test_split_bitexact, test_split_fit_random, test_flat_exact_random,
+             test_split_exact_rational, test_exact_decisions, test_exact_flat_piece, test_exact_flat_twin,
+             test_split_convergence, test_flatness, test_init_validation, test_bench_flat_piece, test_bench_one_split,
+             test_bench_decisions, test_bench_curved, test_bench_backpressure, test_bench_adders, test_bench_spill,
+             test_bench_depth_limit, test_bench_split_fit, test_shade_exact, test_shade_teapot)

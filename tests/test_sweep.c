@@ -9,12 +9,9 @@
  * --grid arguments are refused naming the argument; --merge refuses a row file
  * with another header; --plot draws a PNG when gnuplot is installed.
  */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 
-#include <cmocka.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -25,6 +22,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 
@@ -460,12 +458,5 @@ static int group_setup(void **state)
     return runcli_setup(state);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_local),         cmocka_unit_test(test_jobs_and_merge),
-        cmocka_unit_test(test_error_row),     cmocka_unit_test(test_bad_grid),
-        cmocka_unit_test(test_merge_bad_header), cmocka_unit_test(test_plot),
-    };
-    return cmocka_run_group_tests(tests, group_setup, runcli_teardown);
-}
+PL_TEST_MAIN(group_setup, runcli_teardown, test_local, test_jobs_and_merge, test_error_row, test_bad_grid,
+             test_merge_bad_header, test_plot)

@@ -1,15 +1,13 @@
 /* test_synth.c - synthetic scenes (synth.h) and their "random:N[:SEED]" names. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "camera.h"
 #include "engine.h"
 #include "scene.h"
@@ -250,13 +248,5 @@ static void test_renders(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_deterministic),   cmocka_unit_test(test_counts_and_fields),
-        cmocka_unit_test(test_bounds_and_size), cmocka_unit_test(test_load_names),
-        cmocka_unit_test(test_load_bad_names),  cmocka_unit_test(test_default_view_frames),
-        cmocka_unit_test(test_renders),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_deterministic, test_counts_and_fields, test_bounds_and_size, test_load_names,
+             test_load_bad_names, test_default_view_frames, test_renders)

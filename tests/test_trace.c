@@ -5,19 +5,17 @@
  * counter; thread names for the five units; numeric counters; a bounded size;
  * the same slices whether quiet stretches are skipped or not. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
 #include <json-c/json.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "pipeline.h"
 #include "trace.h"
@@ -302,14 +300,5 @@ static void test_trace_write_error(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_trace_teapot_128),
-        cmocka_unit_test(test_trace_skip_invariant),
-        cmocka_unit_test(test_trace_teapot_512_size),
-        cmocka_unit_test(test_trace_open_fails),
-        cmocka_unit_test(test_trace_write_error),
-    };
-    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
-}
+PL_TEST_MAIN(fixture_tmp_setup, fixture_tmp_teardown, test_trace_teapot_128, test_trace_skip_invariant,
+             test_trace_teapot_512_size, test_trace_open_fails, test_trace_write_error)

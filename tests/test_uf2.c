@@ -3,16 +3,14 @@
  * (magic numbers, flags, family ID, target addresses, block numbering,
  * payload), the built patchline-board.uf2 against patchline-board.bin, and
  * uf2conv's refusals of bad input. */
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
 #include "uf2.h"
@@ -283,14 +281,4 @@ static void cli_refuses_bad_input(void **state)
     free(r);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(encode_sizes),
-        cmocka_unit_test(built_image),
-        cmocka_unit_test(built_flash_image),
-        cmocka_unit_test(boot2crc_tool),
-        cmocka_unit_test(cli_refuses_bad_input),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, encode_sizes, built_image, built_flash_image, boot2crc_tool, cli_refuses_bad_input)

@@ -14,9 +14,7 @@
  * pixel), and compares with the device's decoded panel bit for bit. The frame
  * CRC the host prints is checked against zlib's crc32 of that RGB565 frame.
  */
-#include <setjmp.h>
 #include <signal.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -27,9 +25,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cmocka.h>
 #include <zlib.h>
 
+#include "pl_test.h"
 #include "fileio.h"
 #include "image.h"
 #include "pl_proto.h"
@@ -766,22 +764,11 @@ static void test_linedev_bad_input(void **state)
 
 int main(void)
 {
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_black_before_any_frame),
-        cmocka_unit_test(test_enumeration),
-        cmocka_unit_test(test_strings_through_libusb),
-        cmocka_unit_test(test_teapot_panel_size),
-        cmocka_unit_test(test_larger_frames_cropped),
-        cmocka_unit_test(test_smaller_frames_centred),
-        cmocka_unit_test(test_malformed_then_good),
-        cmocka_unit_test(test_orbit_sequence),
-        cmocka_unit_test(test_bus_reset_mid_frame),
-        cmocka_unit_test(test_libusb_reset_device),
-        cmocka_unit_test(test_other_linedev_boards),
-        cmocka_unit_test(test_linedev_bad_input),
-        cmocka_unit_test(test_device_process_dies),
-    };
-    int failed = cmocka_run_group_tests(tests, group_setup, group_teardown);
+    int failed = PL_TEST_RUN(group_setup, group_teardown, test_black_before_any_frame, test_enumeration,
+                             test_strings_through_libusb, test_teapot_panel_size, test_larger_frames_cropped,
+                             test_smaller_frames_centred, test_malformed_then_good, test_orbit_sequence,
+                             test_bus_reset_mid_frame, test_libusb_reset_device, test_other_linedev_boards,
+                             test_linedev_bad_input, test_device_process_dies);
     if (!failed && g.skip) {
         fprintf(stderr, "test_usb_emu: SKIP: %s\n", g.why);
         return 77;

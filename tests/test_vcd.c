@@ -3,16 +3,14 @@
  * pipeline's own counters, snapshotted by a second observer at the window's
  * start and end. Also: empty windows, window syntax, unwritable files. */
 #include <errno.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "fixture.h"
 #include "vcd.h"
 
@@ -785,14 +783,5 @@ static void test_unwritable(void **state)
     fixture_teardown(&fx);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_parse_window),
-        cmocka_unit_test(test_unwritable),
-        cmocka_unit_test(test_empty_window),
-        cmocka_unit_test(test_cycles_window),
-        cmocka_unit_test(test_lines_window),
-    };
-    return cmocka_run_group_tests(tests, fixture_tmp_setup, fixture_tmp_teardown);
-}
+PL_TEST_MAIN(fixture_tmp_setup, fixture_tmp_teardown, test_parse_window, test_unwritable, test_empty_window,
+             test_cycles_window, test_lines_window)

@@ -10,15 +10,13 @@
  *  4. the records' bookkeeping: valid dyadic boxes, levels, counts, identical
  *     with and without quiet-stretch skipping, and boxes that tile a patch. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "bezier.h"
 #include "engine.h"
 #include "fixture.h"
@@ -619,18 +617,5 @@ static void test_bound_holds_exact(void **state)
             }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_err_dist),
-        cmocka_unit_test(test_bound_holds),
-        cmocka_unit_test(test_bound_holds_exact),
-        cmocka_unit_test(test_float_is_the_approximation),
-        cmocka_unit_test(test_error_scales_with_lsb),
-        cmocka_unit_test(test_rtl_records),
-        cmocka_unit_test(test_pieces_tile_a_patch),
-        cmocka_unit_test(test_near_plane),
-        cmocka_unit_test(test_guard_band),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_err_dist, test_bound_holds, test_bound_holds_exact, test_float_is_the_approximation,
+             test_error_scales_with_lsb, test_rtl_records, test_pieces_tile_a_patch, test_near_plane, test_guard_band)

@@ -12,15 +12,13 @@
  *  - a full span buffer fails the frame naming zb.span_buffer; bad
  *    configurations and CLI values are refused. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "blockbench.h"
 #include "fifo.h"
 #include "fixture.h"
@@ -584,14 +582,6 @@ static void test_cli(void **state)
     remove(dir);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_teapot),          cmocka_unit_test(test_teacup_teaspoon), cmocka_unit_test(test_float_aa),
-        cmocka_unit_test(test_random_intersecting), cmocka_unit_test(test_two_layers),
-        cmocka_unit_test(test_transparent_teapot), cmocka_unit_test(test_span_buffer_overflow),
-        cmocka_unit_test(test_config_checks),   cmocka_unit_test(test_zb_resolve_cycles),
-        cmocka_unit_test(test_zb_crossing),     cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_teapot, test_teacup_teaspoon, test_float_aa, test_random_intersecting, test_two_layers,
+             test_transparent_teapot, test_span_buffer_overflow, test_config_checks, test_zb_resolve_cycles,
+             test_zb_crossing, test_cli)

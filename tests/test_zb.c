@@ -3,14 +3,12 @@
  * buffer handoff (stalls while LO is busy, alternating buffers, no write into
  * the buffer LO holds). */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "blockbench.h"
 #include "fifo.h"
 #include "lo.h"
@@ -399,16 +397,5 @@ static void test_init(void **state)
     assert_int_equal(b.depth[1][W - 1], 0xffffffffu);
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_pixel_range),
-        cmocka_unit_test(test_depth),
-        cmocka_unit_test(test_colour),
-        cmocka_unit_test(test_pixels_per_clock),
-        cmocka_unit_test(test_handoff_stall),
-        cmocka_unit_test(test_alternate),
-        cmocka_unit_test(test_init),
-    };
-    return cmocka_run_group_tests(tests, NULL, NULL);
-}
+PL_TEST_MAIN(NULL, NULL, test_pixel_range, test_depth, test_colour, test_pixels_per_clock, test_handoff_stall,
+             test_alternate, test_init)

@@ -5,15 +5,13 @@
  * float with the same shading (PSNR); and the costs (ZB and SG busy cycles,
  * the counters) against what the cycle rules say. */
 #include <math.h>
-#include <setjmp.h>
-#include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <cmocka.h>
 
+#include "pl_test.h"
 #include "compare.h"
 #include "fifo.h"
 #include "fixture.h"
@@ -652,15 +650,6 @@ static void test_cli(void **state)
     }
 }
 
-int main(void)
-{
-    const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_rsqrt),         cmocka_unit_test(test_recip),
-        cmocka_unit_test(test_pow),           cmocka_unit_test(test_pixel_against_float),
-        cmocka_unit_test(test_pixel_guards),  cmocka_unit_test(test_span_against_float),
-        cmocka_unit_test(test_pixel_loop_cycles),
-        cmocka_unit_test(test_teapot_psnr),   cmocka_unit_test(test_cost),
-        cmocka_unit_test(test_table_bits),    cmocka_unit_test(test_cli),
-    };
-    return cmocka_run_group_tests(tests, runcli_setup, runcli_teardown);
-}
+PL_TEST_MAIN(runcli_setup, runcli_teardown, test_rsqrt, test_recip, test_pow, test_pixel_against_float,
+             test_pixel_guards, test_span_against_float, test_pixel_loop_cycles, test_teapot_psnr, test_cost,
+             test_table_bits, test_cli)
