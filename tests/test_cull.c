@@ -264,19 +264,16 @@ static void test_sphere_rtl_512(void **state)
 
 /* The open teapot with culling on: no assertion on the image (its inside shows
  * through holes where it would have been seen), the numbers only. */
-static void test_teapot_report(void **state)
+FIXTURE_TEST(test_teapot_report, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     framebuffer_t f0, f1;
     engine_stats_t s0, s1;
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.su_projection = RTL_PROJ_AFFINE; /* the paper's mode: these values */
-    fixture_render(&fx, &engine_rtl, &hw, 0, NULL, NULL, &f0, &s0);
+    fixture_render(fx, &engine_rtl, &hw, 0, NULL, NULL, &f0, &s0);
     hw.su_cull_backfaces = 1;
-    fixture_render(&fx, &engine_rtl, &hw, 0, NULL, NULL, &f1, &s1);
+    fixture_render(fx, &engine_rtl, &hw, 0, NULL, NULL, &f1, &s1);
     uint64_t dp = 0;
     for (size_t k = 0; k < (size_t)256 * 256; k++)
         dp += f0.mask[k] != f1.mask[k] || memcmp(f0.rgb + 3 * k, f1.rgb + 3 * k, 3) != 0;
@@ -289,7 +286,6 @@ static void test_teapot_report(void **state)
     assert_true(fixture_rtl(&s1)->hw.su.backface_culled > 0);
     fb_free(&f0);
     fb_free(&f1);
-    fixture_teardown(&fx);
 }
 
 PL_TEST_MAIN(NULL, NULL, test_sphere_outward, test_convention_front, test_convention_back, test_edge_on_kept,

@@ -345,6 +345,17 @@ static void test_collapsed_edge_fallback(void **state)
     free(h);
 }
 
+/* The dome of test_loop_round_extremum (below) into *s. */
+static void dome_surface(bl_surf_t *s)
+{
+    double xu[4], xv[4], yu[4], yv[4];
+    bern_of(8.0, 48.0, 0, 0, xu);
+    bern_of(0, 0, 0, 0, xv);
+    bern_of(12.0 + 40.0, -160.0, 160.0, 0, yu);
+    bern_of(40.0, -160.0, 160.0, 0, yv);
+    sum_surface(s, xu, xv, yu, yv);
+}
+
 /* (7) A dome: X = 8 + 48 u, Y = 12 + 160 ((u - 1/2)^2 + (v - 1/2)^2), a bowl
  * folded over in Y whose top (Y's minimum, 12) is inside the patch. Below the
  * top each scan line meets the patch first in a closed curve (the circle
@@ -355,13 +366,8 @@ static void test_collapsed_edge_fallback(void **state)
 static void test_loop_round_extremum(void **state)
 {
     (void)state;
-    double xu[4], xv[4], yu[4], yv[4];
-    bern_of(8.0, 48.0, 0, 0, xu);
-    bern_of(0, 0, 0, 0, xv);
-    bern_of(12.0 + 40.0, -160.0, 160.0, 0, yu);
-    bern_of(40.0, -160.0, 160.0, 0, yv);
     bl_surf_t s;
-    sum_surface(&s, xu, xv, yu, yv);
+    dome_surface(&s);
     hits_t *h = calloc(1, sizeof *h);
     assert_non_null(h);
     bl_count_t c = {0};
@@ -432,13 +438,8 @@ static void no_pixel(void *ctx, int i, double u, double v)
 static void test_edges_dome(void **state)
 {
     (void)state;
-    double xu[4], xv[4], yu[4], yv[4];
-    bern_of(8.0, 48.0, 0, 0, xu);
-    bern_of(0, 0, 0, 0, xv);
-    bern_of(12.0 + 40.0, -160.0, 160.0, 0, yu);
-    bern_of(40.0, -160.0, 160.0, 0, yv);
     bl_surf_t s;
-    sum_surface(&s, xu, xv, yu, yv);
+    dome_surface(&s);
     bl_count_t c = {0};
     bl_track_t t;
     bl_track_init(&t, &s, &c);

@@ -609,22 +609,19 @@ static void test_teaset_vs_raycast(void **state)
 
 /* The shading model changes intensities, never coverage or depth; the same
  * frame twice is the same frame. */
-static void test_shading_and_determinism(void **state)
+FIXTURE_TEST(test_shading_and_determinism, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     render_opts_t o;
     fixture_opts(&o, NULL, 0, NULL, NULL);
     framebuffer_t a, b, c;
     engine_stats_t sa, sb, sc;
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &a, &sa), PL_OK);
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &b, &sb), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_combined, &o, &a, &sa), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_combined, &o, &b, &sb), PL_OK);
     size_t n = 256u * 256u;
     assert_memory_equal(a.rgb, b.rgb, n * 3);
     assert_memory_equal(a.mask, b.mask, n);
     o.shading = SHADE_PHONG;
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &c, &sc), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_combined, &o, &c, &sc), PL_OK);
     assert_memory_equal(a.mask, c.mask, n);
     assert_memory_equal(a.depth, c.depth, n * sizeof *a.depth);
     assert_true(memcmp(a.rgb, c.rgb, n * 3) != 0);
@@ -640,23 +637,19 @@ static void test_shading_and_determinism(void **state)
     fb_free(&a);
     fb_free(&b);
     fb_free(&c);
-    fixture_teardown(&fx);
 }
 
 /* Back-face culling drops pieces and keeps the front (the closed sphere:
  * every back piece is hidden, so the frame's coverage is unchanged). */
-static void test_cull_backfaces(void **state)
+FIXTURE_TEST(test_cull_backfaces, "sphere", 128, 128)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "sphere", 128, 128);
     render_opts_t o;
     fixture_opts(&o, NULL, 0, NULL, NULL);
     framebuffer_t a, b;
     engine_stats_t sa, sb;
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &a, &sa), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_combined, &o, &a, &sa), PL_OK);
     o.cull_backfaces = 1;
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &b, &sb), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_combined, &o, &b, &sb), PL_OK);
     assert_true(sb.backface_culled > 0);
     assert_int_equal(sb.patches + sb.splits, sb.flat_pieces + sb.culled_pieces + sb.backface_culled);
     assert_int_equal(sa.backface_culled, 0);
@@ -666,7 +659,6 @@ static void test_cull_backfaces(void **state)
     assert_true(diff * 200 < sa.covered_pixels); /* only silhouette pixels may differ */
     fb_free(&a);
     fb_free(&b);
-    fixture_teardown(&fx);
 }
 
 /* The CLI: render and compare with --engine combined; the stats it prints. */

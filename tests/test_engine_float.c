@@ -78,15 +78,12 @@ static void test_teaset_coverage_256(void **state)
     check_against_reference("teaspoon", 256, 0.01, NULL);
 }
 
-static void test_same_frame_twice(void **state)
+FIXTURE_TEST(test_same_frame_twice, "teapot", 320, 240)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 320, 240);
     framebuffer_t a, b;
     engine_stats_t sa, sb;
-    render(&fx, &a, &sa, 0.5);
-    render(&fx, &b, &sb, 0.5);
+    render(fx, &a, &sa, 0.5);
+    render(fx, &b, &sb, 0.5);
     size_t n = (size_t)320 * 240;
     assert_memory_equal(a.rgb, b.rgb, n * 3);
     assert_memory_equal(a.depth, b.depth, n * sizeof *a.depth);
@@ -95,17 +92,13 @@ static void test_same_frame_twice(void **state)
     assert_memory_equal(&sa, &sb, sizeof sa);
     fb_free(&a);
     fb_free(&b);
-    fixture_teardown(&fx);
 }
 
-static void test_stats_and_values(void **state)
+FIXTURE_TEST(test_stats_and_values, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     framebuffer_t fb;
     engine_stats_t st;
-    render(&fx, &fb, &st, 0.5);
+    render(fx, &fb, &st, 0.5);
     /* Every piece is split (one becomes two), culled, or accepted as flat. */
     assert_int_equal(st.patches + st.splits, st.flat_pieces + st.culled_pieces);
     assert_true(st.polygons <= st.flat_pieces);
@@ -128,13 +121,12 @@ static void test_stats_and_values(void **state)
     /* A finer tolerance costs more pieces and draws the same object. */
     framebuffer_t fine;
     engine_stats_t sf;
-    render(&fx, &fine, &sf, 0.125);
+    render(fx, &fine, &sf, 0.125);
     assert_true(sf.flat_pieces > 2 * st.flat_pieces);
     double rel = fabs((double)sf.covered_pixels - (double)st.covered_pixels) / (double)st.covered_pixels;
     assert_true(rel < 0.01);
     fb_free(&fine);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 static void test_offscreen_and_near(void **state)

@@ -695,27 +695,24 @@ static void test_close_views(void **state)
 
 /* ---- stats, shading, options ---- */
 
-static void test_stats(void **state)
+FIXTURE_TEST(test_stats, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     render_opts_t o;
     render_opts_default(&o);
     framebuffer_t fb;
     engine_stats_t st;
-    assert_int_equal(fixture_render_opts(&fx, &engine_whitted, &o, &fb, &st), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_whitted, &o, &fb, &st), PL_OK);
     /* The edges, recounted from the rule and the generator: m + 1 + n + 1 iso-curves
      * a patch, one per silhouette segment, two per default split. */
     uint64_t edges = 0, spans = 0, defaults = 0;
-    for (size_t k = 0; k < fx.ss.count; k++) {
+    for (size_t k = 0; k < fx->ss.count; k++) {
         int m, n;
-        wh_interior_edges(&fx.ss.patches[k], o.flat_tol, &m, &n);
+        wh_interior_edges(&fx->ss.patches[k], o.flat_tol, &m, &n);
         edges += (uint64_t)(m + n + 2);
         for (int i = 0; i < m; i++)
             for (int j = 0; j < n; j++) {
                 wh_sil_t s;
-                wh_sil_kind_t kd = wh_silhouette_find(CG(fx.ss.patches[k].s), (double)i / m, (double)(i + 1) / m,
+                wh_sil_kind_t kd = wh_silhouette_find(CG(fx->ss.patches[k].s), (double)i / m, (double)(i + 1) / m,
                                                       (double)j / n, (double)(j + 1) / n, &s);
                 spans += kd == WH_SIL_SPAN;
                 defaults += kd >= WH_SIL_DEF_ONCE;
@@ -730,7 +727,7 @@ static void test_stats(void **state)
     assert_int_equal(st.silhouette_defaults, 0);
     assert_true(spans > 0);
     assert_int_equal(st.edges, edges + spans);
-    assert_int_equal(st.patches, fx.ss.count);
+    assert_int_equal(st.patches, fx->ss.count);
     assert_int_equal(st.covered_pixels, fb_covered(&fb));
     assert_true(st.pixels_written >= st.covered_pixels && st.span_pixels >= st.pixels_written);
     /* Coherence: Newton from the previous line rarely fails. */
@@ -744,12 +741,11 @@ static void test_stats(void **state)
     /* Deterministic. */
     framebuffer_t fb2;
     engine_stats_t st2;
-    assert_int_equal(fixture_render_opts(&fx, &engine_whitted, &o, &fb2, &st2), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_whitted, &o, &fb2, &st2), PL_OK);
     assert_memory_equal(fb.rgb, fb2.rgb, 256 * 256 * 3);
     assert_int_equal(st.newton_iters, st2.newton_iters);
     fb_free(&fb2);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 /* The share of pixels covered by both fa and fb whose channels differ by at most lv. */
@@ -773,20 +769,17 @@ static double share_close(const framebuffer_t *fa, const framebuffer_t *fb, int 
  * share within 8 levels, measured 95.2 % (Gouraud) and 96.6 % (Phong), asserted
  * above 94 % and 95.5 %. Engine float (corner normals) is printed beside it for
  * scale: 93.7 % and 95.2 %. */
-static void test_shading(void **state)
+FIXTURE_TEST(test_shading, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     for (int m = 0; m < 2; m++) {
         render_opts_t o;
         render_opts_default(&o);
         o.shading = m ? SHADE_PHONG : SHADE_GOURAUD;
         framebuffer_t fw, fr, ff;
         engine_stats_t sw, sr, sf;
-        assert_int_equal(fixture_render_opts(&fx, &engine_whitted, &o, &fw, &sw), PL_OK);
-        assert_int_equal(fixture_render_opts(&fx, &engine_raycast, &o, &fr, &sr), PL_OK);
-        assert_int_equal(fixture_render_opts(&fx, &engine_float, &o, &ff, &sf), PL_OK);
+        assert_int_equal(fixture_render_opts(fx, &engine_whitted, &o, &fw, &sw), PL_OK);
+        assert_int_equal(fixture_render_opts(fx, &engine_raycast, &o, &fr, &sr), PL_OK);
+        assert_int_equal(fixture_render_opts(fx, &engine_float, &o, &ff, &sf), PL_OK);
         uint64_t nw, nf;
         double cw = share_close(&fw, &fr, 8, &nw), cf = share_close(&ff, &fr, 8, &nf);
         print_message("# %s: whitted %.2f %% of %llu pixels within 8 levels, float %.2f %%\n",
@@ -797,14 +790,10 @@ static void test_shading(void **state)
         fb_free(&fr);
         fb_free(&ff);
     }
-    fixture_teardown(&fx);
 }
 
-static void test_refused(void **state)
+FIXTURE_TEST(test_refused, "teapot", 32, 32)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 32, 32);
     render_opts_t o;
     framebuffer_t fb;
     engine_stats_t st;
@@ -822,7 +811,7 @@ static void test_refused(void **state)
         assert_int_equal(fb_alloc(&fb, 32, 32), PL_OK);
         memset(&st, 0, sizeof st);
         memset(&d, 0, sizeof d);
-        assert_int_equal(engine_whitted.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_USAGE);
+        assert_int_equal(engine_whitted.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_USAGE);
         assert_non_null(strstr(d.msg, "whitted"));
         fb_free(&fb);
     }
@@ -831,11 +820,10 @@ static void test_refused(void **state)
     render_opts_default(&o);
     assert_int_equal(fb_alloc(&fb, 32, 32), PL_OK);
     memset(&st, 0, sizeof st);
-    assert_int_equal(engine_whitted.render(&empty, &fx.cam, &o, &fb, &st, &d), PL_OK);
+    assert_int_equal(engine_whitted.render(&empty, &fx->cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(st.covered_pixels, 0);
     assert_int_equal(st.edges, 0);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 /* ---- the CLI ---- */

@@ -214,18 +214,15 @@ static void test_line_bytes(void **state)
 
 /* ---------------------------------------------------------------- whole frames */
 
-static void test_teapot_320x240(void **state)
+FIXTURE_TEST(test_teapot_320x240, "teapot", 320, 240)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 320, 240);
     static const char *const none[] = {"link.speed=none"}, *const full[] = {"link.speed=full"},
                              *const high[] = {"link.speed=high"}, *const full888[] = {"link.speed=full", "link.format=rgb888"};
     run_t rn, rf, rh, r8;
-    run_teapot(&fx, none, 1, &rn);
-    run_teapot(&fx, full, 1, &rf);
-    run_teapot(&fx, high, 1, &rh);
-    run_teapot(&fx, full888, 2, &r8);
+    run_teapot(fx, none, 1, &rn);
+    run_teapot(fx, full, 1, &rf);
+    run_teapot(fx, high, 1, &rh);
+    run_teapot(fx, full888, 2, &r8);
 
     /* The image does not depend on the link. */
     size_t npx = (size_t)320 * 240;
@@ -273,7 +270,7 @@ static void test_teapot_320x240(void **state)
     assert_int_equal(h->link.busy + h->link.idle, h->cycles_total);
 
     /* The JSON. */
-    json_object *jf = stats_json(&fx, &rf.st), *jh = stats_json(&fx, &rh.st), *jn = stats_json(&fx, &rn.st);
+    json_object *jf = stats_json(fx, &rf.st), *jh = stats_json(fx, &rh.st), *jn = stats_json(fx, &rn.st);
     assert_string_equal(jstr(jf, "limit"), "link");
     assert_string_equal(jstr(jh, "limit"), "pipeline");
     assert_string_equal(jstr(jn, "limit"), "pipeline");
@@ -295,27 +292,22 @@ static void test_teapot_320x240(void **state)
     run_t *all[] = {&rn, &rf, &rh, &r8};
     for (size_t i = 0; i < 4; i++)
         fb_free(&all[i]->fb);
-    fixture_teardown(&fx);
 }
 
 /* link.speed = none is the design without a link: the golden count
  * (tests/goldens.h, the paper's mode), even with the other link keys changed. */
-static void test_none_is_golden(void **state)
+FIXTURE_TEST(test_none_is_golden, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     static const char *const none[] = {"link.speed=none", "link.format=rgb888", "link.buffer_bytes=1",
                                        "link.efficiency=0.01"};
     const pl_golden_t *gold = pl_golden("teapot", RTL_PROJ_AFFINE);
     assert_non_null(gold);
     run_t r;
-    run_teapot(&fx, none, 4, &r);
+    run_teapot(fx, none, 4, &r);
     assert_int_equal(fixture_rtl(&r.st)->hw.cycles_total, gold->cycles);
     const rtl_report_t *hw = &fixture_rtl(&r.st)->hw;
     assert_int_equal(hw->link.busy + hw->link.idle + hw->link.bytes + hw->link_stall, 0);
     fb_free(&r.fb);
-    fixture_teardown(&fx);
 }
 
 /* Skip on and off give the same report and image, byte for byte. */

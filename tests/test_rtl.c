@@ -177,14 +177,11 @@ static void test_golden(void **state)
     }
 }
 
-static void test_accounting(void **state)
+FIXTURE_TEST(test_accounting, "teapot", 320, 240)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 320, 240);
     framebuffer_t fb, fb2;
     engine_stats_t st, st2;
-    render(&fx, &engine_rtl, NULL, &fb, &st);
+    render(fx, &engine_rtl, NULL, &fb, &st);
     const rtl_report_t *r = &fixture_rtl(&st)->hw;
     assert_int_equal((rtl_stats_of(&st) != NULL), 1);
     for (int u = 0; u < RTL_NUNITS; u++) {
@@ -205,30 +202,26 @@ static void test_accounting(void **state)
     assert_int_equal(r->zb.pixels_tested, r->zb.pixels_written + r->zb.depth_rejects);
     assert_int_equal(st.covered_pixels, fb_covered(&fb));
     /* Deterministic: the same frame twice gives the same image and the same counts. */
-    render(&fx, &engine_rtl, NULL, &fb2, &st2);
+    render(fx, &engine_rtl, NULL, &fb2, &st2);
     assert_memory_equal(fb.rgb, fb2.rgb, (size_t)320 * 240 * 3);
     assert_memory_equal(&fixture_rtl(&st)->hw, &fixture_rtl(&st2)->hw, sizeof fixture_rtl(&st)->hw);
     fb_free(&fb);
     fb_free(&fb2);
-    fixture_teardown(&fx);
 }
 
-static void test_sensitivity(void **state)
+FIXTURE_TEST(test_sensitivity, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     rtl_config_t base, more;
     rtl_config_default(&base);
     base.su_projection = RTL_PROJ_AFFINE; /* the paper's mode: these values */
     framebuffer_t fb;
     engine_stats_t s0, s1;
-    render(&fx, &engine_rtl, &base, &fb, &s0);
+    render(fx, &engine_rtl, &base, &fb, &s0);
     fb_free(&fb);
     /* Twice the adders: TEST and SPLIT take about half the cycles; shading does not change. */
     more = base;
     more.su_adders *= 2;
-    render(&fx, &engine_rtl, &more, &fb, &s1);
+    render(fx, &engine_rtl, &more, &fb, &s1);
     fb_free(&fb);
     double r_su = (double)fixture_rtl(&s1)->hw.unit[U_SU].busy / (double)fixture_rtl(&s0)->hw.unit[U_SU].busy;
     printf("# su.adders %d -> %d: SU busy %llu -> %llu (x%.3f), frame %llu -> %llu cycles\n", base.su_adders,
@@ -240,7 +233,7 @@ static void test_sensitivity(void **state)
     /* Twice the pixels per clock: the pixel loop halves, the span set-up stays. */
     more = base;
     more.zb_pixels_per_clock *= 2;
-    render(&fx, &engine_rtl, &more, &fb, &s1);
+    render(fx, &engine_rtl, &more, &fb, &s1);
     fb_free(&fb);
     double r_zb = (double)fixture_rtl(&s1)->hw.unit[U_ZB].busy / (double)fixture_rtl(&s0)->hw.unit[U_ZB].busy;
     printf("# zb.pixels_per_clock %d -> %d: ZB busy %llu -> %llu (x%.3f), frame %llu -> %llu cycles\n",
@@ -250,14 +243,10 @@ static void test_sensitivity(void **state)
     assert_int_equal(fixture_rtl(&s0)->hw.zb.pixels_tested, fixture_rtl(&s1)->hw.zb.pixels_tested);
     assert_true(r_zb > 0.5 && r_zb < 0.9);
     assert_true(fixture_rtl(&s1)->hw.cycles_total <= fixture_rtl(&s0)->hw.cycles_total);
-    fixture_teardown(&fx);
 }
 
-static void test_overflow_reported(void **state)
+FIXTURE_TEST(test_overflow_reported, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.su_projection = RTL_PROJ_AFFINE; /* the paper's mode: these values */
@@ -272,21 +261,17 @@ static void test_overflow_reported(void **state)
     fixture_stats(&st);
     assert_int_equal(fb_alloc(&fb, 256, 256), PL_OK);
     pl_diag_t d = {0};
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "sg.max_active"));
     assert_true(fixture_rtl(&st)->hw.sg.overflow > 0);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 /* fmt.xy_int_bits must hold the frame: a 512x512 frame needs |x| <= 513,
  * which 9 integer bits (510) do not; refused, naming the key, before any
  * piece is silently dropped. 10 bits render. */
-static void test_xy_range_vs_frame(void **state)
+FIXTURE_TEST(test_xy_range_vs_frame, "teapot", 512, 512)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 512, 512);
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.xy.int_bits = 9;
@@ -297,14 +282,13 @@ static void test_xy_range_vs_frame(void **state)
     engine_stats_t st;
     fixture_stats(&st);
     pl_diag_t d = {0};
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "fmt.xy_int_bits"));
     hw.xy.int_bits = 10;
     fixture_stats(&st);
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->guard_dropped, 0);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 PL_TEST_MAIN(NULL, NULL, test_agrees_with_float_wide, test_no_holes_at_defaults, test_golden, test_accounting,

@@ -139,24 +139,21 @@ static json_object *at(json_object *o, const char *path)
 
 /* A Phong render (so the shader's counters move) written with --stats' writer:
  * each registered key holds its field's value. */
-static void test_json_carries_every_counter(void **state)
+FIXTURE_TEST(test_json_carries_every_counter, "teapot", 64, 48)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 64, 48);
     render_opts_t o;
     fixture_opts(&o, NULL, 0, NULL, NULL);
     o.shading = SHADE_PHONG;
     framebuffer_t fb;
     engine_stats_t st;
-    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb, &st), PL_OK);
+    assert_int_equal(fixture_render_opts(fx, &engine_rtl, &o, &fb, &st), PL_OK);
     const rtl_stats_t *rs = fixture_rtl(&st);
     assert_true(rs->hw.zb.shade.pixels_shaded > 0);
 
     char dir[512], path[600];
     assert_int_equal(pl_make_tmpdir("test_stats", dir, sizeof dir), 0);
     snprintf(path, sizeof path, "%s/s.json", dir);
-    run_info_t ri = {"teapot", "rtl", &fx.cam, 0.5};
+    run_info_t ri = {"teapot", "rtl", &fx->cam, 0.5};
     pl_diag_t d = {0};
     assert_int_equal(stats_write_json(path, &ri, &st, &d), PL_OK);
     json_object *root = json_object_from_file(path);
@@ -186,15 +183,11 @@ static void test_json_carries_every_counter(void **state)
     unlink(path);
     rmdir(dir);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 /* The VCD's closing comment lists every registered counter with the frame's value. */
-static void test_vcd_lists_every_counter(void **state)
+FIXTURE_TEST(test_vcd_lists_every_counter, "teacup", 48, 32)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teacup", 48, 32);
     char dir[512], path[600];
     assert_int_equal(pl_make_tmpdir("test_stats", dir, sizeof dir), 0);
     snprintf(path, sizeof path, "%s/w.vcd", dir);
@@ -204,7 +197,7 @@ static void test_vcd_lists_every_counter(void **state)
     assert_int_equal(vcd_open(&v, path, &w, &d), PL_OK);
     framebuffer_t fb;
     engine_stats_t st;
-    fixture_render(&fx, &engine_rtl, NULL, 0, vcd_observer(v), NULL, &fb, &st);
+    fixture_render(fx, &engine_rtl, NULL, 0, vcd_observer(v), NULL, &fb, &st);
     assert_int_equal(vcd_close(v, &d), PL_OK);
     const rtl_stats_t *rs = fixture_rtl(&st);
     FILE *f = fopen(path, "rb");
@@ -227,7 +220,6 @@ static void test_vcd_lists_every_counter(void **state)
     unlink(path);
     rmdir(dir);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 PL_TEST_MAIN(NULL, NULL, test_keys_once, test_documented, test_json_carries_every_counter,

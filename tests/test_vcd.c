@@ -571,16 +571,13 @@ static char *strip_date(const char *path)
 
 /* ---- tests ---- */
 
-static void test_cycles_window(void **state)
+FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", SIZE, SIZE);
     /* Scout the frame: a window from the middle of one quiet stretch to the
      * middle of another, so both ends clip a stretch. */
     count_t scout;
     rtl_observer_t so = counter_obs(&scout, NULL);
-    render(&fx, &so, NULL, 0);
+    render(fx, &so, NULL, 0);
     uint64_t c0 = 0, c1 = 0;
     size_t i = 0;
     while (i < scout.nst && scout.st_a[i] < scout.total * 2 / 5)
@@ -602,7 +599,7 @@ static void test_cycles_window(void **state)
     vcd_window_t w;
     assert_int_equal(vcd_parse_window(text, 0, &w), PL_OK);
     count_t c;
-    render_vcd(&fx, path, &w, &c, 0);
+    render_vcd(fx, path, &w, &c, 0);
     assert_int_equal(c.c0, c0);
     assert_int_equal(c.c1, c1);
     check_vcd(path, &c, 0);
@@ -610,7 +607,7 @@ static void test_cycles_window(void **state)
     free(c.st_n);
 
     /* Ticking every cycle gives the same dump. */
-    render_vcd(&fx, path2, &w, &c, 1);
+    render_vcd(fx, path2, &w, &c, 1);
     free(c.st_a);
     free(c.st_n);
     char *a = strip_date(path), *b = strip_date(path2);
@@ -622,13 +619,13 @@ static void test_cycles_window(void **state)
      * finishes an operation (two of its counters grow) come out as ticking
      * shows them. */
     assert_int_equal(vcd_parse_window("0:", 0, &w), PL_OK);
-    render_vcd(&fx, path, &w, &c, 0);
+    render_vcd(fx, path, &w, &c, 0);
     assert_int_equal(c.c0, 0);
     assert_int_equal(c.c1, scout.total - 1);
     check_vcd(path, &c, 0);
     free(c.st_a);
     free(c.st_n);
-    render_vcd(&fx, path2, &w, &c, 1);
+    render_vcd(fx, path2, &w, &c, 1);
     free(c.st_a);
     free(c.st_n);
     a = strip_date(path);
@@ -640,7 +637,7 @@ static void test_cycles_window(void **state)
     /* To the end of the frame. */
     snprintf(text, sizeof text, "%llu:", (unsigned long long)(scout.total - 5000));
     assert_int_equal(vcd_parse_window(text, 0, &w), PL_OK);
-    render_vcd(&fx, path, &w, &c, 0);
+    render_vcd(fx, path, &w, &c, 0);
     assert_int_equal(c.c1, scout.total - 1);
     check_vcd(path, &c, 0);
     free(c.st_a);
@@ -648,14 +645,10 @@ static void test_cycles_window(void **state)
 
     remove(path);
     remove(path2);
-    fixture_teardown(&fx);
 }
 
-static void test_lines_window(void **state)
+FIXTURE_TEST(test_lines_window, "teapot", SIZE, SIZE)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", SIZE, SIZE);
     char path[4200];
     tmp_path(path, sizeof path, "lines");
     const char *wins[] = {"60:63", "0:0", "120:"};
@@ -663,20 +656,16 @@ static void test_lines_window(void **state)
         vcd_window_t w;
         assert_int_equal(vcd_parse_window(wins[q], 1, &w), PL_OK);
         count_t c;
-        render_vcd(&fx, path, &w, &c, 0);
+        render_vcd(fx, path, &w, &c, 0);
         check_vcd(path, &c, 0);
         free(c.st_a);
         free(c.st_n);
     }
     remove(path);
-    fixture_teardown(&fx);
 }
 
-static void test_empty_window(void **state)
+FIXTURE_TEST(test_empty_window, "teapot", SIZE, SIZE)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", SIZE, SIZE);
     char path[4200];
     tmp_path(path, sizeof path, "empty");
     const char *wins[] = {"200:210", "1000000000:"};
@@ -684,7 +673,7 @@ static void test_empty_window(void **state)
         vcd_window_t w;
         assert_int_equal(vcd_parse_window(wins[by_lines ? 0 : 1], by_lines, &w), PL_OK);
         count_t c;
-        render_vcd(&fx, path, &w, &c, 0);
+        render_vcd(fx, path, &w, &c, 0);
         check_vcd(path, &c, 1);
         char *s = read_all(path, NULL);
         assert_non_null(strstr(s, "no cycle of the frame is in the window"));
@@ -704,7 +693,6 @@ static void test_empty_window(void **state)
     assert_null(tok(&f));
     free(f.text);
     remove(path);
-    fixture_teardown(&fx);
 }
 
 static void test_parse_window(void **state)

@@ -104,22 +104,15 @@ static void check_modes(const fixture_t *fx, const char *what)
     }
 }
 
-static void test_teapot(void **state)
+FIXTURE_TEST(test_teapot, "teapot", 256, 256)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 256, 256);
-    check_modes(&fx, "teapot 256x256");
-    fixture_teardown(&fx);
+    check_modes(fx, "teapot 256x256");
 }
 
 /* Engine float combines the opaque modes with anti-aliasing (per-sample
  * visibility on the N x N grid): the same frame as the z-buffer with --aa. */
-static void test_float_aa(void **state)
+FIXTURE_TEST(test_float_aa, "teapot", 96, 72)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 96, 72);
     framebuffer_t f[3];
     engine_stats_t st[3];
     static const vis_mode_t modes[3] = {VIS_ZBUFFER, VIS_X_BEFORE_Z, VIS_Z_BEFORE_X};
@@ -128,7 +121,7 @@ static void test_float_aa(void **state)
         fixture_opts(&o, NULL, 0, NULL, NULL);
         o.visibility = modes[m];
         o.aa = 4;
-        assert_int_equal(fixture_render_opts(&fx, &engine_float, &o, &f[m], &st[m]), PL_OK);
+        assert_int_equal(fixture_render_opts(fx, &engine_float, &o, &f[m], &st[m]), PL_OK);
         assert_int_equal(st[m].aa_samples, 16);
     }
     assert_true(st[0].covered_pixels > 0);
@@ -137,7 +130,6 @@ static void test_float_aa(void **state)
     assert_same_frame(&f[0], &f[2]);
     for (int m = 0; m < 3; m++)
         fb_free(&f[m]);
-    fixture_teardown(&fx);
 }
 
 static void test_teacup_teaspoon(void **state)
@@ -286,16 +278,13 @@ static void test_two_layers(void **state)
 /* A transparent teapot: the layers behind show (brighter than the opaque
  * front where they add), the silhouette is the opaque one, float and rtl
  * agree closely. */
-static void test_transparent_teapot(void **state)
+FIXTURE_TEST(test_transparent_teapot, "teapot", 128, 128)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 128, 128);
     framebuffer_t fr, ff, fo;
     engine_stats_t sr, sf, so;
-    assert_int_equal(render_vis(&fx, &engine_rtl, NULL, VIS_Z_BEFORE_X, 0.6, &fr, &sr), PL_OK);
-    assert_int_equal(render_vis(&fx, &engine_float, NULL, VIS_Z_BEFORE_X, 0.6, &ff, &sf), PL_OK);
-    assert_int_equal(render_vis(&fx, &engine_rtl, NULL, VIS_ZBUFFER, 1.0, &fo, &so), PL_OK);
+    assert_int_equal(render_vis(fx, &engine_rtl, NULL, VIS_Z_BEFORE_X, 0.6, &fr, &sr), PL_OK);
+    assert_int_equal(render_vis(fx, &engine_float, NULL, VIS_Z_BEFORE_X, 0.6, &ff, &sf), PL_OK);
+    assert_int_equal(render_vis(fx, &engine_rtl, NULL, VIS_ZBUFFER, 1.0, &fo, &so), PL_OK);
     size_t npx = 128u * 128u;
     assert_memory_equal(fr.mask, fo.mask, npx);
     assert_memory_equal(fr.depth, fo.depth, npx * sizeof *fr.depth); /* the nearest layer's depth */
@@ -317,16 +306,12 @@ static void test_transparent_teapot(void **state)
     fb_free(&fr);
     fb_free(&ff);
     fb_free(&fo);
-    fixture_teardown(&fx);
 }
 
 /* ---------------------------------------------------------------- limits */
 
-static void test_span_buffer_overflow(void **state)
+FIXTURE_TEST(test_span_buffer_overflow, "teapot", 128, 128)
 {
-    (void)state;
-    fixture_t fx;
-    fixture_setup(&fx, "teapot", 128, 128);
     rtl_config_t hw;
     rtl_config_default(&hw);
     hw.zb_span_buffer = 8;
@@ -338,29 +323,28 @@ static void test_span_buffer_overflow(void **state)
     fixture_stats(&st);
     assert_int_equal(fb_alloc(&fb, 128, 128), PL_OK);
     pl_diag_t d = {0};
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "zb.span_buffer = 8"));
     assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow > 0);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, 8);
     /* with room, the same frame renders */
     hw.zb_span_buffer = 1024;
     fixture_stats(&st);
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_overflow, 0);
     assert_true(fixture_rtl(&st)->hw.zb.vis.max_spans > 8 && fixture_rtl(&st)->hw.zb.vis.max_spans <= 1024);
     /* the boundary: a buffer of exactly the most spans on a line suffices, one less does not */
     int most = (int)fixture_rtl(&st)->hw.zb.vis.max_spans;
     hw.zb_span_buffer = most;
     fixture_stats(&st);
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_OK);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_OK);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, most);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.span_buffer_bytes, ((uint64_t)most * (uint64_t)zb_vis_entry_bits(&hw) + 7) / 8);
     hw.zb_span_buffer = most - 1;
     fixture_stats(&st);
-    assert_int_equal(engine_rtl.render(&fx.ss, &fx.cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow >= 1);
     fb_free(&fb);
-    fixture_teardown(&fx);
 }
 
 static void test_config_checks(void **state)
