@@ -531,6 +531,19 @@ static double lcg(uint64_t *x)
     return (double)(*x >> 11) * (1.0 / 9007199254740992.0) * 2.0 - 1.0;
 }
 
+/* Engine blinn against raycast (flat_tol 0.5) on s seen at size x size
+ * from camera_default_view, into r; asserts compare_run succeeds. */
+static void blinn_vs_raycast(const scene_t *s, int size, compare_result_t *r)
+{
+    view_t v = {0};
+    v.width = v.height = size;
+    camera_default_view(s, &v);
+    camera_t cam;
+    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
+    compare_opts_t o = {.engine = &engine_blinn, .against = &engine_raycast, .flat_tol = 0.5, .alpha = 1.0};
+    assert_int_equal(compare_run(s, &cam, &o, r, NULL, NULL), PL_OK);
+}
+
 /* (8b) Wild patches: 30 with control points scattered +-1 round a centre in
  * [-2, 2]^3: folded, self-intersecting, full of silhouettes, cusps and
  * interior Y extrema (their scan lines begin as closed curves, some only a
@@ -559,14 +572,8 @@ static void test_wild_patches(void **state)
                 for (int j = 0; j < 4; j++)
                     s.patches[k].p[i][j] = v3(c.x + lcg(&x), c.y + lcg(&x), c.z + lcg(&x));
         }
-        view_t v = {0};
-        v.width = v.height = 240;
-        camera_default_view(&s, &v);
-        camera_t cam;
-        assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-        compare_opts_t o = {.engine = &engine_blinn, .against = &engine_raycast, .flat_tol = 0.5, .alpha = 1.0};
         compare_result_t r;
-        assert_int_equal(compare_run(&s, &cam, &o, &r, NULL, NULL), PL_OK);
+        blinn_vs_raycast(&s, 240, &r);
         print_message("# wild seed %u: covered %llu (raycast %llu), mismatch %llu, cracks %llu, fallbacks %llu, "
                       "failures %llu\n",
                       (unsigned)seed, (unsigned long long)r.covered_pixels, (unsigned long long)r.ref_covered_pixels,
@@ -585,14 +592,8 @@ static void test_wild_patches(void **state)
         scene_t s;
         pl_diag_t d = {0};
         assert_int_equal(scene_load_file(path, &s, &d), PL_OK);
-        view_t v = {0};
-        v.width = v.height = 300;
-        camera_default_view(&s, &v);
-        camera_t cam;
-        assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-        compare_opts_t o = {.engine = &engine_blinn, .against = &engine_raycast, .flat_tol = 0.5, .alpha = 1.0};
         compare_result_t r;
-        assert_int_equal(compare_run(&s, &cam, &o, &r, NULL, NULL), PL_OK);
+        blinn_vs_raycast(&s, 300, &r);
         print_message("# %s: covered %llu (raycast %llu), mismatch %llu\n", path, (unsigned long long)r.covered_pixels,
                       (unsigned long long)r.ref_covered_pixels, (unsigned long long)r.mismatch_pixels);
         assert_true(r.ref_covered_pixels > 15000);

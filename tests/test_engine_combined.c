@@ -40,6 +40,27 @@ static void random_grid(vec3 g[4][4])
 
 /* A record re-expanded from the source patch is the source restricted to the
  * record's box: P_sub(s, t) = P(U, V) with U = (u0 + s) / 2^ul, V likewise. */
+
+/* A render of a screen scene: its camera, options, frame and counters. */
+typedef struct {
+    camera_t cam;
+    render_opts_t o;
+    framebuffer_t fb;
+    engine_stats_t st;
+} screen_run_t;
+
+/* ss seen from v: r->cam from v, r->o render_opts_default's, r->fb allocated
+ * at v's size and rendered by engine combined, with its counters in r->st
+ * (zeroed first); asserts each step succeeds. */
+static void render_screen(const screen_scene_t *ss, const view_t *v, screen_run_t *r)
+{
+    assert_int_equal(camera_init(&r->cam, v, NULL), PL_OK);
+    render_opts_default(&r->o);
+    memset(&r->st, 0, sizeof r->st);
+    assert_int_equal(fb_alloc(&r->fb, v->width, v->height), PL_OK);
+    assert_int_equal(engine_combined.render(ss, &r->cam, &r->o, &r->fb, &r->st, NULL), PL_OK);
+}
+
 static void test_expand_is_subpatch(void **state)
 {
     (void)state;
@@ -341,30 +362,23 @@ static void test_shared_curved_edge_no_holes(void **state)
     ss.patches[1].pid = 1;
     view_t v = {.eye = {32, -32, 100}, .look_at = {32, -32, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 64,
                 .height = 64, .light = {0, 0, 1}};
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    render_opts_t o;
-    render_opts_default(&o);
-    framebuffer_t fb;
-    engine_stats_t st;
-    memset(&st, 0, sizeof st);
-    assert_int_equal(fb_alloc(&fb, 64, 64), PL_OK);
-    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
+    screen_run_t r;
+    render_screen(&ss, &v, &r);
     uint64_t holes = 0, strays = 0;
     for (int y = 0; y < 64; y++)
         for (int x = 0; x < 64; x++) {
-            int in = x >= 10 && x < 54 && y >= 10 && y < 54, got = fb.mask[y * 64 + x] != 0;
+            int in = x >= 10 && x < 54 && y >= 10 && y < 54, got = r.fb.mask[y * 64 + x] != 0;
             holes += (uint64_t)(in && !got);
             strays += (uint64_t)(!in && got);
         }
     print_message("# shared edge: %llu pieces, depth %llu, holes %llu, strays %llu\n",
-                  (unsigned long long)st.polygons, (unsigned long long)st.max_depth, (unsigned long long)holes,
+                  (unsigned long long)r.st.polygons, (unsigned long long)r.st.max_depth, (unsigned long long)holes,
                   (unsigned long long)strays);
-    assert_true(st.splits > 0); /* the bumpy patch was split: pieces of different sizes meet */
+    assert_true(r.st.splits > 0); /* the bumpy patch was split: pieces of different sizes meet */
     assert_int_equal(holes, 0);
     assert_int_equal(strays, 0);
-    assert_int_equal(st.covered_pixels, 44u * 44u);
-    fb_free(&fb);
+    assert_int_equal(r.st.covered_pixels, 44u * 44u);
+    fb_free(&r.fb);
     free(ss.patches);
 }
 
@@ -390,20 +404,13 @@ static void test_store_accounting(void **state)
     p->zscale = 1e-3;
     view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 64,
                 .height = 64, .light = {0, 0, 1}};
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    render_opts_t o;
-    render_opts_default(&o);
-    framebuffer_t fb;
-    engine_stats_t st;
-    memset(&st, 0, sizeof st);
-    assert_int_equal(fb_alloc(&fb, 64, 64), PL_OK);
-    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
-    assert_int_equal(st.splits, 0);
-    assert_int_equal(st.polygons, 1);
-    assert_int_equal(st.edges, 4);
-    assert_int_equal(st.peak_bytes, 4 * 57);
-    assert_int_equal(st.words_per_element, 57);
+    screen_run_t r;
+    render_screen(&ss, &v, &r);
+    assert_int_equal(r.st.splits, 0);
+    assert_int_equal(r.st.polygons, 1);
+    assert_int_equal(r.st.edges, 4);
+    assert_int_equal(r.st.peak_bytes, 4 * 57);
+    assert_int_equal(r.st.words_per_element, 57);
     /* The diamond |x - 32| + |y - 32| < 28 at pixel centres, no more. */
     uint64_t want = 0;
     for (int y = 0; y < 64; y++)
@@ -412,10 +419,10 @@ static void test_store_accounting(void **state)
             if (d < 27.999)
                 want++;
             if (d < 27.999 || d > 28.001)
-                assert_int_equal(fb.mask[y * 64 + x], d < 28.0);
+                assert_int_equal(r.fb.mask[y * 64 + x], d < 28.0);
         }
-    assert_true(st.covered_pixels >= want && st.covered_pixels <= want + 2 * 56);
-    fb_free(&fb);
+    assert_true(r.st.covered_pixels >= want && r.st.covered_pixels <= want + 2 * 56);
+    fb_free(&r.fb);
     free(ss.patches);
 }
 
@@ -428,17 +435,10 @@ static void test_edge_cases(void **state)
     screen_scene_t ss = {0};
     view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 16,
                 .height = 16, .light = {0, 0, 1}};
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
-    render_opts_t o;
-    render_opts_default(&o);
-    framebuffer_t fb;
-    engine_stats_t st;
-    memset(&st, 0, sizeof st);
-    assert_int_equal(fb_alloc(&fb, 16, 16), PL_OK);
-    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
-    assert_int_equal(st.covered_pixels, 0);
-    assert_int_equal(st.peak_bytes, 0);
+    screen_run_t r;
+    render_screen(&ss, &v, &r);
+    assert_int_equal(r.st.covered_pixels, 0);
+    assert_int_equal(r.st.peak_bytes, 0);
     /* Degenerate patches: a point, a segment, one off screen. */
     ss.count = 3;
     ss.patches = calloc(3, sizeof *ss.patches);
@@ -450,26 +450,26 @@ static void test_edge_cases(void **state)
             ss.patches[2].s[i][j] = v3(100.0 + i, 100.0 + j, 0.5);
             ss.patches[0].w[i][j] = ss.patches[1].w[i][j] = ss.patches[2].w[i][j] = v3(i, j, 0);
         }
-    memset(&st, 0, sizeof st);
-    assert_int_equal(engine_combined.render(&ss, &cam, &o, &fb, &st, NULL), PL_OK);
-    assert_int_equal(st.covered_pixels, fb_covered(&fb));
-    assert_true(st.covered_pixels <= 12); /* a point and a thin segment: a few pixels at most */
-    assert_true(st.culled_pieces >= 1);
+    memset(&r.st, 0, sizeof r.st);
+    assert_int_equal(engine_combined.render(&ss, &r.cam, &r.o, &r.fb, &r.st, NULL), PL_OK);
+    assert_int_equal(r.st.covered_pixels, fb_covered(&r.fb));
+    assert_true(r.st.covered_pixels <= 12); /* a point and a thin segment: a few pixels at most */
+    assert_true(r.st.culled_pieces >= 1);
     free(ss.patches);
-    fb_free(&fb);
+    fb_free(&r.fb);
     /* The teapot into one pixel, and seen from inside its body. */
     fixture_t fx;
     fixture_setup(&fx, "teapot", 1, 1);
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &fb, &st), PL_OK);
-    assert_int_equal(st.covered_pixels, 1);
-    fb_free(&fb);
+    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &r.o, &r.fb, &r.st), PL_OK);
+    assert_int_equal(r.st.covered_pixels, 1);
+    fb_free(&r.fb);
     fixture_teardown(&fx);
     view_t in = {.eye = {0, 0, 1.5}, .look_at = {3, 0, 1.5}};
     fixture_setup_ex(&fx, "teapot", 64, 48, &fixture_light, &in);
     assert_true(fx.ss.near_splits > 0 || fx.ss.near_culled > 0);
-    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &fb, &st), PL_OK);
-    assert_int_equal(st.covered_pixels, 64u * 48u); /* inside a closed body every ray hits it */
-    fb_free(&fb);
+    assert_int_equal(fixture_render_opts(&fx, &engine_combined, &r.o, &r.fb, &r.st), PL_OK);
+    assert_int_equal(r.st.covered_pixels, 64u * 48u); /* inside a closed body every ray hits it */
+    fb_free(&r.fb);
     fixture_teardown(&fx);
 }
 

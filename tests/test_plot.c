@@ -29,13 +29,20 @@ static void tmp_path(char *out, size_t cap, const char *name) { runcli_path(out,
 
 static void write_text(const char *name, const char *text) { runcli_write_text(runcli_tmp, name, text); }
 
-/* A plausible profile of n lines: header and rows. */
-static void write_good(const char *name, int n)
+/* runcli_tmp/name, opened for writing (asserted). */
+static FILE *create_tmp(const char *name)
 {
     char path[4200];
     tmp_path(path, sizeof path, name);
     FILE *f = fopen(path, "w");
     assert_non_null(f);
+    return f;
+}
+
+/* A plausible profile of n lines: header and rows. */
+static void write_good(const char *name, int n)
+{
+    FILE *f = create_tmp(name);
     fprintf(f, "%s\n", header);
     for (int j = 0; j < n; j++) {
         int in = j > n / 4 && j < 3 * n / 4;
@@ -159,10 +166,7 @@ static void test_bad_csv(void **state)
 static void test_too_many_rows(void **state)
 {
     (void)state;
-    char path[4200];
-    tmp_path(path, sizeof path, "many.csv");
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
+    FILE *f = create_tmp("many.csv");
     fprintf(f, "%s\n", header);
     for (int j = 0; j <= 65536; j++)
         fprintf(f, "%d,0,0,0,0,0,0,0,0,0\n", j);
@@ -176,10 +180,7 @@ static void test_too_many_rows(void **state)
 static void test_too_large(void **state)
 {
     (void)state;
-    char path[4200];
-    tmp_path(path, sizeof path, "large.csv");
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
+    FILE *f = create_tmp("large.csv");
     fprintf(f, "%s\n0,", header);
     for (int k = 0; k < (17 << 20) / 64; k++)
         fputs("0000000000000000000000000000000000000000000000000000000000000000", f);

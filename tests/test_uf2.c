@@ -82,21 +82,34 @@ static uint8_t *slurp(const char *path, size_t *n)
     return p;
 }
 
+/* The UF2 and the BIN it came from, as the build wrote them (the files the
+ * environment variables uf2_env and bin_env name), into *uf2 and *bin (*bn
+ * bytes), the UF2 checked against the BIN at base. Returns 0 and skips the
+ * test when the variables are not set (a build without firmware). */
+static int built_pair(const char *uf2_env, const char *bin_env, uint32_t base, uint8_t **uf2, uint8_t **bin,
+                      size_t *bn)
+{
+    const char *uf2p = getenv(uf2_env), *binp = getenv(bin_env);
+    size_t un;
+    if (!uf2p || !binp) {
+        skip();
+        return 0;
+    }
+    *uf2 = slurp(uf2p, &un);
+    *bin = slurp(binp, bn);
+    check_uf2(*uf2, un, *bin, *bn, base);
+    return 1;
+}
+
 /* The UF2 the build wrote matches the BIN it came from (skipped without a
  * firmware build). */
 static void built_image(void **state)
 {
-    const char *uf2p = getenv("PL_FW_UF2"), *binp = getenv("PL_FW_IMAGE");
     uint8_t *uf2, *bin;
-    size_t un, bn;
+    size_t bn;
     (void)state;
-    if (!uf2p || !binp) {
-        skip();
+    if (!built_pair("PL_FW_UF2", "PL_FW_IMAGE", 0x20000000u, &uf2, &bin, &bn))
         return;
-    }
-    uf2 = slurp(uf2p, &un);
-    bin = slurp(binp, &bn);
-    check_uf2(uf2, un, bin, bn, 0x20000000u);
     /* the image starts with its vector table: SP in SCRATCH_Y, a Thumb reset handler in the image */
     assert_true(rd32(bin) > 0x20000000u && rd32(bin) <= 0x20042000u);
     assert_true((rd32(bin + 4) & 1u) && (rd32(bin + 4) & ~1u) < 0x20000000u + bn);
@@ -130,20 +143,14 @@ static uint32_t crc_mpeg2(const uint8_t *p, size_t n)
  * SCRATCH_Y, a Thumb reset handler inside the image). */
 static void built_flash_image(void **state)
 {
-    const char *uf2p = getenv("PL_FW_FLASH_UF2"), *binp = getenv("PL_FW_FLASH_IMAGE");
     uint8_t *uf2, *bin;
-    size_t un, bn;
+    size_t bn;
     (void)state;
     /* the catalogue's check value pins the CRC's parameters */
     assert_int_equal(crc_mpeg2((const uint8_t *)"123456789", 9), 0x0376e6e7u);
-    if (!uf2p || !binp) {
-        skip();
+    if (!built_pair("PL_FW_FLASH_UF2", "PL_FW_FLASH_IMAGE", 0x10000000u, &uf2, &bin, &bn))
         return;
-    }
-    uf2 = slurp(uf2p, &un);
-    bin = slurp(binp, &bn);
     assert_true(bn > 0x200);
-    check_uf2(uf2, un, bin, bn, 0x10000000u);
     assert_int_equal(crc_mpeg2(bin, 252), rd32(bin + 252));
     /* boot2 is code, not padding alone */
     assert_true(rd32(bin) != 0 && rd32(bin) != 0xffffffffu);
