@@ -36,16 +36,16 @@ void fixture_teardown(fixture_t *fx);
 /* FIXTURE_TEST(test_x, "teapot", w, h) { ... } defines the cmocka test
  * test_x: its body sees fx, a fixture_t * set up as fixture_setup(fx,
  * "teapot", w, h) sets it up before the body, and torn down after it. */
-#define FIXTURE_TEST(name, scene, w, h)                                                                      \
-    static void name##_body(fixture_t *fx);                                                                  \
-    static void name(void **state)                                                                           \
-    {                                                                                                        \
-        (void)state;                                                                                         \
-        fixture_t fx_;                                                                                       \
-        fixture_setup(&fx_, (scene), (w), (h));                                                              \
-        name##_body(&fx_);                                                                                   \
-        fixture_teardown(&fx_);                                                                              \
-    }                                                                                                        \
+#define FIXTURE_TEST(name, scene, w, h)                                                                             \
+    static void name##_body(fixture_t *fx);                                                                         \
+    static void name(void **state)                                                                                  \
+    {                                                                                                               \
+        (void)state;                                                                                                \
+        fixture_t fx_;                                                                                              \
+        fixture_setup(&fx_, (scene), (w), (h));                                                                     \
+        name##_body(&fx_);                                                                                          \
+        fixture_teardown(&fx_);                                                                                     \
+    }                                                                                                               \
     static void name##_body(fixture_t *fx)
 
 /* compare_run with o on the built-in scene seen as fixture_setup_ex sees it

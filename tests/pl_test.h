@@ -74,10 +74,10 @@ static inline int pl_test_run(const char *names, const CMUnitTestFunction *fns, 
 #define PL_TEST_FNS(...) ((const CMUnitTestFunction[]){__VA_ARGS__, NULL})
 #define PL_TEST_LIST(t, cap, ...) pl_test_list((t), (cap), #__VA_ARGS__, PL_TEST_FNS(__VA_ARGS__))
 #define PL_TEST_RUN(setup, teardown, ...) pl_test_run(#__VA_ARGS__, PL_TEST_FNS(__VA_ARGS__), (setup), (teardown))
-#define PL_TEST_MAIN(setup, teardown, ...)                                                                  \
-    int main(void)                                                                                          \
-    {                                                                                                       \
-        return PL_TEST_RUN(setup, teardown, __VA_ARGS__);                                                   \
+#define PL_TEST_MAIN(setup, teardown, ...)                                                                          \
+    int main(void)                                                                                                  \
+    {                                                                                                               \
+        return PL_TEST_RUN(setup, teardown, __VA_ARGS__);                                                           \
     }
 
 #endif

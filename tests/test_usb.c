@@ -221,7 +221,7 @@ static void mock_up(mock_t *m, fault_t fault, uint64_t after)
     m->tb = umockdev_testbed_new();
     m->handler = umockdev_ioctl_base_new();
     g_signal_connect(m->handler, "handle-ioctl", G_CALLBACK(on_ioctl), m);
-    if (!umockdev_testbed_attach_ioctl(m->tb, "/dev/bus/usb/001/002", m->handler, NULL)) {
+    if (!umockdev_testbed_attach_ioctl(m->tb, UM_DEVNODE, m->handler, NULL)) {
         fprintf(stderr, "test_usb: cannot attach the ioctl handler\n");
         exit(1);
     }
@@ -229,24 +229,8 @@ static void mock_up(mock_t *m, fault_t fault, uint64_t after)
      * strings 1..3, one configuration. Configuration: one vendor-class
      * interface (0xFF) with bulk OUT 0x01 and bulk IN 0x81, 64-byte packets. */
     umockdev_testbed_add_from_string(m->tb,
-                                     "P: /devices/usb1/1-1\n"
-                                     "N: bus/usb/001/002\n"
-                                     "E: SUBSYSTEM=usb\n"
-                                     "E: DEVTYPE=usb_device\n"
-                                     "E: BUSNUM=001\n"
-                                     "E: DEVNUM=002\n"
-                                     "E: DEVNAME=/dev/bus/usb/001/002\n"
-                                     "E: MAJOR=189\n"
-                                     "E: MINOR=1\n"
-                                     "A: busnum=1\\n\n"
-                                     "A: devnum=2\\n\n"
-                                     "A: dev=189:1\\n\n"
-                                     "A: idVendor=1209\\n\n"
-                                     "A: idProduct=0001\\n\n"
-                                     "A: speed=12\\n\n"
-                                     "A: bConfigurationValue=1\\n\n"
-                                     "A: bNumInterfaces=1\\n\n"
-                                     "H: descriptors=12010002000000400912010000010102030109022000010100803209"
+                                     UM_SYSFS_RECORD("1209", "0001", "1", "1")
+                                     "12010002000000400912010000010102030109022000010100803209"
                                      "04000002ff0000000705010240000007058102400000\n",
                                      NULL);
 }

@@ -74,15 +74,10 @@ static void render_recs(const scn_t *s, const engine_t *eng, const rtl_config_t 
                         recs_t *rec, engine_stats_t *st)
 {
     render_opts_t o;
-    render_opts_default(&o);
-    rtl_opts_t x;
-    rtl_opts_init(&x, hw);
-    x.tick_each_cycle = tick_each_cycle;
-    o.ext = &x.ext;
-    if (hw)
-        o.flat_tol = hw->su_flatness_px;
+    fixture_opts(&o, hw, tick_each_cycle, NULL, NULL);
     /* float without hw: the paper's approximation, which these tests measure */
-    o.projection = hw ? (render_proj_t)hw->su_projection : RENDER_PROJ_AFFINE;
+    if (!hw)
+        o.projection = RENDER_PROJ_AFFINE;
     o.on_piece = recs_sink;
     o.piece_ctx = rec;
     memset(rec, 0, sizeof *rec);

@@ -22,7 +22,6 @@
 #include "usbdevfs_mock.h"
 
 #define UB_SYSFS "/sys/devices/usb1/1-1"
-#define UB_DEVNODE "/dev/bus/usb/001/002"
 
 static double now_s(void)
 {
@@ -595,24 +594,7 @@ int ub_bridge_up(ub_bridge_t *b, ub_dev_t *dev)
         return -1;
     }
     int n = snprintf(rec, cap,
-                     "P: /devices/usb1/1-1\n"
-                     "N: bus/usb/001/002\n"
-                     "E: SUBSYSTEM=usb\n"
-                     "E: DEVTYPE=usb_device\n"
-                     "E: BUSNUM=001\n"
-                     "E: DEVNUM=002\n"
-                     "E: DEVNAME=" UB_DEVNODE "\n"
-                     "E: MAJOR=189\n"
-                     "E: MINOR=1\n"
-                     "A: busnum=1\\n\n"
-                     "A: devnum=2\\n\n"
-                     "A: dev=189:1\\n\n"
-                     "A: idVendor=%04x\\n\n"
-                     "A: idProduct=%04x\\n\n"
-                     "A: speed=12\\n\n"
-                     "A: bConfigurationValue=%u\\n\n"
-                     "A: bNumInterfaces=%u\\n\n"
-                     "H: descriptors=",
+                     UM_SYSFS_RECORD("%04x", "%04x", "%u", "%u"),
                      vid, pid, cfgval, nif);
     char *o = tohex(rec + n, dd, 18);
     o = tohex(o, dev->cfg_desc, dev->cfg_len);
@@ -621,7 +603,7 @@ int ub_bridge_up(ub_bridge_t *b, ub_dev_t *dev)
     b->handler = umockdev_ioctl_base_new();
     g_signal_connect(b->handler, "handle-ioctl", G_CALLBACK(on_ioctl), b);
     GError *err = NULL;
-    int ok = umockdev_testbed_attach_ioctl(b->tb, UB_DEVNODE, b->handler, &err) &&
+    int ok = umockdev_testbed_attach_ioctl(b->tb, UM_DEVNODE, b->handler, &err) &&
              umockdev_testbed_add_from_string(b->tb, rec, &err);
     free(rec);
     if (!ok) {

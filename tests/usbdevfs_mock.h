@@ -9,6 +9,33 @@
 #include <linux/usbdevice_fs.h>
 #include <umockdev.h>
 
+/* The node both devices stand at, and their sysfs record up to "H:
+ * descriptors=", which the caller follows with the device and configuration
+ * descriptors in hex: bus 1, device 2 (major 189, minor 1), full speed, with
+ * the vendor and product ids, the configuration value and the number of
+ * interfaces spelled vid, pid, cfg and nif (string literals: digits or printf
+ * conversions). */
+#define UM_DEVNODE "/dev/bus/usb/001/002"
+#define UM_SYSFS_RECORD(vid, pid, cfg, nif)                                                                         \
+    "P: /devices/usb1/1-1\n"                                                                                        \
+    "N: bus/usb/001/002\n"                                                                                          \
+    "E: SUBSYSTEM=usb\n"                                                                                            \
+    "E: DEVTYPE=usb_device\n"                                                                                       \
+    "E: BUSNUM=001\n"                                                                                               \
+    "E: DEVNUM=002\n"                                                                                               \
+    "E: DEVNAME=" UM_DEVNODE "\n"                                                                                   \
+    "E: MAJOR=189\n"                                                                                                \
+    "E: MINOR=1\n"                                                                                                  \
+    "A: busnum=1\\n\n"                                                                                              \
+    "A: devnum=2\\n\n"                                                                                              \
+    "A: dev=189:1\\n\n"                                                                                             \
+    "A: idVendor=" vid "\\n\n"                                                                                      \
+    "A: idProduct=" pid "\\n\n"                                                                                     \
+    "A: speed=12\\n\n"                                                                                              \
+    "A: bConfigurationValue=" cfg "\\n\n"                                                                           \
+    "A: bNumInterfaces=" nif "\\n\n"                                                                                \
+    "H: descriptors="
+
 /* The URBs of a device (GList of UMockdevIoctlData *): completed and waiting
  * to be reaped, accepted and not answered, discarded and waiting to be reaped
  * with -ENOENT. */
