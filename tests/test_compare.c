@@ -257,17 +257,8 @@ static void test_degraded_coverage(void **state)
     run("teapot", 256, &engine_rtl, &engine_float, NULL, &def, NULL);
     run("teapot", 256, &engine_rtl, &engine_float, &c_xy, &xy, NULL);
     /* the reference stays at 0.5 px: only the engine is coarse */
-    scene_t s;
-    assert_int_equal(scene_builtin("teapot", &s), PL_OK);
-    view_t v = {0};
-    v.width = v.height = 256;
-    camera_default_view(&s, &v);
-    v.light = fixture_light;
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t o = {&engine_rtl, &engine_float, &c_fl, 0.5, NULL, VIS_ZBUFFER, 1.0};
-    assert_int_equal(compare_run(&s, &cam, &o, &fl, NULL, NULL), PL_OK);
-    scene_free(&s);
+    fixture_compare("teapot", 256, 256, NULL, &o, &fl, NULL);
     print_message("# mismatch: defaults %llu, xy_frac_bits=1 %llu, flatness 8 px %llu\n",
                   (unsigned long long)def.mismatch_pixels, (unsigned long long)xy.mismatch_pixels,
                   (unsigned long long)fl.mismatch_pixels);

@@ -41,6 +41,14 @@ static void random_grid(vec3 g[4][4])
 /* A record re-expanded from the source patch is the source restricted to the
  * record's box: P_sub(s, t) = P(U, V) with U = (u0 + s) / 2^ul, V likewise. */
 
+/* The view from (0, 0, 5) down -z onto the screen scenes below, size x size,
+ * lit from +z. */
+static view_t front_view(int size)
+{
+    return (view_t){.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = size,
+                    .height = size, .light = {0, 0, 1}};
+}
+
 /* A render of a screen scene: its camera, options, frame and counters. */
 typedef struct {
     camera_t cam;
@@ -402,8 +410,7 @@ static void test_store_accounting(void **state)
             p->w[i][j] = v3(u, v, 0.0);
         }
     p->zscale = 1e-3;
-    view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 64,
-                .height = 64, .light = {0, 0, 1}};
+    view_t v = front_view(64);
     screen_run_t r;
     render_screen(&ss, &v, &r);
     assert_int_equal(r.st.splits, 0);
@@ -433,8 +440,7 @@ static void test_edge_cases(void **state)
     (void)state;
     /* No patches. */
     screen_scene_t ss = {0};
-    view_t v = {.eye = {0, 0, 5}, .look_at = {0, 0, 0}, .up = {0, 1, 0}, .fov_deg = 40, .width = 16,
-                .height = 16, .light = {0, 0, 1}};
+    view_t v = front_view(16);
     screen_run_t r;
     render_screen(&ss, &v, &r);
     assert_int_equal(r.st.covered_pixels, 0);
@@ -575,19 +581,11 @@ static void check_raycast(const char *name, double max_share)
 static void test_coarse_tolerance_keeps_silhouettes(void **state)
 {
     (void)state;
-    scene_t s;
-    assert_int_equal(scene_builtin("teapot", &s), PL_OK);
-    view_t v = {0};
-    v.width = v.height = 512;
-    camera_default_view(&s, &v);
-    v.light = fixture_light;
-    camera_t cam;
-    assert_int_equal(camera_init(&cam, &v, NULL), PL_OK);
     compare_opts_t fine = {.engine = &engine_combined, .against = &engine_raycast, .flat_tol = 0.5, .alpha = 1.0}, coarse = fine;
     coarse.flat_tol = 8.0;
     compare_result_t a, b;
-    assert_int_equal(compare_run(&s, &cam, &fine, &a, NULL, NULL), PL_OK);
-    assert_int_equal(compare_run(&s, &cam, &coarse, &b, NULL, NULL), PL_OK);
+    fixture_compare("teapot", 512, 512, NULL, &fine, &a, NULL);
+    fixture_compare("teapot", 512, 512, NULL, &coarse, &b, NULL);
     double sa = (double)a.mismatch_pixels / (double)a.ref_covered_pixels;
     double sb = (double)b.mismatch_pixels / (double)b.ref_covered_pixels;
     print_message("# tolerance 0.5: %.3f%%, %llu pieces; 8: %.3f%%, %llu pieces\n", 100 * sa,
@@ -595,7 +593,6 @@ static void test_coarse_tolerance_keeps_silhouettes(void **state)
     assert_true(sb < 0.005);
     assert_int_equal(b.mismatch_interior, 0);
     assert_true(b.st.polygons * 3 < a.st.polygons * 2);
-    scene_free(&s);
 }
 
 static void test_teaset_vs_raycast(void **state)
