@@ -162,6 +162,25 @@ static void built_flash_image(void **state)
     free(bin);
 }
 
+/* Runs tool in dir with the arguments after status and want (argv[1]...) and
+ * expects exit status status with want on its stderr (runcli_expect). */
+#define TOOL_EXPECT(r, tool, dir, status, want, ...)                                                                \
+    do {                                                                                                            \
+        runcli_capture((r), (tool), (const char *const[]){__VA_ARGS__, NULL}, (dir), NULL, 10000);                  \
+        runcli_expect((r), (status), (want));                                                                       \
+    } while (0)
+
+/* dir/name holding the n bytes at p (asserted). */
+static void write_bin(const char *dir, const char *name, const uint8_t *p, size_t n)
+{
+    char path[600];
+    FILE *f;
+    runcli_path(path, sizeof path, dir, name);
+    assert_non_null(f = fopen(path, "wb"));
+    assert_int_equal(fwrite(p, 1, n, f), n);
+    fclose(f);
+}
+
 /* boot2crc refuses what the bootrom could not take, and writes the block. */
 static void boot2crc_tool(void **state)
 {
@@ -169,7 +188,6 @@ static void boot2crc_tool(void **state)
     char dir[512], path[600];
     runcli_result_t *r = malloc(sizeof *r);
     uint8_t code[253], blk[256] = {0};
-    FILE *f;
     (void)state;
     assert_non_null(r);
     if (!tool) {
@@ -180,35 +198,13 @@ static void boot2crc_tool(void **state)
     assert_int_equal(pl_make_tmpdir("boot2", dir, sizeof dir), 0);
     for (int i = 0; i < 253; i++)
         code[i] = (uint8_t)(i * 7 + 1);
-    runcli_path(path, sizeof path, dir, "big.bin");
-    assert_non_null(f = fopen(path, "wb"));
-    assert_int_equal(fwrite(code, 1, 253, f), 253);
-    fclose(f);
-    {
-        const char *a[] = {"big.bin", "b.S", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 1, "253 bytes");
-    }
-    {
-        const char *a[] = {"missing.bin", "b.S", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 1, "missing.bin");
-    }
-    {
-        const char *a[] = {"big.bin", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 2, "usage");
-    }
+    write_bin(dir, "big.bin", code, 253);
+    TOOL_EXPECT(r, tool, dir, 1, "253 bytes", "big.bin", "b.S");
+    TOOL_EXPECT(r, tool, dir, 1, "missing.bin", "missing.bin", "b.S");
+    TOOL_EXPECT(r, tool, dir, 2, "usage", "big.bin");
     /* 100 bytes of code: zeros to 252, then the checksum, little-endian */
-    runcli_path(path, sizeof path, dir, "ok.bin");
-    assert_non_null(f = fopen(path, "wb"));
-    assert_int_equal(fwrite(code, 1, 100, f), 100);
-    fclose(f);
-    {
-        const char *a[] = {"ok.bin", "b.S", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 0, NULL);
-    }
+    write_bin(dir, "ok.bin", code, 100);
+    TOOL_EXPECT(r, tool, dir, 0, NULL, "ok.bin", "b.S");
     memcpy(blk, code, 100);
     uint32_t crc = crc_mpeg2(blk, 252);
     char want[64];
@@ -237,51 +233,24 @@ static void cli_refuses_bad_input(void **state)
     assert_non_null(tool);
     assert_int_equal(pl_make_tmpdir("uf2", dir, sizeof dir), 0);
     runcli_path(out, sizeof out, dir, "o.uf2");
-    {
-        const char *a[] = {"missing.bin", "o.uf2", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 1, "missing.bin");
-    }
+    TOOL_EXPECT(r, tool, dir, 1, "missing.bin", "missing.bin", "o.uf2");
     runcli_write_text(dir, "empty.bin", "");
-    {
-        const char *a[] = {"empty.bin", "o.uf2", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 1, "empty");
-    }
+    TOOL_EXPECT(r, tool, dir, 1, "empty", "empty.bin", "o.uf2");
     runcli_path(path, sizeof path, dir, "big.bin");
     f = fopen(path, "wb");
     assert_non_null(f);
     assert_int_equal(fseek(f, 256 * 1024, SEEK_SET), 0);
     assert_int_equal(fputc(1, f), 1);
     fclose(f);
-    {
-        const char *a[] = {"big.bin", "o.uf2", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 1, "too large");
-    }
+    TOOL_EXPECT(r, tool, dir, 1, "too large", "big.bin", "o.uf2");
     runcli_write_text(dir, "a.bin", "abc");
+    TOOL_EXPECT(r, tool, dir, 2, "--base", "a.bin", "o.uf2", "--base", "0x20000010");
+    TOOL_EXPECT(r, tool, dir, 2, "--family", "a.bin", "o.uf2", "--family", "zebra");
+    TOOL_EXPECT(r, tool, dir, 2, "usage", "a.bin");
+    TOOL_EXPECT(r, tool, dir, 0, NULL, "a.bin", "o.uf2");
     {
-        const char *a[] = {"a.bin", "o.uf2", "--base", "0x20000010", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 2, "--base");
-    }
-    {
-        const char *a[] = {"a.bin", "o.uf2", "--family", "zebra", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 2, "--family");
-    }
-    {
-        const char *a[] = {"a.bin", NULL};
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 2, "usage");
-    }
-    {
-        const char *a[] = {"a.bin", "o.uf2", NULL};
         size_t n;
-        uint8_t *u;
-        runcli_capture(r, tool, a, dir, NULL, 10000);
-        runcli_expect(r, 0, NULL);
-        u = slurp(out, &n);
+        uint8_t *u = slurp(out, &n);
         check_uf2(u, n, (const uint8_t *)"abc", 3, 0x20000000u);
         free(u);
     }
