@@ -61,20 +61,16 @@ static double run(const char *name, int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = argc > 1 ? atoi(argv[1]) : 3;
-    if (reps < 1 || reps > 64) {
-        fprintf(stderr, "bench_blinn: REPEATS must be 1..64, not %s\n", argv[1]);
+    int reps = bench_arg_int("bench_blinn", "REPEATS", argc > 1 ? argv[1] : NULL, 3, 1, 64);
+    if (reps < 0)
         return 2;
-    }
     int sizes[16] = {256, 512, 1024}, ns = 3;
     if (argc > 2) {
         ns = 0;
         for (int k = 2; k < argc && ns < 16; k++) {
-            sizes[ns] = atoi(argv[k]);
-            if (sizes[ns] < 16 || sizes[ns] > 4096) {
-                fprintf(stderr, "bench_blinn: SIZE must be 16..4096, not %s\n", argv[k]);
+            sizes[ns] = bench_arg_int("bench_blinn", "SIZE", argv[k], 512, 16, 4096);
+            if (sizes[ns] < 0)
                 return 2;
-            }
             ns++;
         }
     }

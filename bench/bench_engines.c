@@ -309,14 +309,32 @@ static void make_parent(const char *path)
     mkdir(dir, 0777); /* an error shows when the file is opened */
 }
 
-static int write_csv(const char *path, const be_row_t *rows, int n, int runs)
+/* path (its parent made first) opened for writing; NULL after a message naming
+ * the option --opt. */
+static FILE *open_out(const char *opt, const char *path)
 {
     make_parent(path);
     FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "bench_engines: --csv %s: %s\n", path, strerror(errno));
+    if (!f)
+        fprintf(stderr, "bench_engines: --%s %s: %s\n", opt, path, strerror(errno));
+    return f;
+}
+
+/* Closes f, written for --opt path: 0, or -1 after a message. */
+static int close_out(FILE *f, const char *opt, const char *path)
+{
+    if (fclose(f)) {
+        fprintf(stderr, "bench_engines: --%s %s: %s\n", opt, path, strerror(errno));
         return -1;
     }
+    return 0;
+}
+
+static int write_csv(const char *path, const be_row_t *rows, int n, int runs)
+{
+    FILE *f = open_out("csv", path);
+    if (!f)
+        return -1;
     fprintf(f, "scene,size,engine,ok,runs,time_ms_median,time_ms_min,peak_bytes,rss_peak_kib,rss_growth_kib,"
                "words_per_element,peak_words_per_patch,patches,covered_pixels,ref_covered_pixels,mismatch_pixels,"
                "mismatch_pct,crack_pixels,depth_err_max,depth_err_mean,psnr_db\n");
@@ -331,21 +349,14 @@ static int write_csv(const char *path, const be_row_t *rows, int n, int runs)
                 mismatch_pct(w), (unsigned long long)w->r.cmp.crack_pixels, w->r.cmp.depth_err_max,
                 w->r.cmp.depth_err_mean, isinf(w->r.cmp.psnr_db) ? 999.0 : w->r.cmp.psnr_db);
     }
-    if (fclose(f)) {
-        fprintf(stderr, "bench_engines: --csv %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    return 0;
+    return close_out(f, "csv", path);
 }
 
 static int write_json(const char *path, const be_row_t *rows, int n, int runs)
 {
-    make_parent(path);
-    FILE *f = fopen(path, "w");
-    if (!f) {
-        fprintf(stderr, "bench_engines: --json %s: %s\n", path, strerror(errno));
+    FILE *f = open_out("json", path);
+    if (!f)
         return -1;
-    }
     fprintf(f, "{\"runs\": %d, \"reference\": \"raycast\", \"rows\": [\n", runs);
     for (int k = 0; k < n; k++) {
         const be_row_t *w = &rows[k];
@@ -364,11 +375,7 @@ static int write_json(const char *path, const be_row_t *rows, int n, int runs)
                 k + 1 < n ? "," : "");
     }
     fprintf(f, "]}\n");
-    if (fclose(f)) {
-        fprintf(stderr, "bench_engines: --json %s: %s\n", path, strerror(errno));
-        return -1;
-    }
-    return 0;
+    return close_out(f, "json", path);
 }
 
 /* ---- the figure ---- */

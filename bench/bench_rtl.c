@@ -41,20 +41,16 @@ static int run(const char *name, int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = argc > 1 ? atoi(argv[1]) : 5;
-    if (reps < 1 || reps > 64) {
-        fprintf(stderr, "bench_rtl: REPEATS must be 1..64\n");
+    int reps = bench_arg_int("bench_rtl", "REPEATS", argc > 1 ? argv[1] : NULL, 5, 1, 64);
+    if (reps < 0)
         return 2;
-    }
     printf("scene      size  medians of %d runs (engine time only; PNG output not included)\n", reps);
     static const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
     int nsizes = argc > 2 ? argc - 2 : 1;
     for (int k = 0; k < nsizes; k++) {
-        int size = argc > 2 ? atoi(argv[2 + k]) : 512;
-        if (size < 16 || size > 4096) {
-            fprintf(stderr, "bench_rtl: SIZE must be 16..4096\n");
+        int size = bench_arg_int("bench_rtl", "SIZE", argc > 2 ? argv[2 + k] : NULL, 512, 16, 4096);
+        if (size < 0)
             return 2;
-        }
         for (int q = 0; q < 3; q++)
             if (run(scenes[q], size, reps)) {
                 fprintf(stderr, "bench_rtl: %s failed\n", scenes[q]);

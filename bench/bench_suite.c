@@ -90,6 +90,24 @@ static void out(const char *fmt, ...)
 
 /* ---- measuring ---- */
 
+/* One render of ss with eng into fb, st zeroed first with engine rtl's
+ * counters at rs, and the engine's time in *ms. Returns 0, or 1 with a
+ * message naming label, size and the engine. */
+static int timed_render(const engine_t *eng, const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
+                        framebuffer_t *fb, engine_stats_t *st, rtl_stats_t *rs, const char *label, int size, double *ms)
+{
+    pl_diag_t d;
+    memset(&d, 0, sizeof d);
+    memset(st, 0, sizeof *st);
+    rtl_stats_attach(st, rs);
+    if (eng->render(ss, cam, o, fb, st, &d)) {
+        fprintf(stderr, "bench_suite: %s at %d: engine %s: %s\n", label, size, eng->name, d.msg);
+        return 1;
+    }
+    *ms = (double)st->time_ns * 1e-6;
+    return 0;
+}
+
 /* Render s at size x size, reps times with engine rtl (cfg) and, if with_float,
  * as often with engine float, interleaved. Returns 0, or 1 with a message. */
 static int measure(const scene_t *s, const char *label, int size, int reps, const rtl_config_t *cfg,
@@ -128,14 +146,10 @@ static int measure(const scene_t *s, const char *label, int size, int reps, cons
     for (int k = 0; k < reps && !rc; k++) {
         engine_stats_t st;
         rtl_stats_t rs;
-        memset(&st, 0, sizeof st);
-        rtl_stats_attach(&st, &rs);
-        if (engine_rtl.render(&ss, &cam, &o, &fb, &st, &d)) {
-            fprintf(stderr, "bench_suite: %s at %d: engine rtl: %s\n", label, size, d.msg);
+        if (timed_render(&engine_rtl, &ss, &cam, &o, &fb, &st, &rs, label, size, &t_rtl[k])) {
             rc = 1;
             break;
         }
-        t_rtl[k] = (double)st.time_ns * 1e-6;
         if (k > 0 && rs.hw.cycles_total != r->cycles) {
             fprintf(stderr, "bench_suite: %s at %d: cycles differ between repeats (%llu, %llu)\n", label, size,
                     (unsigned long long)r->cycles, (unsigned long long)rs.hw.cycles_total);
@@ -162,15 +176,9 @@ static int measure(const scene_t *s, const char *label, int size, int reps, cons
         r->ps_buffer = rs.hw_cfg.ps_buffer;
         r->stack_depth = rs.hw_cfg.su_stack_depth;
         r->clock_hz = rs.hw_cfg.clock_hz;
-        if (with_float) {
-            memset(&st, 0, sizeof st);
-        rtl_stats_attach(&st, &rs);
-            if (engine_float.render(&ss, &cam, &o, &fb, &st, &d)) {
-                fprintf(stderr, "bench_suite: %s at %d: engine float: %s\n", label, size, d.msg);
-                rc = 1;
-                break;
-            }
-            t_flt[k] = (double)st.time_ns * 1e-6;
+        if (with_float && timed_render(&engine_float, &ss, &cam, &o, &fb, &st, &rs, label, size, &t_flt[k])) {
+            rc = 1;
+            break;
         }
     }
     if (!rc) {

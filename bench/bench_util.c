@@ -84,3 +84,13 @@ double bench_now_s(void)
     clock_gettime(CLOCK_MONOTONIC, &t);
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
+
+int bench_arg_int(const char *who, const char *name, const char *arg, int dflt, int lo, int hi)
+{
+    int v = arg ? atoi(arg) : dflt;
+    if (v < lo || v > hi) {
+        fprintf(stderr, "%s: %s must be %d..%d, not %s\n", who, name, lo, hi, arg ? arg : "(default)");
+        return -1;
+    }
+    return v;
+}

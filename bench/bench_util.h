@@ -38,6 +38,10 @@ double bench_median_d(double *v, int n);
 /* Sorts v[0..n) ascending. */
 void bench_sort_d(double *v, int n);
 
+/* The integer in arg (atoi; NULL: dflt) when it lies in lo..hi (lo >= 0);
+ * else -1 after the message "who: name must be lo..hi, not arg" on stderr. */
+int bench_arg_int(const char *who, const char *name, const char *arg, int dflt, int lo, int hi);
+
 /* CLOCK_MONOTONIC in seconds. */
 double bench_now_s(void);
 

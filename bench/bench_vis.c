@@ -53,19 +53,15 @@ static int run(int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = argc > 1 ? atoi(argv[1]) : 3;
-    if (reps < 1 || reps > 64) {
-        fprintf(stderr, "bench_vis: REPEATS must be in 1..64\n");
+    int reps = bench_arg_int("bench_vis", "REPEATS", argc > 1 ? argv[1] : NULL, 3, 1, 64);
+    if (reps < 0)
         return 2;
-    }
     if (argc <= 2)
         return run(512, reps);
     for (int k = 2; k < argc; k++) {
-        int size = atoi(argv[k]);
-        if (size < 16 || size > 4096) {
-            fprintf(stderr, "bench_vis: SIZE must be in 16..4096: %s\n", argv[k]);
+        int size = bench_arg_int("bench_vis", "SIZE", argv[k], 512, 16, 4096);
+        if (size < 0)
             return 2;
-        }
         if (run(size, reps))
             return 1;
     }

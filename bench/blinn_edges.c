@@ -59,11 +59,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: blinn_edges SCENE OUT.png [SIZE]\n");
         return 2;
     }
-    int size = argc > 3 ? atoi(argv[3]) : 512;
-    if (size < 16 || size > 4096) {
-        fprintf(stderr, "blinn_edges: SIZE must be 16..4096, not %s\n", argv[3]);
+    int size = bench_arg_int("blinn_edges", "SIZE", argc > 3 ? argv[3] : NULL, 512, 16, 4096);
+    if (size < 0)
         return 2;
-    }
     bench_frame_t f;
     if (bench_frame_open(&f, "blinn_edges", argv[1], size, size))
         return 1;
