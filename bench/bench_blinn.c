@@ -61,19 +61,10 @@ static double run(const char *name, int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = bench_arg_int("bench_blinn", "REPEATS", argc > 1 ? argv[1] : NULL, 3, 1, 64);
-    if (reps < 0)
+    int reps, sizes[16];
+    int ns = bench_args(argc, argv, "bench_blinn", 3, (const int[]){256, 512, 1024}, 3, sizes, 16, &reps);
+    if (ns < 0)
         return 2;
-    int sizes[16] = {256, 512, 1024}, ns = 3;
-    if (argc > 2) {
-        ns = 0;
-        for (int k = 2; k < argc && ns < 16; k++) {
-            sizes[ns] = bench_arg_int("bench_blinn", "SIZE", argv[k], 512, 16, 4096);
-            if (sizes[ns] < 0)
-                return 2;
-            ns++;
-        }
-    }
     printf("engine blinn, median of %d (ms); raycast at 512 only\n", reps);
     printf("%-9s %5s %10s %10s %10s %9s %9s %7s %7s %9s\n", "scene", "size", "blinn", "raycast", "float", "covered",
            "iter/px", "fail", "fallbk", "peak_B");

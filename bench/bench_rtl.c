@@ -41,21 +41,17 @@ static int run(const char *name, int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = bench_arg_int("bench_rtl", "REPEATS", argc > 1 ? argv[1] : NULL, 5, 1, 64);
-    if (reps < 0)
+    int reps, sizes[16];
+    int nsizes = bench_args(argc, argv, "bench_rtl", 5, (const int[]){512}, 1, sizes, 16, &reps);
+    if (nsizes < 0)
         return 2;
     printf("scene      size  medians of %d runs (engine time only; PNG output not included)\n", reps);
     static const char *const scenes[] = {"teapot", "teacup", "teaspoon"};
-    int nsizes = argc > 2 ? argc - 2 : 1;
-    for (int k = 0; k < nsizes; k++) {
-        int size = bench_arg_int("bench_rtl", "SIZE", argc > 2 ? argv[2 + k] : NULL, 512, 16, 4096);
-        if (size < 0)
-            return 2;
+    for (int k = 0; k < nsizes; k++)
         for (int q = 0; q < 3; q++)
-            if (run(scenes[q], size, reps)) {
+            if (run(scenes[q], sizes[k], reps)) {
                 fprintf(stderr, "bench_rtl: %s failed\n", scenes[q]);
                 return 1;
             }
-    }
     return 0;
 }

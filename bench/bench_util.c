@@ -94,3 +94,22 @@ int bench_arg_int(const char *who, const char *name, const char *arg, int dflt, 
     }
     return v;
 }
+
+int bench_args(int argc, char **argv, const char *who, int dflt_reps, const int *dflt, int n_dflt, int *sizes,
+               int max, int *reps)
+{
+    *reps = bench_arg_int(who, "REPEATS", argc > 1 ? argv[1] : NULL, dflt_reps, 1, 64);
+    if (*reps < 0)
+        return -1;
+    int n = argc > 2 ? argc - 2 : n_dflt;
+    if (n > max) {
+        fprintf(stderr, "%s: at most %d sizes, not %d\n", who, max, n);
+        return -1;
+    }
+    for (int k = 0; k < n; k++) {
+        sizes[k] = argc > 2 ? bench_arg_int(who, "SIZE", argv[2 + k], 0, 16, 4096) : dflt[k];
+        if (sizes[k] < 0)
+            return -1;
+    }
+    return n;
+}

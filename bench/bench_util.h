@@ -42,6 +42,13 @@ void bench_sort_d(double *v, int n);
  * else -1 after the message "who: name must be lo..hi, not arg" on stderr. */
 int bench_arg_int(const char *who, const char *name, const char *arg, int dflt, int lo, int hi);
 
+/* A benchmark's arguments REPEATS [SIZE...]: *reps from argv[1] (default
+ * dflt_reps) in 1..64, and the sizes argv[2...] (none: the n_dflt sizes at
+ * dflt), each in 16..4096, into sizes[0..max). Returns how many sizes, or -1
+ * after a message led by who (a bad value, or more than max sizes). */
+int bench_args(int argc, char **argv, const char *who, int dflt_reps, const int *dflt, int n_dflt, int *sizes,
+               int max, int *reps);
+
 /* CLOCK_MONOTONIC in seconds. */
 double bench_now_s(void);
 

@@ -53,17 +53,12 @@ static int run(int size, int reps)
 
 int main(int argc, char **argv)
 {
-    int reps = bench_arg_int("bench_vis", "REPEATS", argc > 1 ? argv[1] : NULL, 3, 1, 64);
-    if (reps < 0)
+    int reps, sizes[16];
+    int nsizes = bench_args(argc, argv, "bench_vis", 3, (const int[]){512}, 1, sizes, 16, &reps);
+    if (nsizes < 0)
         return 2;
-    if (argc <= 2)
-        return run(512, reps);
-    for (int k = 2; k < argc; k++) {
-        int size = bench_arg_int("bench_vis", "SIZE", argv[k], 512, 16, 4096);
-        if (size < 0)
-            return 2;
-        if (run(size, reps))
+    for (int k = 0; k < nsizes; k++)
+        if (run(sizes[k], reps))
             return 1;
-    }
     return 0;
 }
