@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
+#include <unistd.h>
 
 const vec3 fixture_light = {-0.5, -1.0, 1.0};
 
@@ -134,4 +135,10 @@ void fixture_render(const fixture_t *fx, const engine_t *eng, const rtl_config_t
     render_opts_t o;
     fixture_opts(&o, hw, tick_each_cycle, o0, o1);
     assert_int_equal(fixture_render_opts(fx, eng, &o, fb, st), PL_OK);
+}
+
+void fixture_need_dev_full(void)
+{
+    if (access("/dev/full", W_OK) != 0)
+        skip();
 }

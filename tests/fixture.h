@@ -62,6 +62,10 @@ extern char fixture_tmp[256];
 int fixture_tmp_setup(void **state);
 int fixture_tmp_teardown(void **state);
 
+/* Skips the test when /dev/full, which accepts an open and fails every
+ * write, cannot be opened for writing. */
+void fixture_need_dev_full(void);
+
 /* A render_opts_t.progress callback (ctx: a fixture_progress_t) that asserts
  * each call advances: done grows and stays <= total. */
 typedef struct {

@@ -232,8 +232,7 @@ static void test_perline_no_frame(void **state)
 static void test_perline_write_error(void **state)
 {
     (void)state;
-    if (access("/dev/full", W_OK) != 0)
-        skip();
+    fixture_need_dev_full();
     perline_t *p = NULL;
     pl_diag_t d = {0};
     assert_int_equal(perline_open(&p, "/dev/full", &d), PL_OK);

@@ -201,6 +201,20 @@ static void check_trace(const char *path, const engine_stats_t *st, parsed_t *ou
     assert_true(out->counters > 0);
 }
 
+/* The path of a trace file in fixture_tmp. */
+enum { TRACE_PATH = 300 };
+
+/* Built-in scene at size x size rendered by engine rtl (tick_each_cycle) with
+ * its trace written to fixture_tmp/name, whose path goes to path; st filled;
+ * the trace checked against st and parsed into p (check_trace). */
+static void trace_checked(const char *scene, int size, int tick_each_cycle, const char *name, char path[TRACE_PATH],
+                          engine_stats_t *st, parsed_t *p)
+{
+    snprintf(path, TRACE_PATH, "%s/%s", fixture_tmp, name);
+    render_traced(scene, size, size, tick_each_cycle, path, st);
+    check_trace(path, st, p);
+}
+
 static long file_size(const char *path)
 {
     struct stat sb;
@@ -211,12 +225,10 @@ static long file_size(const char *path)
 static void test_trace_teapot_128(void **state)
 {
     (void)state;
-    char path[300];
-    snprintf(path, sizeof path, "%s/teapot128.json", fixture_tmp);
+    char path[TRACE_PATH];
     engine_stats_t st;
-    render_traced("teapot", 128, 128, 0, path, &st);
     parsed_t p;
-    check_trace(path, &st, &p);
+    trace_checked("teapot", 128, 0, "teapot128.json", path, &st, &p);
     /* SU moves through every line; its slices name each once, in order. */
     assert_int_equal(p.n[U_SU], 128);
     for (int k = 0; k < p.n[U_SU]; k++)
@@ -229,16 +241,12 @@ static void test_trace_teapot_128(void **state)
 static void test_trace_skip_invariant(void **state)
 {
     (void)state;
-    char a[300], b[300];
-    snprintf(a, sizeof a, "%s/cup_skip.json", fixture_tmp);
-    snprintf(b, sizeof b, "%s/cup_tick.json", fixture_tmp);
+    char a[TRACE_PATH], b[TRACE_PATH];
     engine_stats_t sa, sb;
-    render_traced("teacup", 64, 64, 0, a, &sa);
-    render_traced("teacup", 64, 64, 1, b, &sb);
-    assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
     parsed_t pa, pb;
-    check_trace(a, &sa, &pa);
-    check_trace(b, &sb, &pb);
+    trace_checked("teacup", 64, 0, "cup_skip.json", a, &sa, &pa);
+    trace_checked("teacup", 64, 1, "cup_tick.json", b, &sb, &pb);
+    assert_int_equal(fixture_rtl(&sa)->hw.cycles_total, fixture_rtl(&sb)->hw.cycles_total);
     for (int u = 0; u < RTL_NUNITS; u++) {
         assert_int_equal(pa.n[u], pb.n[u]);
         for (int k = 0; k < pa.n[u]; k++) {
@@ -256,15 +264,13 @@ static void test_trace_skip_invariant(void **state)
 static void test_trace_teapot_512_size(void **state)
 {
     (void)state;
-    char path[300];
-    snprintf(path, sizeof path, "%s/teapot512.json", fixture_tmp);
+    char path[TRACE_PATH];
     engine_stats_t st;
-    render_traced("teapot", 512, 512, 0, path, &st);
+    parsed_t p;
+    trace_checked("teapot", 512, 0, "teapot512.json", path, &st, &p);
     long size = file_size(path);
     print_message("# teapot 512x512: %llu cycles, trace %ld bytes\n", (unsigned long long)fixture_rtl(&st)->hw.cycles_total, size);
     assert_true(size < 8L * 1024 * 1024);
-    parsed_t p;
-    check_trace(path, &st, &p);
     parsed_free(&p);
     unlink(path);
 }
@@ -284,8 +290,7 @@ static void test_trace_open_fails(void **state)
 static void test_trace_write_error(void **state)
 {
     (void)state;
-    if (access("/dev/full", W_OK) != 0)
-        skip();
+    fixture_need_dev_full();
     trace_t *t = NULL;
     pl_diag_t d = {0};
     assert_int_equal(trace_open(&t, "/dev/full", &d), PL_OK);

@@ -54,6 +54,13 @@ typedef struct {
     size_t nst, cap;
 } count_t;
 
+/* c's stretches freed. */
+static void count_free(count_t *c)
+{
+    free(c->st_a);
+    free(c->st_n);
+}
+
 static void take(snap_t *s, const rtl_pipe_t *p)
 {
     rtl_report_t r;
@@ -569,6 +576,19 @@ static char *strip_date(const char *path)
     return s;
 }
 
+/* Renders fx into path2 with window w again, ticking every cycle, and
+ * asserts the dump is path's but for its $date. */
+static void assert_same_ticked(fixture_t *fx, const char *path, const char *path2, const vcd_window_t *w)
+{
+    count_t c;
+    render_vcd(fx, path2, w, &c, 1);
+    count_free(&c);
+    char *a = strip_date(path), *b = strip_date(path2);
+    assert_string_equal(a, b);
+    free(a);
+    free(b);
+}
+
 /* ---- tests ---- */
 
 FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
@@ -589,8 +609,7 @@ FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
     assert_true(i < scout.nst);
     c1 = scout.st_a[i] + scout.st_n[i] / 2;
     printf("# frame: %llu cycles, %zu stretches of 3+ cycles\n", (unsigned long long)scout.total, scout.nst);
-    free(scout.st_a);
-    free(scout.st_n);
+    count_free(&scout);
 
     char path[4200], path2[4200], text[64];
     tmp_path(path, sizeof path, "cycles");
@@ -603,17 +622,10 @@ FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
     assert_int_equal(c.c0, c0);
     assert_int_equal(c.c1, c1);
     check_vcd(path, &c, 0);
-    free(c.st_a);
-    free(c.st_n);
+    count_free(&c);
 
     /* Ticking every cycle gives the same dump. */
-    render_vcd(fx, path2, &w, &c, 1);
-    free(c.st_a);
-    free(c.st_n);
-    char *a = strip_date(path), *b = strip_date(path2);
-    assert_string_equal(a, b);
-    free(a);
-    free(b);
+    assert_same_ticked(fx, path, path2, &w);
 
     /* The whole frame, both ways: skipped stretches in which a block
      * finishes an operation (two of its counters grow) come out as ticking
@@ -623,16 +635,8 @@ FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
     assert_int_equal(c.c0, 0);
     assert_int_equal(c.c1, scout.total - 1);
     check_vcd(path, &c, 0);
-    free(c.st_a);
-    free(c.st_n);
-    render_vcd(fx, path2, &w, &c, 1);
-    free(c.st_a);
-    free(c.st_n);
-    a = strip_date(path);
-    b = strip_date(path2);
-    assert_string_equal(a, b);
-    free(a);
-    free(b);
+    count_free(&c);
+    assert_same_ticked(fx, path, path2, &w);
 
     /* To the end of the frame. */
     snprintf(text, sizeof text, "%llu:", (unsigned long long)(scout.total - 5000));
@@ -640,8 +644,7 @@ FIXTURE_TEST(test_cycles_window, "teapot", SIZE, SIZE)
     render_vcd(fx, path, &w, &c, 0);
     assert_int_equal(c.c1, scout.total - 1);
     check_vcd(path, &c, 0);
-    free(c.st_a);
-    free(c.st_n);
+    count_free(&c);
 
     remove(path);
     remove(path2);
@@ -658,8 +661,7 @@ FIXTURE_TEST(test_lines_window, "teapot", SIZE, SIZE)
         count_t c;
         render_vcd(fx, path, &w, &c, 0);
         check_vcd(path, &c, 0);
-        free(c.st_a);
-        free(c.st_n);
+        count_free(&c);
     }
     remove(path);
 }
@@ -678,8 +680,7 @@ FIXTURE_TEST(test_empty_window, "teapot", SIZE, SIZE)
         char *s = read_all(path, NULL);
         assert_non_null(strstr(s, "no cycle of the frame is in the window"));
         free(s);
-        free(c.st_a);
-        free(c.st_n);
+        count_free(&c);
     }
     /* Closed without a frame: still a valid, empty dump. */
     vcd_t *v;
