@@ -20,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "line_hex.h"
 #include "panel.h"
 #include "plb.h"
 
@@ -192,33 +193,8 @@ static int control(linedev_t *d, const uint8_t s[8], uint8_t *in, uint16_t cap)
 
 /* ------------------------------------------------------------ the lines */
 
-static int hexval(int c)
-{
-    if (c >= '0' && c <= '9')
-        return c - '0';
-    if (c >= 'a' && c <= 'f')
-        return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F')
-        return c - 'A' + 10;
-    return -1;
-}
-
 /* Hex (or "-") to bytes: the count, or -1. */
-static long unhex(const char *s, uint8_t *out, size_t cap)
-{
-    if (!strcmp(s, "-"))
-        return 0;
-    size_t n = strlen(s);
-    if (n % 2 || n / 2 > cap)
-        return -1;
-    for (size_t i = 0; i < n / 2; i++) {
-        int a = hexval(s[2 * i]), b = hexval(s[2 * i + 1]);
-        if (a < 0 || b < 0)
-            return -1;
-        out[i] = (uint8_t)(a << 4 | b);
-    }
-    return (long)(n / 2);
-}
+static long unhex(const char *s, uint8_t *out, size_t cap) { return line_unhex(s, strlen(s), out, cap); }
 
 static void puthex(const uint8_t *p, size_t n)
 {

@@ -19,6 +19,7 @@
 #include <umockdev.h>
 
 #include "fileio.h"
+#include "line_hex.h"
 #include "usbdevfs_mock.h"
 
 #define UB_SYSFS "/sys/devices/usb1/1-1"
@@ -32,31 +33,10 @@ static double now_s(void)
 
 /* ------------------------------------------------------------- hex */
 
-static int hexval(int c)
-{
-    if (c >= '0' && c <= '9')
-        return c - '0';
-    if (c >= 'a' && c <= 'f')
-        return c - 'a' + 10;
-    if (c >= 'A' && c <= 'F') /* CONTRACT 2 says lowercase; taking both costs nothing */
-        return c - 'A' + 10;
-    return -1;
-}
-
-/* "-" or hex of at most cap bytes: the count, or -1. */
+/* "-" or hex of at most cap bytes: the count, or -1 (also for an empty field). */
 static long unhex(const char *s, size_t len, uint8_t *out, size_t cap)
 {
-    if (len == 1 && s[0] == '-')
-        return 0;
-    if (len == 0 || len % 2 || len / 2 > cap)
-        return -1;
-    for (size_t i = 0; i < len / 2; i++) {
-        int a = hexval(s[2 * i]), b = hexval(s[2 * i + 1]);
-        if (a < 0 || b < 0)
-            return -1;
-        out[i] = (uint8_t)(a << 4 | b);
-    }
-    return (long)(len / 2);
+    return len ? line_unhex(s, len, out, cap) : -1;
 }
 
 static char *tohex(char *o, const uint8_t *p, size_t n)
