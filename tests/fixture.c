@@ -114,16 +114,23 @@ const rtl_stats_t *fixture_rtl(const engine_stats_t *st)
     return rs;
 }
 
-int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
-                        engine_stats_t *st)
+int fixture_render_diag(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
+                        engine_stats_t *st, pl_diag_t *d)
 {
     if (eng->caps & ENGINE_CAP_HW) /* engine rtl: room for its counters */
         fixture_stats(st);
     else
         memset(st, 0, sizeof *st);
     assert_int_equal(fb_alloc(fb, fx->view.width, fx->view.height), PL_OK);
-    pl_diag_t d = {0};
-    int rc = eng->render(&fx->ss, &fx->cam, o, fb, st, &d);
+    memset(d, 0, sizeof *d);
+    return eng->render(&fx->ss, &fx->cam, o, fb, st, d);
+}
+
+int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
+                        engine_stats_t *st)
+{
+    pl_diag_t d;
+    int rc = fixture_render_diag(fx, eng, o, fb, st, &d);
     if (rc)
         print_message("# render failed: %s\n", d.msg);
     return rc;

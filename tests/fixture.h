@@ -94,6 +94,11 @@ const rtl_stats_t *fixture_rtl(const engine_stats_t *st);
 int fixture_render_opts(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
                         engine_stats_t *st);
 
+/* As fixture_render_opts, with the engine's message in *d (zeroed first) and
+ * nothing printed: for a render that is to fail. */
+int fixture_render_diag(const fixture_t *fx, const engine_t *eng, const render_opts_t *o, framebuffer_t *fb,
+                        engine_stats_t *st, pl_diag_t *d);
+
 /* fixture_opts, then fixture_render_opts, asserting the render succeeds. */
 void fixture_render(const fixture_t *fx, const engine_t *eng, const rtl_config_t *hw, int tick_each_cycle,
                     const rtl_observer_t *o0, const rtl_observer_t *o1, framebuffer_t *fb, engine_stats_t *st);

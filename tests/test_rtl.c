@@ -258,10 +258,8 @@ FIXTURE_TEST(test_overflow_reported, "teapot", 256, 256)
     o.ext = &x.ext;
     framebuffer_t fb;
     engine_stats_t st;
-    fixture_stats(&st);
-    assert_int_equal(fb_alloc(&fb, 256, 256), PL_OK);
-    pl_diag_t d = {0};
-    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    pl_diag_t d;
+    assert_int_equal(fixture_render_diag(fx, &engine_rtl, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "sg.max_active"));
     assert_true(fixture_rtl(&st)->hw.sg.overflow > 0);
     fb_free(&fb);

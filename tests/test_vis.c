@@ -320,10 +320,8 @@ FIXTURE_TEST(test_span_buffer_overflow, "teapot", 128, 128)
     o.visibility = VIS_X_BEFORE_Z;
     framebuffer_t fb;
     engine_stats_t st;
-    fixture_stats(&st);
-    assert_int_equal(fb_alloc(&fb, 128, 128), PL_OK);
-    pl_diag_t d = {0};
-    assert_int_equal(engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d), PL_ERR_RANGE);
+    pl_diag_t d;
+    assert_int_equal(fixture_render_diag(fx, &engine_rtl, &o, &fb, &st, &d), PL_ERR_RANGE);
     assert_non_null(strstr(d.msg, "zb.span_buffer = 8"));
     assert_true(fixture_rtl(&st)->hw.zb.vis.span_overflow > 0);
     assert_int_equal(fixture_rtl(&st)->hw.zb.vis.max_spans, 8);
