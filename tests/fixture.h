@@ -66,6 +66,23 @@ int fixture_tmp_teardown(void **state);
  * write, cannot be opened for writing. */
 void fixture_need_dev_full(void);
 
+/* FIXTURE_CLI_GROUP(fx, "teapot", w, h) defines the cmocka group set-up and
+ * tear-down group_setup and group_teardown of a test whose cases share the
+ * fixture fx, set up once as fixture_setup(&fx, "teapot", w, h) sets it up,
+ * and run the CLI (runcli_setup, runcli_teardown: the file includes
+ * runcli.h). */
+#define FIXTURE_CLI_GROUP(fx, scene, w, h)                                                                          \
+    static int group_setup(void **state)                                                                            \
+    {                                                                                                               \
+        fixture_setup(&(fx), (scene), (w), (h));                                                                    \
+        return runcli_setup(state);                                                                                 \
+    }                                                                                                               \
+    static int group_teardown(void **state)                                                                         \
+    {                                                                                                               \
+        fixture_teardown(&(fx));                                                                                    \
+        return runcli_teardown(state);                                                                              \
+    }
+
 /* A render_opts_t.progress callback (ctx: a fixture_progress_t) that asserts
  * each call advances: done grows and stays <= total. */
 typedef struct {

@@ -149,3 +149,11 @@ uint64_t count_stray(const uint8_t *got, const uint8_t *ref, int w, int h)
     return n;
 }
 
+void reference_holes(const scene_t *s, const view_t *v, int n, int approx, const uint8_t *got, uint64_t *holes,
+                     uint64_t *strays)
+{
+    uint8_t *ref = reference_mask(s, v, n, approx);
+    *holes = count_missing_interior(got, ref, v->width, v->height);
+    *strays = count_stray(got, ref, v->width, v->height);
+    free(ref);
+}

@@ -18,5 +18,9 @@ uint8_t *reference_mask(const scene_t *s, const view_t *v, int n, int approx);
 uint64_t count_missing_interior(const uint8_t *got, const uint8_t *ref, int w, int h);
 /* Pixels set in got with no set pixel of ref within one pixel (strays). */
 uint64_t count_stray(const uint8_t *got, const uint8_t *ref, int w, int h);
+/* The holes and strays of the mask got (v's size) against
+ * reference_mask(s, v, n, approx). */
+void reference_holes(const scene_t *s, const view_t *v, int n, int approx, const uint8_t *got, uint64_t *holes,
+                     uint64_t *strays);
 
 #endif

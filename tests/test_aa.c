@@ -611,17 +611,7 @@ static void test_cli(void **state)
     remove(png);
 }
 
-static int group_setup(void **state)
-{
-    fixture_setup(&g_fx, "teapot", 128, 128);
-    return runcli_setup(state);
-}
-
-static int group_teardown(void **state)
-{
-    fixture_teardown(&g_fx);
-    return runcli_teardown(state);
-}
+FIXTURE_CLI_GROUP(g_fx, "teapot", 128, 128)
 
 PL_TEST_MAIN(group_setup, group_teardown, test_resolve_unit, test_zb_bench, test_polygon_float, test_polygon_rtl,
              test_teapot_area, test_float_rtl_agree, test_rtl_costs, test_off_unchanged, test_api, test_cli)

@@ -493,9 +493,8 @@ static void check_holes(const char *name, int size, const view_t *over)
     render_opts_t o;
     fixture_opts(&o, NULL, 0, NULL, NULL);
     assert_int_equal(fixture_render_opts(&fx, &engine_combined, &o, &fb, &st), PL_OK);
-    uint8_t *apx = reference_mask(&fx.scene, &fx.view, 64, 1);
-    uint64_t missing = count_missing_interior(fb.mask, apx, size, size);
-    uint64_t stray = count_stray(fb.mask, apx, size, size);
+    uint64_t missing, stray;
+    reference_holes(&fx.scene, &fx.view, 64, 1, fb.mask, &missing, &stray);
     print_message("# %s %d: holes %llu, strays %llu; %llu pieces (%llu on silhouettes), %llu edges, "
                   "%llu Newton steps, %llu fallbacks, peak %llu bytes, %llu words/element\n",
                   name, size, (unsigned long long)missing, (unsigned long long)stray,
@@ -515,7 +514,6 @@ static void check_holes(const char *name, int size, const view_t *over)
     assert_true(st.peak_bytes > 0);
     /* Between an inactive record (5 words) and a curved piece with 12 segments. */
     assert_true(st.words_per_element >= 5 && st.words_per_element <= 41 + 48);
-    free(apx);
     fb_free(&fb);
     fixture_teardown(&fx);
 }

@@ -119,15 +119,13 @@ static void check_no_holes(const char *name, int size, const view_t *over)
     render(&fx, &engine_rtl, NULL, &fb, &st);
     /* The defaults draw the exact perspective image: holes and strays
      * against the true image (reference_mask's exact surface). */
-    uint8_t *apx = reference_mask(&fx.scene, &fx.view, 64, 0);
-    uint64_t holes = count_missing_interior(fb.mask, apx, size, size);
-    uint64_t strays = count_stray(fb.mask, apx, size, size);
+    uint64_t holes, strays;
+    reference_holes(&fx.scene, &fx.view, 64, 0, fb.mask, &holes, &strays);
     printf("# rtl defaults, %s %dx%d: covers %llu, holes %llu, strays %llu, depth-limit hits %llu\n", name, size, size,
            (unsigned long long)st.covered_pixels, (unsigned long long)holes, (unsigned long long)strays,
            (unsigned long long)st.depth_capped);
     assert_int_equal(holes, 0);
     assert_int_equal(strays, 0);
-    free(apx);
     fb_free(&fb);
     fixture_teardown(&fx);
 }

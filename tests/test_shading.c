@@ -322,17 +322,7 @@ static void test_cli(void **state)
     assert_non_null(strstr(r.out, "--shading MODEL"));
 }
 
-static int group_setup(void **state)
-{
-    fixture_setup(&g_fx, "teapot", 256, 256);
-    return runcli_setup(state);
-}
-
-static int group_teardown(void **state)
-{
-    fixture_teardown(&g_fx);
-    return runcli_teardown(state);
-}
+FIXTURE_CLI_GROUP(g_fx, "teapot", 256, 256)
 
 PL_TEST_MAIN(group_setup, group_teardown, test_normal_incidence, test_oblique, test_grazing_and_behind,
              test_sweep_no_nan, test_names, test_gouraud_unchanged, test_phong_g0_close_to_gouraud, test_highlights,
