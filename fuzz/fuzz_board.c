@@ -1,6 +1,6 @@
 /* fuzz_board.c - libFuzzer target for the board core's stream parser
  * (firmware/core/plb.c, with RLD565 from firmware/core/rld565.c).
- * Build: clang -fsanitize=fuzzer,address,undefined -Iinclude -Ifirmware/core \
+ * Build: clang -fsanitize=fuzzer,address,undefined -Iinclude -Ifirmware/core -Itests \
  *        fuzz/fuzz_board.c firmware/core/plb.c firmware/core/rld565.c
  *
  * Input: byte 0 chooses where to split the stream, byte 1 the board
@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "plb.h"
+#include "plb_events.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -33,18 +34,10 @@ typedef struct fz_disp {
     uint8_t px[FZ_W * FZ_H * 3];
 } fz_disp_t;
 
-static void fz_hash(fz_disp_t *d, const void *p, size_t n)
-{
-    const uint8_t *b = p;
-    for (size_t i = 0; i < n; i++)
-        d->hash = (d->hash ^ b[i]) * 16777619u;
-}
-
 static void fz_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format, uint32_t bg)
 {
     fz_disp_t *d = ctx;
-    uint32_t ev[5] = {1, w, h, format, bg};
-    fz_hash(d, ev, sizeof ev);
+    plbev_begin(&d->hash, w, h, format, bg);
     if (d->open || w == 0 || h == 0 || w > FZ_W || h > FZ_H || format > PLP_FMT_RGB888 || bg > 0xFFFFFFu)
         abort();
     d->open = 1;
@@ -70,19 +63,16 @@ static void fz_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format, uint32_t
 static void fz_pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, uint16_t n)
 {
     fz_disp_t *d = ctx;
-    uint32_t ev[4] = {2, x, y, n};
-    fz_hash(d, ev, sizeof ev);
     if (!d->open || n == 0 || y >= d->h || (uint32_t)x + n > d->w || (int)y <= d->last_line)
         abort();
-    fz_hash(d, px, (size_t)n * d->bpp);
+    plbev_pixels(&d->hash, x, y, px, n, d->bpp);
     memcpy(d->px + ((size_t)y * d->w + x) * d->bpp, px, (size_t)n * d->bpp);
 }
 
 static void fz_line_end(void *ctx, uint16_t y)
 {
     fz_disp_t *d = ctx;
-    uint32_t ev[2] = {3, y};
-    fz_hash(d, ev, sizeof ev);
+    plbev_line_end(&d->hash, y);
     if (!d->open || (int)y <= d->last_line || y >= d->h)
         abort();
     d->last_line = y;
@@ -91,8 +81,7 @@ static void fz_line_end(void *ctx, uint16_t y)
 static void fz_end(void *ctx, int ok, uint32_t crc)
 {
     fz_disp_t *d = ctx;
-    uint32_t ev[3] = {4, (uint32_t)ok, crc};
-    fz_hash(d, ev, sizeof ev);
+    plbev_end(&d->hash, ok, crc);
     if (!d->open)
         abort();
     d->open = 0;

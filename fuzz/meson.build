@@ -15,7 +15,7 @@ executable('fuzz_ini', 'fuzz_ini.c',
   dependencies : [m_dep, inih_dep], c_args : fuzz_args, link_args : fuzz_args)
 executable('fuzz_board', 'fuzz_board.c',
   files('../firmware/core/plb.c', '../firmware/core/rld565.c'),
-  include_directories : [fw_inc], c_args : fuzz_args, link_args : fuzz_args)
+  include_directories : [fw_inc, include_directories('../tests')], c_args : fuzz_args, link_args : fuzz_args)
 
 # The command line in-process: the whole host core compiled with the fuzzer's
 # instrumentation. fuzz_grid and fuzz_rows call sweep's parsers (src/sweep/)

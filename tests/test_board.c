@@ -17,6 +17,7 @@
 #include "pl_test.h"
 #include "pl_proto.h"
 #include "plb.h"
+#include "plb_events.h"
 #include "rld565.h"
 
 /* Row 256 of `patchline render teapot` (512x512, engine rtl, default view),
@@ -252,18 +253,10 @@ typedef struct tdisp {
     uint32_t hash; /* FNV-1a over every event and its arguments */
 } tdisp_t;
 
-static void td_hash(tdisp_t *t, const void *p, size_t n)
-{
-    const uint8_t *b = p;
-    for (size_t i = 0; i < n; i++)
-        t->hash = (t->hash ^ b[i]) * 16777619u;
-}
-
 static void td_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format, uint32_t bg)
 {
     tdisp_t *t = ctx;
-    uint32_t ev[5] = {1, w, h, format, bg};
-    td_hash(t, ev, sizeof ev);
+    plbev_begin(&t->hash, w, h, format, bg);
     if (t->open || w > BOARD_W || h > BOARD_H)
         t->bad_calls++;
     t->open = 1;
@@ -280,9 +273,7 @@ static void td_begin(void *ctx, uint16_t w, uint16_t h, uint8_t format, uint32_t
 static void td_pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, uint16_t n)
 {
     tdisp_t *t = ctx;
-    uint32_t ev[4] = {2, x, y, n};
-    td_hash(t, ev, sizeof ev);
-    td_hash(t, px, (size_t)n * t->bpp);
+    plbev_pixels(&t->hash, x, y, px, n, t->bpp);
     t->pixel_calls++;
     /* inside the frame, on a line not yet completed */
     if (!t->open || n == 0 || y >= t->h || x + n > t->w || (int)y <= t->last_line)
@@ -294,8 +285,7 @@ static void td_pixels(void *ctx, uint16_t x, uint16_t y, const uint8_t *px, uint
 static void td_line_end(void *ctx, uint16_t y)
 {
     tdisp_t *t = ctx;
-    uint32_t ev[2] = {3, y};
-    td_hash(t, ev, sizeof ev);
+    plbev_line_end(&t->hash, y);
     if (!t->open || (int)y <= t->last_line || y >= t->h)
         t->bad_calls++;
     t->last_line = y;
@@ -305,8 +295,7 @@ static void td_line_end(void *ctx, uint16_t y)
 static void td_end(void *ctx, int ok, uint32_t crc)
 {
     tdisp_t *t = ctx;
-    uint32_t ev[3] = {4, (uint32_t)ok, crc};
-    td_hash(t, ev, sizeof ev);
+    plbev_end(&t->hash, ok, crc);
     if (!t->open)
         t->bad_calls++;
     t->open = 0;
