@@ -311,6 +311,20 @@ static void test_cover(void **state)
     assert_true(clamped > 0 && moved > 0);
 }
 
+/* sg_spans of e on line j: exactly the spans [xl0, xr0) and [xl1, xr1). */
+static void expect_two_spans(const rtl_config_t *c, const sg_entry_t *e, int32_t j, fx_t xl0, fx_t xr0, fx_t xl1,
+                             fx_t xr1)
+{
+    rtl_span_t s[4];
+    int n = sg_spans(c, e, j, s);
+    if (n != 2)
+        fail_msg("line %d: %d spans, want 2", (int)j, n);
+    if (s[0].xl != xl0 || s[0].xr != xr0 || s[1].xl != xl1 || s[1].xr != xr1)
+        fail_msg("line %d: spans [%lld, %lld) [%lld, %lld), want [%lld, %lld) [%lld, %lld)", (int)j,
+                 (long long)s[0].xl, (long long)s[0].xr, (long long)s[1].xl, (long long)s[1].xr, (long long)xl0,
+                 (long long)xr0, (long long)xl1, (long long)xr1);
+}
+
 /* A twisted quad (bow-tie): corners (10,2) (20,12) (20,2) (10,12). The
  * diagonals cross at the centroid (15,7), so their cover direction is 0; the
  * nonzero rule fills both lobes. */
@@ -327,19 +341,11 @@ static void test_bowtie(void **state)
     for (int k = 0; k < 4; k++)
         assert_int_equal(e.e[k].cover, 0);
     /* Line 4 (y = 4.5): crossings 10 (-1), 12.5 (+1), 17.5 (+1), 20 (-1). */
-    assert_int_equal(sg_spans(&c, &e, 4, s), 2);
-    assert_int_equal(s[0].xl, 10 * G);
-    assert_int_equal(s[0].xr, 12 * G + G / 2);
-    assert_int_equal(s[1].xl, 17 * G + G / 2);
-    assert_int_equal(s[1].xr, 20 * G);
+    expect_two_spans(&c, &e, 4, 10 * G, 12 * G + G / 2, 17 * G + G / 2, 20 * G);
     /* Line 7 (y = 7.5), just past the crossing point: 10, 14.5, 15.5, 20. */
     q = quad4(&c, x, y, 7);
     sg_setup(&c, &q, &e);
-    assert_int_equal(sg_spans(&c, &e, 7, s), 2);
-    assert_int_equal(s[0].xl, 10 * G);
-    assert_int_equal(s[0].xr, 14 * G + G / 2);
-    assert_int_equal(s[1].xl, 15 * G + G / 2);
-    assert_int_equal(s[1].xr, 20 * G);
+    expect_two_spans(&c, &e, 7, 10 * G, 14 * G + G / 2, 15 * G + G / 2, 20 * G);
     /* Stepped from line 4 to 7, the same spans. */
     q = quad4(&c, x, y, 4);
     sg_setup(&c, &q, &e);
