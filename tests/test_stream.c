@@ -591,6 +591,14 @@ static void run(cli_run_t *r, const char *const *args)
     slurp_into(errp, r->err, sizeof r->err);
 }
 
+/* run, failing the test with the CLI's stderr unless it exits 0. */
+static void run_ok(cli_run_t *r, const char *const *args)
+{
+    run(r, args);
+    if (r->status)
+        fail_msg("%s: %d: %s", args[0], r->status, r->err);
+}
+
 #define SKIP_WITHOUT_CLI()                                                                                       \
     do {                                                                                                         \
         if (!g_cli[0]) {                                                                                         \
@@ -604,15 +612,11 @@ static void test_cli_png_equals_render(void **state)
     (void)state;
     SKIP_WITHOUT_CLI();
     cli_run_t r;
-    const char *a[] = {"stream", "teapot", "--device", "virtual:s.png", "--size", "64x48", "--format", "rgb888", NULL};
-    run(&r, a);
-    if (r.status)
-        fail_msg("stream: %d: %s", r.status, r.err);
+    run_ok(&r, (const char *const[]){"stream", "teapot", "--device", "virtual:s.png", "--size", "64x48", "--format",
+                                    "rgb888", NULL});
     assert_non_null(strstr(r.out, "frames/s"));
     assert_non_null(strstr(r.out, "bytes per frame"));
-    const char *b[] = {"render", "teapot", "--size", "64x48", "-o", "r.png", "-q", NULL};
-    run(&r, b);
-    assert_int_equal(r.status, 0);
+    run_ok(&r, (const char *const[]){"render", "teapot", "--size", "64x48", "-o", "r.png", "-q", NULL});
     char p1[4200], p2[4200];
     snprintf(p1, sizeof p1, "%s/s.png", g_tmp);
     snprintf(p2, sizeof p2, "%s/r.png", g_tmp);
@@ -635,16 +639,11 @@ static void test_cli_frames_orbit_rld(void **state)
     (void)state;
     SKIP_WITHOUT_CLI();
     cli_run_t r;
-    const char *a[] = {"stream", "teapot", "-d", "virtual", "--size", "80x60", "--frames", "3", "--orbit", "30",
-                       "--compress", "rld565", NULL};
-    run(&r, a);
-    if (r.status)
-        fail_msg("stream: %d: %s", r.status, r.err);
+    run_ok(&r, (const char *const[]){"stream", "teapot", "-d", "virtual", "--size", "80x60", "--frames", "3",
+                                    "--orbit", "30", "--compress", "rld565", NULL});
     assert_non_null(strstr(r.out, "frame 3/3"));
     assert_non_null(strstr(r.out, "streamed 3 frames"));
-    const char *q[] = {"stream", "teapot", "-d", "virtual", "--size", "16x12", "-q", NULL};
-    run(&r, q);
-    assert_int_equal(r.status, 0);
+    run_ok(&r, (const char *const[]){"stream", "teapot", "-d", "virtual", "--size", "16x12", "-q", NULL});
     assert_string_equal(r.out, "");
 }
 
@@ -656,10 +655,8 @@ static void test_cli_board_counters(void **state)
     (void)state;
     SKIP_WITHOUT_CLI();
     cli_run_t r;
-    const char *a[] = {"stream", "teapot", "-d", "virtual", "--size", "80x60", "--frames", "3", "--orbit", "40", NULL};
-    run(&r, a);
-    if (r.status)
-        fail_msg("stream: %d: %s", r.status, r.err);
+    run_ok(&r, (const char *const[]){"stream", "teapot", "-d", "virtual", "--size", "80x60", "--frames", "3",
+                                    "--orbit", "40", NULL});
     unsigned long long sum = 0;
     for (int i = 1; i <= 3; i++) {
         char key[32];
@@ -726,9 +723,7 @@ static void test_cli_usage(void **state)
     const char *n[] = {"stream", "teapot", "-d", "virtual", "--frames", "0", NULL};
     run(&r, n);
     assert_int_equal(r.status, 1);
-    const char *h[] = {"stream", "--help", NULL};
-    run(&r, h);
-    assert_int_equal(r.status, 0);
+    run_ok(&r, (const char *const[]){"stream", "--help", NULL});
     assert_non_null(strstr(r.out, "usb:BUS:ADDR"));
     const char *v[] = {"stream", "teapot", "-d", "virtual:/nonexistent/dir/x.png", "--size", "8x8", NULL};
     run(&r, v);
