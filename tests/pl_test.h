@@ -8,7 +8,13 @@
  * PL_TEST_RUN(group_setup, group_teardown, test_a, ...) is the same run as an
  * expression, for a main() that does more around it; PL_TEST_LIST(t, cap,
  * test_a, ...) only fills t[0..] (at most cap) and returns how many, for a
- * main() that adds cases of its own. */
+ * main() that adds cases of its own.
+ *
+ *     PL_TEST_MAIN_TABLE(group_setup, group_teardown, fn, rows, test_a, ...)
+ *
+ * runs fn once per row of the static table rows first, each run a test named
+ * by its row (a row opens with its name, a const char *) with the row as its
+ * initial *state, then test_a, ... (PL_TEST_TABLE fills t[0..] so). */
 #ifndef PL_TESTS_PL_TEST_H
 #define PL_TESTS_PL_TEST_H
 
@@ -71,9 +77,36 @@ static inline int pl_test_run(const char *names, const CMUnitTestFunction *fns, 
     return _cmocka_run_group_tests("tests", t, n, setup, teardown);
 }
 
+/* t[0..n) from the n rows of size bytes at rows (each opening with its name,
+ * a const char *): fn once per row, named by it, with the row as its initial
+ * *state. Returns n; more than cap rows is this header's misuse, as above. */
+static inline size_t pl_test_table(struct CMUnitTest *t, size_t cap, CMUnitTestFunction fn, const void *rows, size_t n,
+                                   size_t size)
+{
+    if (n > cap) {
+        fprintf(stderr, "pl_test.h: %zu table rows, at most %zu\n", n, cap);
+        exit(1);
+    }
+    for (size_t k = 0; k < n; k++) {
+        const void *row = (const char *)rows + k * size;
+        t[k] = (struct CMUnitTest){*(const char *const *)row, fn, NULL, NULL, (void *)(uintptr_t)row};
+    }
+    return n;
+}
+
 #define PL_TEST_FNS(...) ((const CMUnitTestFunction[]){__VA_ARGS__, NULL})
 #define PL_TEST_LIST(t, cap, ...) pl_test_list((t), (cap), #__VA_ARGS__, PL_TEST_FNS(__VA_ARGS__))
 #define PL_TEST_RUN(setup, teardown, ...) pl_test_run(#__VA_ARGS__, PL_TEST_FNS(__VA_ARGS__), (setup), (teardown))
+#define PL_TEST_TABLE(t, cap, fn, rows)                                                                             \
+    pl_test_table((t), (cap), (fn), (rows), sizeof(rows) / sizeof((rows)[0]), sizeof((rows)[0]))
+#define PL_TEST_MAIN_TABLE(setup, teardown, fn, rows, ...)                                                          \
+    int main(void)                                                                                                  \
+    {                                                                                                               \
+        static struct CMUnitTest t_[PL_TEST_MAX];                                                                   \
+        size_t n_ = PL_TEST_TABLE(t_, PL_TEST_MAX, fn, rows);                                                       \
+        n_ += PL_TEST_LIST(t_ + n_, PL_TEST_MAX - n_, __VA_ARGS__);                                                 \
+        return _cmocka_run_group_tests("tests", t_, n_, (setup), (teardown));                                       \
+    }
 #define PL_TEST_MAIN(setup, teardown, ...)                                                                          \
     int main(void)                                                                                                  \
     {                                                                                                               \

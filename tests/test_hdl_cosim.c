@@ -75,30 +75,23 @@ static void same_frame(const char *scene, rtl_projection_t proj, int shading)
     fb_free(&fv);
 }
 
-static void teapot(void **state)
-{
-    (void)state;
-    same_frame("teapot", RTL_PROJ_EXACT, 0);
-}
+/* The frames compared, a test each: the scene, su.projection, Phong. */
+static const struct frame_case {
+    const char *name;
+    const char *scene;
+    rtl_projection_t proj;
+    int phong;
+} frames[] = {
+    {"teapot", "teapot", RTL_PROJ_EXACT, 0},
+    {"teacup", "teacup", RTL_PROJ_EXACT, 0},
+    {"teapot_phong", "teapot", RTL_PROJ_EXACT, 1}, /* the corner normals come through the shade port too */
+    {"teacup_affine", "teacup", RTL_PROJ_AFFINE, 0}, /* the paper's mode */
+};
 
-static void teacup(void **state)
+static void frame_case(void **state)
 {
-    (void)state;
-    same_frame("teacup", RTL_PROJ_EXACT, 0);
-}
-
-/* Phong: the corner normals come through the shade port too. */
-static void teapot_phong(void **state)
-{
-    (void)state;
-    same_frame("teapot", RTL_PROJ_EXACT, 1);
-}
-
-/* the paper's mode */
-static void teacup_affine(void **state)
-{
-    (void)state;
-    same_frame("teacup", RTL_PROJ_AFFINE, 0);
+    const struct frame_case *c = *state;
+    same_frame(c->scene, c->proj, c->phong);
 }
 
 static int files_equal(const char *a, const char *b)
@@ -159,4 +152,4 @@ static void cli(void **state)
     remove(dir);
 }
 
-PL_TEST_MAIN(NULL, NULL, teapot, teacup, teapot_phong, teacup_affine, cli)
+PL_TEST_MAIN_TABLE(NULL, NULL, frame_case, frames, cli)

@@ -163,21 +163,20 @@ static void check_zb_where_drawn(const profile_t *p)
     assert_int_equal(p->v[0][C_PIXELS], 0);
 }
 
-static void test_perline_teapot_256(void **state)
-{
-    (void)state;
-    profile_t p;
-    profile_render("teapot", 256, 0, &p);
-    check_sums(&p);
-    check_zb_where_drawn(&p);
-    profile_free(&p);
-}
+/* The scenes profiled at 256 x 256, a test each. */
+static const struct scene_case {
+    const char *name;
+    const char *scene;
+} scenes_256[] = {
+    {"test_perline_teapot_256", "teapot"},
+    {"test_perline_teacup_256", "teacup"},
+};
 
-static void test_perline_teacup_256(void **state)
+static void profile_256(void **state)
 {
-    (void)state;
+    const struct scene_case *c = *state;
     profile_t p;
-    profile_render("teacup", 256, 0, &p);
+    profile_render(c->scene, 256, 0, &p);
     check_sums(&p);
     check_zb_where_drawn(&p);
     profile_free(&p);
@@ -240,5 +239,5 @@ static void test_perline_write_error(void **state)
     assert_non_null(strstr(d.msg, "cannot write"));
 }
 
-PL_TEST_MAIN(fixture_tmp_setup, fixture_tmp_teardown, test_perline_teapot_256, test_perline_teacup_256,
-             test_perline_skip_invariant, test_perline_open_fails, test_perline_no_frame, test_perline_write_error)
+PL_TEST_MAIN_TABLE(fixture_tmp_setup, fixture_tmp_teardown, profile_256, scenes_256, test_perline_skip_invariant,
+                   test_perline_open_fails, test_perline_no_frame, test_perline_write_error)
