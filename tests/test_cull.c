@@ -104,16 +104,20 @@ static void check_view(double eye_z, int want_back)
     scene_free(&s);
 }
 
-static void test_convention_front(void **state)
-{
-    (void)state;
-    check_view(5.0, 0);
-}
+/* The two sides check_view looks from, a test each. */
+static const struct view_case {
+    const char *name;
+    double eye_z;
+    int want_back;
+} conventions[] = {
+    {"test_convention_front", 5.0, 0},
+    {"test_convention_back", -5.0, 1},
+};
 
-static void test_convention_back(void **state)
+static void convention(void **state)
 {
-    (void)state;
-    check_view(-5.0, 1);
+    const struct view_case *c = *state;
+    check_view(c->eye_z, c->want_back);
 }
 
 /* A piece seen edge-on (every projected quad of zero area) is kept: strict. */
@@ -288,5 +292,5 @@ FIXTURE_TEST(test_teapot_report, "teapot", 256, 256)
     fb_free(&f1);
 }
 
-PL_TEST_MAIN(NULL, NULL, test_sphere_outward, test_convention_front, test_convention_back, test_edge_on_kept,
-             test_sphere_float_256, test_sphere_rtl_256, test_sphere_rtl_512, test_teapot_report)
+PL_TEST_MAIN_TABLE(NULL, NULL, convention, conventions, test_sphere_outward, test_edge_on_kept,
+                   test_sphere_float_256, test_sphere_rtl_256, test_sphere_rtl_512, test_teapot_report)
