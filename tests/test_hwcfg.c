@@ -16,7 +16,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-
 #include "pl_test.h"
 #include "fixture.h"
 #include "hwcfg.h"
@@ -802,47 +801,39 @@ static void test_file_ok(void **state)
     assert_int_equal(c.su_adders, 7);
 }
 
-static const struct {
-    const char *text; /* the file */
-    int line, rc;     /* the line reported, the status */
-    const char *want; /* in the message */
-} file_errors[] = {
-    {"clock_hz = 200000000\n[su]\nadders = 32\nadderz = 3\n", 4, PL_ERR_PARSE, "unknown key 'su.adderz'"},
-    {"[su]\n\nadders = 0\n", 3, PL_ERR_RANGE, "su.adders: value 0 out of range (1..1024)"},
-    {"; c\n[su]\nadders = x\n", 3, PL_ERR_PARSE, "su.adders: 'x' is not an integer"},
-    {"[su]\nadders = 4 junk\n", 2, PL_ERR_PARSE, "su.adders: '4 junk' is not an integer"},
-    {"[su]\nadders = 4;c\n", 2, PL_ERR_PARSE, "su.adders: '4;c' is not an integer"},
-    {"[su]\nadders =\n", 2, PL_ERR_PARSE, "su.adders: '' is not an integer"},
-    {"[su]\nadders = 2\nmax_depth = 3\n\nadders = 5\n", 5, PL_ERR_PARSE,
-     "duplicate key 'su.adders' (first set on line 2)"},
-    {"[su]\nadders = 2\n[fmt]\n[su]\nadders = 2\n", 5, PL_ERR_PARSE, "duplicate key 'su.adders'"},
-    {"clock_hz=1000\n[su]\n[foo]\n", 3, PL_ERR_PARSE, "unknown section [foo]"},
-    {"[clock]\nclock_hz = 1000\n", 1, PL_ERR_PARSE, "unknown section [clock]"},
-    {"[]\n", 1, PL_ERR_PARSE, "unknown section []"},
-    {"[su]\nadders 32\n", 2, PL_ERR_PARSE, "malformed line"},
-    {"[su\nadders = 32\n", 1, PL_ERR_PARSE, "malformed line"},
-    {"[su] adders = 3\n", 1, PL_ERR_PARSE, "text after the section header"},
-    /* The first error in the file is the one reported. */
-    {"[su]\nadders\nadderz = 3\n", 2, PL_ERR_PARSE, "malformed line"},
-    {"[su]\nadderz = 3\nadders\n", 2, PL_ERR_PARSE, "unknown key 'su.adderz'"},
-    {"adders = 3\n", 1, PL_ERR_PARSE, "unknown key 'adders' (did you mean su.adders?)"},
-    {"[su]\nclock_hz = 1000\n", 2, PL_ERR_PARSE,
-     "unknown key 'su.clock_hz' (did you mean clock_hz at the top of the file?)"},
-    {"[fifo]\nsu.adders = 3\n", 2, PL_ERR_PARSE, "unknown key 'fifo.su.adders'"},
-    {"[su]\n= 3\n", 2, PL_ERR_PARSE, "unknown key 'su.'"},
-    {"[su]\nflatness_px = 0\n", 2, PL_ERR_RANGE, "su.flatness_px: value 0 out of range ([1/64, 64])"},
-    {"[su]\nrounding = nearest\n", 2, PL_ERR_PARSE, "su.rounding: 'nearest' is not one of"},
-    {"[mem]\nbus_bytes = 12\n", 2, PL_ERR_RANGE, "mem.bus_bytes: value 12 is not one of"},
-    {"clock_hz = 999\n", 1, PL_ERR_RANGE, "clock_hz: value 999 out of range (1000..10000000000)"},
-    /* Continuation-style indentation is not a continuation: a duplicate. */
-    {"[su]\nadders = 3\n  adders = 4\n", 3, PL_ERR_PARSE, "duplicate key 'su.adders'"},
-};
-
 static void test_file_errors(void **state)
 {
     (void)state;
-    for (size_t k = 0; k < sizeof file_errors / sizeof file_errors[0]; k++)
-        expect_file_fails(file_errors[k].text, file_errors[k].line, file_errors[k].rc, file_errors[k].want);
+    expect_file_fails("clock_hz = 200000000\n[su]\nadders = 32\nadderz = 3\n", 4, PL_ERR_PARSE,
+                      "unknown key 'su.adderz'");
+    expect_file_fails("[su]\n\nadders = 0\n", 3, PL_ERR_RANGE, "su.adders: value 0 out of range (1..1024)");
+    expect_file_fails("; c\n[su]\nadders = x\n", 3, PL_ERR_PARSE, "su.adders: 'x' is not an integer");
+    expect_file_fails("[su]\nadders = 4 junk\n", 2, PL_ERR_PARSE, "su.adders: '4 junk' is not an integer");
+    expect_file_fails("[su]\nadders = 4;c\n", 2, PL_ERR_PARSE, "su.adders: '4;c' is not an integer");
+    expect_file_fails("[su]\nadders =\n", 2, PL_ERR_PARSE, "su.adders: '' is not an integer");
+    expect_file_fails("[su]\nadders = 2\nmax_depth = 3\n\nadders = 5\n", 5, PL_ERR_PARSE,
+                      "duplicate key 'su.adders' (first set on line 2)");
+    expect_file_fails("[su]\nadders = 2\n[fmt]\n[su]\nadders = 2\n", 5, PL_ERR_PARSE, "duplicate key 'su.adders'");
+    expect_file_fails("clock_hz=1000\n[su]\n[foo]\n", 3, PL_ERR_PARSE, "unknown section [foo]");
+    expect_file_fails("[clock]\nclock_hz = 1000\n", 1, PL_ERR_PARSE, "unknown section [clock]");
+    expect_file_fails("[]\n", 1, PL_ERR_PARSE, "unknown section []");
+    expect_file_fails("[su]\nadders 32\n", 2, PL_ERR_PARSE, "malformed line");
+    expect_file_fails("[su\nadders = 32\n", 1, PL_ERR_PARSE, "malformed line");
+    expect_file_fails("[su] adders = 3\n", 1, PL_ERR_PARSE, "text after the section header");
+    /* The first error in the file is the one reported. */
+    expect_file_fails("[su]\nadders\nadderz = 3\n", 2, PL_ERR_PARSE, "malformed line");
+    expect_file_fails("[su]\nadderz = 3\nadders\n", 2, PL_ERR_PARSE, "unknown key 'su.adderz'");
+    expect_file_fails("adders = 3\n", 1, PL_ERR_PARSE, "unknown key 'adders' (did you mean su.adders?)");
+    expect_file_fails("[su]\nclock_hz = 1000\n", 2, PL_ERR_PARSE,
+                      "unknown key 'su.clock_hz' (did you mean clock_hz at the top of the file?)");
+    expect_file_fails("[fifo]\nsu.adders = 3\n", 2, PL_ERR_PARSE, "unknown key 'fifo.su.adders'");
+    expect_file_fails("[su]\n= 3\n", 2, PL_ERR_PARSE, "unknown key 'su.'");
+    expect_file_fails("[su]\nflatness_px = 0\n", 2, PL_ERR_RANGE, "su.flatness_px: value 0 out of range ([1/64, 64])");
+    expect_file_fails("[su]\nrounding = nearest\n", 2, PL_ERR_PARSE, "su.rounding: 'nearest' is not one of");
+    expect_file_fails("[mem]\nbus_bytes = 12\n", 2, PL_ERR_RANGE, "mem.bus_bytes: value 12 is not one of");
+    expect_file_fails("clock_hz = 999\n", 1, PL_ERR_RANGE, "clock_hz: value 999 out of range (1000..10000000000)");
+    /* Continuation-style indentation is not a continuation: a duplicate. */
+    expect_file_fails("[su]\nadders = 3\n  adders = 4\n", 3, PL_ERR_PARSE, "duplicate key 'su.adders'");
 
     /* A long line, a NUL byte (buffer API). */
     char longline[1024];

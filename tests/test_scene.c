@@ -16,7 +16,6 @@
 #include <time.h>
 #include <unistd.h>
 
-
 #include "pl_test.h"
 #include "fileio.h"
 #include "scene.h"

@@ -6,7 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 #include "pl_test.h"
 #include "camera.h"
 #include "engine.h"

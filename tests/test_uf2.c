@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 #include "pl_test.h"
 #include "fixture.h"
 #include "runcli.h"
