@@ -47,8 +47,8 @@ typedef struct row {
     int bound_unit;           /* rtl_unit_names index, RTL_NUNITS = the bus */
     uint64_t rd[MEM_NPORTS], wr[MEM_NPORTS];
     uint32_t piece_bytes;     /* rtl_piece_bytes of the effective config */
-    uint64_t sorted, patch_reads, written_back, returned, onchip_inserts; /* PS */
-    uint64_t spills, fills;   /* SU stack */
+    ps_stats_t ps;            /* PS: sorted, patch_reads, written_back, returned, onchip_inserts */
+    su_stats_t su;            /* SU: the stack's spills and fills */
     int ps_buffer, stack_depth;
     uint64_t clock_hz;
     double rtl_ms, flt_ms;    /* medians; flt_ms < 0 when not measured */
@@ -166,13 +166,8 @@ static int measure(const scene_t *s, const char *label, int size, int reps, cons
             r->wr[p] = rs.hw.mem[p].write_bytes;
         }
         r->piece_bytes = rtl_piece_bytes(&rs.hw_cfg);
-        r->sorted = rs.hw.ps.sorted;
-        r->patch_reads = rs.hw.ps.patch_reads;
-        r->written_back = rs.hw.ps.written_back;
-        r->returned = rs.hw.ps.returned;
-        r->onchip_inserts = rs.hw.ps.onchip_inserts;
-        r->spills = rs.hw.su.spills;
-        r->fills = rs.hw.su.fills;
+        r->ps = rs.hw.ps;
+        r->su = rs.hw.su;
         r->ps_buffer = rs.hw_cfg.ps_buffer;
         r->stack_depth = rs.hw_cfg.su_stack_depth;
         r->clock_hz = rs.hw_cfg.clock_hz;
@@ -702,19 +697,19 @@ int main(int argc, char **argv)
     {
         /* The patch port's bytes from PS's own counts; the remainders are the
          * sort pass (y values read, links written). */
-        uint64_t emit_rd = tp->patch_reads * tp->piece_bytes, back_wr = tp->written_back * tp->piece_bytes;
+        uint64_t emit_rd = tp->ps.patch_reads * tp->piece_bytes, back_wr = tp->ps.written_back * tp->piece_bytes;
         uint64_t sort_rd = tp->rd[MEM_PATCH] - emit_rd, link_wr = tp->wr[MEM_PATCH] - back_wr;
         out("   patch read  = %llu pieces x %u B emitted from memory (%llu host patches + %llu written back) "
             "+ %llu B sort reads (y values, %llu B a patch)\n",
-            (unsigned long long)tp->patch_reads, tp->piece_bytes, (unsigned long long)tp->sorted,
-            (unsigned long long)(tp->patch_reads - tp->sorted), (unsigned long long)sort_rd,
-            (unsigned long long)(tp->sorted ? sort_rd / tp->sorted : 0));
+            (unsigned long long)tp->ps.patch_reads, tp->piece_bytes, (unsigned long long)tp->ps.sorted,
+            (unsigned long long)(tp->ps.patch_reads - tp->ps.sorted), (unsigned long long)sort_rd,
+            (unsigned long long)(tp->ps.sorted ? sort_rd / tp->ps.sorted : 0));
         out("   patch write = %llu of %llu returned subpatches x %u B (the other %llu took one of ps.buffer = %d "
             "on-chip slots) + %llu B bucket links\n",
-            (unsigned long long)tp->written_back, (unsigned long long)tp->returned, tp->piece_bytes,
-            (unsigned long long)tp->onchip_inserts, tp->ps_buffer, (unsigned long long)link_wr);
+            (unsigned long long)tp->ps.written_back, (unsigned long long)tp->ps.returned, tp->piece_bytes,
+            (unsigned long long)tp->ps.onchip_inserts, tp->ps_buffer, (unsigned long long)link_wr);
         out("   spill       = %llu spills + %llu fills x %u B (su.stack_depth = %d on chip)\n",
-            (unsigned long long)tp->spills, (unsigned long long)tp->fills, tp->piece_bytes, tp->stack_depth);
+            (unsigned long long)tp->su.spills, (unsigned long long)tp->su.fills, tp->piece_bytes, tp->stack_depth);
         out("   so the excess over the minimum is the round trip of returned subpatches through patch memory; "
             "the sweep below moves it\n");
     }
