@@ -26,19 +26,17 @@ static double run(const char *name, int size, int reps)
     bench_frame_t f;
     if (bench_frame_open(&f, "bench_blinn", name, size, size))
         return -1.0;
-    render_opts_t o;
-    render_opts_default(&o);
     uint64_t tb[64], tr[64], tf[64];
     engine_stats_t sb;
     int with_rc = size == 512, bad = 0;
     for (int r = 0; r < reps && !bad; r++) {
         engine_stats_t st;
-        bad |= bench_render(&f, &engine_blinn, &o, &sb) != PL_OK;
+        bad |= bench_render(&f, &engine_blinn, &f.o, &sb) != PL_OK;
         tb[r] = sb.time_ns;
-        bad |= bench_render(&f, &engine_float, &o, &st) != PL_OK;
+        bad |= bench_render(&f, &engine_float, &f.o, &st) != PL_OK;
         tf[r] = st.time_ns;
         if (with_rc) {
-            bad |= bench_render(&f, &engine_raycast, &o, &st) != PL_OK;
+            bad |= bench_render(&f, &engine_raycast, &f.o, &st) != PL_OK;
             tr[r] = st.time_ns;
         }
     }

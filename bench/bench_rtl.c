@@ -19,16 +19,14 @@ static int run(const char *name, int size, int reps)
     bench_frame_t f;
     if (bench_frame_open(&f, "bench_rtl", name, size, size))
         return 1;
-    render_opts_t o;
-    render_opts_default(&o);
     uint64_t t_rtl[64], t_flt[64], cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
-        if (bench_render(&f, &engine_rtl, &o, &st))
+        if (bench_render(&f, &engine_rtl, &f.o, &st))
             return 1;
         t_rtl[r] = st.time_ns;
         cycles = rtl_stats_of(&st)->hw.cycles_total;
-        if (bench_render(&f, &engine_float, &o, &st))
+        if (bench_render(&f, &engine_float, &f.o, &st))
             return 1;
         t_flt[r] = st.time_ns;
     }

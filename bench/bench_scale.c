@@ -47,17 +47,15 @@ static int speed_row(FILE *csv, const char *name, int size, int reps, double *ra
     bench_frame_t f;
     if (bench_frame_open(&f, "bench_scale", name, size, size))
         return -1;
-    render_opts_t o;
-    render_opts_default(&o);
     double tr[16], tf[16], rat[16];
     uint64_t cycles = 0;
     for (int r = 0; r < reps; r++) {
         engine_stats_t st;
-        if (bench_render(&f, &engine_rtl, &o, &st))
+        if (bench_render(&f, &engine_rtl, &f.o, &st))
             return -1;
         tr[r] = (double)st.time_ns * 1e-9;
         cycles = rtl_stats_of(&st)->hw.cycles_total;
-        if (bench_render(&f, &engine_float, &o, &st))
+        if (bench_render(&f, &engine_float, &f.o, &st))
             return -1;
         tf[r] = (double)st.time_ns * 1e-9;
         rat[r] = tr[r] / tf[r];

@@ -30,6 +30,7 @@ int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w
         scene_free(&f->s);
         return -1;
     }
+    render_opts_default(&f->o);
     return 0;
 }
 

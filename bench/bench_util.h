@@ -17,10 +17,12 @@ typedef struct {
     camera_t cam;
     screen_scene_t ss;  /* s projected through cam */
     framebuffer_t fb;   /* v.width x v.height */
+    render_opts_t o;    /* render_opts_default's, for the caller to change */
 } bench_frame_t;
 
 /* Loads scene (scene_load: a built-in name, random:N, or a file), sees it at
- * w x h from camera_default_view, projects it and allocates the framebuffer.
+ * w x h from camera_default_view, projects it, allocates the framebuffer and
+ * sets the options to render_opts_default's.
  * 0, or -1 after a message on stderr led by who (nothing is left to free). */
 int bench_frame_open(bench_frame_t *f, const char *who, const char *scene, int w, int h);
 void bench_frame_close(bench_frame_t *f);
