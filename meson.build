@@ -115,6 +115,10 @@ static_library('plb_freestanding', 'firmware/core/plb.c', 'firmware/core/rld565.
 patchline_exe = executable('patchline', 'src/main.c',
   dependencies : [core_dep], install : true)
 
+# docs/stats.md is generated from the stats registries: `ninja -C build stats-doc`.
+stats_doc_exe = executable('stats_doc', 'src/prof/stats_doc.c', dependencies : [core_dep])
+run_target('stats-doc', command : [stats_doc_exe, meson.project_source_root() / 'docs' / 'stats.md'])
+
 subdir('firmware')
 
 if cmocka_dep.found()

@@ -65,21 +65,7 @@ typedef struct aa_buf {
     uint16_t *tap_cnt; /* W*H or NULL: debug tap of each pixel's covered-sample count (no traffic) */
 } aa_buf_t;
 
-typedef struct aa_stats {
-    uint64_t sublines;        /* sub-line EOLs seen */
-    uint64_t resolve_pixels;  /* pixels passed through the resolve (all sub-lines) */
-    uint64_t resolve_cycles;  /* busy cycles of the resolve */
-    uint64_t pixel_cycles;    /* pixel cycles of the span loop (each tests up to N samples) */
-    uint64_t samples_covered; /* covered samples resolved into the rows */
-} aa_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define AA_STATS(X) \
-    X(sublines, "lines", "sub-line EOLs resolved") \
-    X(resolve_pixels, "pixels", "pixels passed through the resolve") \
-    X(resolve_cycles, "cycles", "busy cycles of the resolve") \
-    X(pixel_cycles, "cycles", "pixel cycles of the span loop") \
-    X(samples_covered, "samples", "covered samples resolved into the rows")
+/* aa_stats_t and its counters, AA_STATS: counters.h (the stats registry). */
 
 typedef struct aa {
     int n, shift;      /* N and log2 N; n == 1: off */

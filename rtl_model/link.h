@@ -35,20 +35,7 @@
 
 #include "rtl.h"
 
-typedef struct link_stats {
-    uint64_t bytes;       /* bytes handed to the link (all sent by the end of the frame) */
-    uint64_t lines;       /* lines handed over */
-    uint64_t spans;       /* SPAN messages */
-    uint64_t busy, idle;  /* cycles sending (bytes buffered at the start of the cycle) / not */
-} link_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define LINK_STATS(X) \
-    X(bytes, "bytes", "protocol bytes handed to the link") \
-    X(lines, "messages", "LINE messages") \
-    X(spans, "messages", "SPAN messages") \
-    X(busy, "cycles", "cycles that started with bytes in the link's buffer") \
-    X(idle, "cycles", "cycles that started with it empty")
+/* link_stats_t and its counters, LINK_STATS: counters.h (the stats registry). */
 
 typedef struct link {
     int enabled;          /* link.speed != none */

@@ -35,17 +35,7 @@ typedef struct lo_cfg {
 } lo_cfg_t;
 lo_cfg_t rtl_lo_cfg(const rtl_config_t *c); /* rtl_config.c */
 
-typedef struct lo_stats {
-    unit_stats_t u;
-    uint64_t lines, bytes;
-    uint64_t stall_link;   /* stall_out cycles waiting for room in the link's buffer */
-} lo_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define LO_STATS(X) \
-    X(lines, "lines", "lines written out") \
-    X(bytes, "bytes", "bytes written out") \
-    X(stall_link, "cycles", "stall_out cycles waiting for room in the link's buffer")
+/* lo_stats_t and its counters, LO_STATS: counters.h (the stats registry). */
 
 typedef struct lo {
     lo_cfg_t cfg;

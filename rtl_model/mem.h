@@ -16,23 +16,11 @@
 
 #include <stdint.h>
 
+#include "counters.h"
+
 typedef enum mem_port { MEM_PATCH = 0, MEM_SPILL, MEM_FB, MEM_NPORTS } mem_port_t;
 
-typedef struct mem_port_stats {
-    uint64_t read_bytes, write_bytes;
-    uint64_t requests, bursts;
-    uint64_t bus_cycles;  /* cycles this port held the bus */
-    uint64_t wait_cycles; /* cycles a request waited for the bus */
-} mem_port_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define MEM_PORT_STATS(X) \
-    X(read_bytes, "bytes", "bytes read") \
-    X(write_bytes, "bytes", "bytes written") \
-    X(requests, "requests", "requests") \
-    X(bursts, "bursts", "bursts") \
-    X(bus_cycles, "cycles", "cycles this port held the bus") \
-    X(wait_cycles, "cycles", "cycles a request waited for the bus")
+/* mem_port_stats_t and its counters, MEM_PORT_STATS: counters.h (the stats registry). */
 
 typedef struct mem {
     int bus_bytes, latency, burst;

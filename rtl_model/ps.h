@@ -33,25 +33,7 @@
 #include "mem.h"
 #include "rtl.h"
 
-typedef struct ps_stats {
-    unit_stats_t u;
-    uint64_t sorted, dropped, inserts, returned, onchip_inserts, written_back;
-    uint64_t patch_reads, max_bucket, eol;
-    uint64_t slots_full;  /* returned pieces lost because patch memory was full */
-} ps_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define PS_STATS(X) \
-    X(sorted, "patches", "host patches linked into buckets by the sort") \
-    X(dropped, "patches", "host patches below the frame, dropped at sort") \
-    X(inserts, "pieces", "bucket insertions (sort and returns)") \
-    X(returned, "pieces", "pieces that came back from SU") \
-    X(onchip_inserts, "pieces", "returns held on chip") \
-    X(written_back, "pieces", "returns written to patch memory") \
-    X(patch_reads, "pieces", "pieces read from patch memory for emission") \
-    X(max_bucket, "pieces", "largest bucket") \
-    X(eol, "lines", "end-of-line tokens that came back from SU (lines finished)") \
-    X(slots_full, "pieces", "returns lost because patch memory was full (an error)")
+/* ps_stats_t and its counters, PS_STATS: counters.h (the stats registry). */
 
 typedef enum ps_phase { PS_P_SORT = 0, PS_P_EMIT, PS_P_WAIT, PS_P_DONE } ps_phase_t;
 

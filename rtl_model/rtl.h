@@ -23,6 +23,7 @@
 
 #include <stdint.h>
 
+#include "counters.h"
 #include "fx.h"
 
 enum { C_X = 0, C_Y, C_Z, C_WX, C_WY, C_WZ, RTL_NCOMP };
@@ -187,16 +188,7 @@ typedef enum unit_state { U_IDLE = 0, U_BUSY, U_STALL_IN, U_STALL_OUT } unit_sta
  *   stall_in   has a task but waits for an input (memory read data, a partner);
  *   stall_out  has a result but the output FIFO is full or the write is not done;
  *   idle       no task and nothing in its input. */
-typedef struct unit_stats {
-    uint64_t busy, stall_in, stall_out, idle;
-} unit_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define UNIT_STATS(X) \
-    X(busy, "cycles", "cycles working") \
-    X(stall_in, "cycles", "cycles waiting for input") \
-    X(stall_out, "cycles", "cycles waiting for room downstream") \
-    X(idle, "cycles", "cycles with nothing to do")
+/* unit_stats_t and its counters, UNIT_STATS: counters.h (the stats registry). */
 
 static inline void unit_count(unit_stats_t *s, unit_state_t st)
 {

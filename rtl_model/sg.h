@@ -58,22 +58,7 @@ typedef struct sg_entry {
     int32_t jlast;        /* last line any edge crosses */
 } sg_entry_t;
 
-typedef struct sg_stats {
-    unit_stats_t u;
-    uint64_t quads_in, edges_setup, spans_out, quad_lines, retired;
-    uint64_t max_active, overflow, eol;
-} sg_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define SG_STATS(X) \
-    X(quads_in, "quads", "quads taken from SU") \
-    X(edges_setup, "edges", "edges set up (crossing a line)") \
-    X(spans_out, "spans", "spans emitted to ZB") \
-    X(quad_lines, "quad-lines", "quad-lines scanned") \
-    X(retired, "quads", "quads retired") \
-    X(max_active, "quads", "most quads active at once") \
-    X(overflow, "quads", "quads dropped for a full active table (an error)") \
-    X(eol, "lines", "lines finished (end-of-line tokens sent to ZB)")
+/* sg_stats_t and its counters, SG_STATS: counters.h (the stats registry). */
 
 typedef enum sg_phase { SG_P_IDLE = 0, SG_P_SETUP, SG_P_SCAN, SG_P_EOL } sg_phase_t;
 

@@ -88,39 +88,7 @@
 
 #define SU_STACK_MAX 64 /* su.max_depth <= 48, so depth-first never needs more */
 
-typedef struct su_stats {
-    unit_stats_t u;
-    uint64_t splits, adds, shifts;
-    uint64_t muls;        /* multiplies of TEST's multiplier stage (su.projection = exact) */
-    uint64_t quotients;   /* quotients of the PROJECT divider (su.projection = exact) */
-    uint64_t flat, culled, returned, depth_limit_hits;
-    uint64_t backface_culled; /* pieces dropped by the back-face test (su.cull_backfaces) */
-    uint64_t quads_out, corners_shaded;
-    uint64_t stack_max;   /* deepest stack (on chip + spilled) */
-    uint64_t max_level;   /* deepest subdivision level of a piece made */
-    uint64_t spills, fills;
-    uint64_t eol;
-} su_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define SU_STATS(X) \
-    X(splits, "splits", "de Casteljau splits") \
-    X(adds, "ops", "adder operations") \
-    X(shifts, "ops", "rounded shifts") \
-    X(muls, "ops", "multiplies of TEST's multiplier stage (su.projection = exact)") \
-    X(quotients, "ops", "quotients of the PROJECT divider (su.projection = exact)") \
-    X(flat, "pieces", "pieces TEST accepted as flat") \
-    X(culled, "pieces", "pieces TEST culled") \
-    X(returned, "pieces", "pieces sent back to PS") \
-    X(depth_limit_hits, "pieces", "pieces accepted at the depth limit") \
-    X(backface_culled, "pieces", "pieces dropped by the back-face test (su.cull_backfaces)") \
-    X(quads_out, "quads", "quads sent to SG") \
-    X(corners_shaded, "corners", "corners shaded (4 a quad)") \
-    X(stack_max, "entries", "deepest stack (on chip and spilled)") \
-    X(max_level, "levels", "deepest subdivision level of a piece made") \
-    X(spills, "entries", "stack entries spilled to memory") \
-    X(fills, "entries", "stack entries filled from memory") \
-    X(eol, "lines", "lines finished (end-of-line tokens sent on)")
+/* su_stats_t and its counters, SU_STATS: counters.h (the stats registry). */
 
 /* Frame constants, loaded by the host before the frame (registers). */
 typedef struct su_consts {

@@ -46,21 +46,7 @@ typedef struct zb_line {
     uint8_t *cov;     /* W */
 } zb_line_t;
 
-typedef struct zb_stats {
-    unit_stats_t u;
-    uint64_t spans, pixels_tested, pixels_written, depth_rejects, lines;
-    zbs_stats_t shade; /* the shader variant's counters (all 0 with Gouraud) */
-    aa_stats_t aa;     /* anti-aliasing (aa.h); all 0 when off */
-    zb_vis_stats_t vis; /* x-before-z, z-before-x (zb_vis.h); all 0 with the z-buffer */
-} zb_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define ZB_STATS(X) \
-    X(spans, "spans", "spans taken from SG") \
-    X(pixels_tested, "pixels", "pixel samples depth-tested") \
-    X(pixels_written, "pixels", "depth tests passed") \
-    X(depth_rejects, "pixels", "depth tests failed") \
-    X(lines, "lines", "lines handed to LO")
+/* zb_stats_t and its counters, ZB_STATS: counters.h (the stats registry). */
 
 typedef enum zb_phase { ZB_P_IDLE = 0, ZB_P_SETUP, ZB_P_PIXELS, ZB_P_HANDOFF,
                         ZB_P_AA_RESOLVE, /* anti-aliasing: the sub-line resolve (aa.h) */

@@ -72,24 +72,7 @@ typedef struct zbs_consts {
 #define ZBS_PHONG_RSQRT 3 /* N, E, H */
 #define ZBS_BLINN_RSQRT 6 /* N, E, H, 1/den, 1/(E.H), 1/(N.E) */
 
-typedef struct zbs_stats {
-    uint64_t pixels_shaded;   /* pixels the variant evaluated (depth test passed) */
-    uint64_t rsqrt_lookups;   /* reciprocal-square-root table reads */
-    uint64_t newton_steps;    /* one per rsqrt lookup */
-    uint64_t log_lookups;     /* interpolated log2 reads (2 entries each) */
-    uint64_t exp_lookups;     /* interpolated exp2 reads (2 entries each) */
-    uint64_t extra_cycles;    /* pixel-loop cycles the variant adds: sum over spans of
-                                 ceil(n C / P) - ceil(n / P), counted at set-up */
-} zbs_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define ZBS_STATS(X) \
-    X(pixels_shaded, "pixels", "pixels the shader variant evaluated") \
-    X(rsqrt_lookups, "lookups", "reciprocal-square-root table reads") \
-    X(newton_steps, "steps", "Newton steps (one per rsqrt lookup)") \
-    X(log_lookups, "lookups", "interpolated log2 reads") \
-    X(exp_lookups, "lookups", "interpolated exp2 reads") \
-    X(extra_cycles, "cycles", "pixel-loop cycles the variant adds")
+/* zbs_stats_t and its counters, ZBS_STATS: counters.h (the stats registry). */
 
 /* The ROMs (contents fixed by the configuration at zbs_init) and constants. */
 typedef struct zbs {

@@ -91,41 +91,7 @@ typedef struct zb_vis_store {
 } zb_vis_store_t;
 
 /* Counters (ZB's stats, units.zb.vis_* in the JSON). */
-typedef struct zb_vis_stats {
-    uint64_t spans_buffered;  /* spans stored in the span buffer */
-    uint64_t span_overflow;   /* spans dropped: buffer full (an error) */
-    uint64_t max_spans;       /* most spans buffered on one line */
-    uint64_t sort_compares;   /* compares of the sort by left end */
-    uint64_t seg_compares;    /* z-before-x: compares of the per-segment depth sorts */
-    uint64_t isect_tests;     /* intersection tests (a division each) */
-    uint64_t depth_compares;  /* x-before-z: per-pixel depth compares done */
-    uint64_t segments;        /* z-before-x: segments painted */
-    uint64_t switches;        /* x-before-z: times a span became the visible one (after a gap too) */
-    uint64_t painted;         /* pixels written into the line buffer */
-    uint64_t overdraw;        /* painted pixels later overwritten on the line */
-    uint64_t blends;          /* painted pixels blended (alpha < 1) */
-    uint64_t merges;          /* ... of them merged with a coincident top layer (zb.merge_depth) */
-    uint64_t resolve_cycles;  /* cycles of the resolves (R summed) */
-    uint64_t span_buffer_bytes; /* size of the span buffer (a constant of the design) */
-} zb_vis_stats_t;
-/* The stats registry (src/prof/stats.c, docs/stats.md): every counter of the
-   struct above, once, as X(field, unit, description). */
-#define ZB_VIS_STATS(X) \
-    X(spans_buffered, "spans", "spans stored in the span buffer") \
-    X(span_overflow, "spans", "spans dropped: buffer full (an error)") \
-    X(max_spans, "spans", "most spans buffered on one line") \
-    X(sort_compares, "compares", "compares of the sort by left end") \
-    X(seg_compares, "compares", "z-before-x: compares of the per-segment depth sorts") \
-    X(isect_tests, "tests", "intersection tests (a division each)") \
-    X(depth_compares, "compares", "x-before-z: depth compares") \
-    X(segments, "segments", "z-before-x: segments painted") \
-    X(switches, "count", "x-before-z: times a span became the visible one") \
-    X(painted, "pixels", "pixels written into the line buffer") \
-    X(overdraw, "pixels", "painted pixels later overwritten on the line") \
-    X(blends, "pixels", "painted pixels blended (alpha below 1)") \
-    X(merges, "pixels", "blends merged with a coincident top layer") \
-    X(resolve_cycles, "cycles", "cycles of the resolves") \
-    X(span_buffer_bytes, "bytes", "size of the span buffer")
+/* zb_vis_stats_t and its counters, ZB_VIS_STATS: counters.h (the stats registry). */
 
 /* Bits of one span-buffer entry: i0, i1 (16 each), z0, dz (z + E + 2 with
  * sign and headroom), a0, da (a + E + 2). */

@@ -1,7 +1,9 @@
 /* test_stats.c - the statistics registries (src/prof/stats.h): every key once,
- * every key documented in docs/stats.md, and the --stats JSON carrying each
- * registered counter with its field's value, as the VCD's closing comment does. (That every field of the blocks'
- * *_stats_t is registered is checked at compile time in src/prof/stats.c.) */
+ * docs/stats.md the page generated from them (so every key is documented),
+ * the --stats JSON carrying each registered counter with its field's value,
+ * as the VCD's counter signals and closing comment do, and the text summary
+ * naming only registered keys. (Every field of the blocks' *_stats_t is
+ * registered by construction: rtl_model/counters.h generates the structs.) */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -232,6 +234,116 @@ static void test_vcd_lists_every_counter(void **state)
     fixture_teardown(&fx);
 }
 
+/* The committed page is the generator's text, byte for byte. */
+static void test_doc_is_generated(void **state)
+{
+    (void)state;
+    char *doc = read_doc("stats.md");
+    char *gen = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&gen, &n);
+    assert_non_null(f);
+    stats_write_doc(f);
+    assert_int_equal(fclose(f), 0);
+    if (strcmp(doc, gen) != 0) {
+        int line = 1;
+        size_t k = 0;
+        while (doc[k] && doc[k] == gen[k])
+            line += doc[k++] == '\n';
+        fail_msg("docs/stats.md differs from the registry at line %d: run `ninja -C build stats-doc`", line);
+    }
+    /* and the page has the counters' rows, not only its prose */
+    assert_non_null(strstr(gen, "| `units.su.splits` | splits | de Casteljau splits |"));
+    assert_non_null(strstr(gen, "| `units.<u>.busy` | cycles |"));
+    assert_non_null(strstr(gen, "| `fifos.<f>.depth` | entries |"));
+    free(gen);
+    free(doc);
+}
+
+/* The summary's lines name registered keys only, and show their values. */
+static void summary_of(const char *scene, render_opts_t *o, const rtl_config_t *hw, char **text)
+{
+    fixture_t fx;
+    fixture_setup(&fx, scene, 64, 48);
+    framebuffer_t fb;
+    engine_stats_t st;
+    render_opts_t base;
+    fixture_opts(&base, hw, 0, NULL, NULL);
+    base.shading = o->shading;
+    base.aa = o->aa;
+    base.visibility = o->visibility;
+    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &base, &fb, &st), PL_OK);
+    const rtl_stats_t *rs = fixture_rtl(&st);
+    run_info_t ri = {scene, "rtl", &fx.cam, 0.5};
+    size_t n = 0;
+    FILE *f = open_memstream(text, &n);
+    assert_non_null(f);
+    stats_print_summary(f, &ri, &st);
+    assert_int_equal(fclose(f), 0);
+    char want[160];
+    snprintf(want, sizeof want, "  hardware: %llu cycles = ", (unsigned long long)rs->hw.cycles_total);
+    assert_non_null(strstr(*text, want));
+    snprintf(want, sizeof want, "written %llu B\n",
+             (unsigned long long)(rs->hw.mem[0].write_bytes + rs->hw.mem[1].write_bytes + rs->hw.mem[2].write_bytes));
+    assert_non_null(strstr(*text, want));
+    if (rs->hw_cfg.shade_model) {
+        snprintf(want, sizeof want, "(+%llu ZB cycles), %llu pixels shaded", (unsigned long long)rs->hw.zb.shade.extra_cycles,
+                 (unsigned long long)rs->hw.zb.shade.pixels_shaded);
+        assert_non_null(strstr(*text, want));
+    }
+    if (rs->hw_cfg.zb_visibility) {
+        snprintf(want, sizeof want, "most %llu spans a line\n", (unsigned long long)rs->hw.zb.vis.max_spans);
+        assert_non_null(strstr(*text, want));
+    }
+    if (rs->hw.link_speed != RTL_LINK_NONE) {
+        snprintf(want, sizeof want, "  link: full speed, %llu B a frame", (unsigned long long)rs->hw.link.bytes);
+        assert_non_null(strstr(*text, want));
+    }
+    fb_free(&fb);
+    fixture_teardown(&fx);
+}
+
+static void test_summary_from_registry(void **state)
+{
+    (void)state;
+    assert_int_equal(stats_summary_unknown_keys(stderr), 0);
+    assert_true(stats_key_known("units.su.splits") && stats_key_known("fifos.sg_zb.full_cycles") &&
+                stats_key_known("derived.coverage") && stats_key_known("stats.time_ns"));
+    assert_false(stats_key_known("units.su.no_such_counter") || stats_key_known("fifos.nope.depth"));
+
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.link_speed = RTL_LINK_FULL;
+    render_opts_t o;
+    render_opts_default(&o);
+    o.shading = SHADE_PHONG;
+    char *text = NULL;
+    summary_of("teapot", &o, &hw, &text);
+    assert_non_null(strstr(text, "  shader: phong, "));
+    assert_non_null(strstr(text, "  link: full speed, "));
+    assert_null(strstr(text, "  anti-aliasing: "));
+    assert_null(strstr(text, "{?"));
+    free(text);
+
+    rtl_config_default(&hw);
+    render_opts_default(&o);
+    o.aa = 2;
+    summary_of("teapot", &o, &hw, &text);
+    assert_non_null(strstr(text, "  anti-aliasing: 2 x 2 samples, 96 sub-lines, "));
+    assert_null(strstr(text, "  link: "));
+    assert_null(strstr(text, "{?"));
+    free(text);
+
+    rtl_config_default(&hw);
+    render_opts_default(&o);
+    o.visibility = VIS_Z_BEFORE_X;
+    summary_of("teacup", &o, &hw, &text);
+    assert_non_null(strstr(text, "  visibility: z-before-x, ZB resolve "));
+    assert_null(strstr(text, "  shader: "));
+    assert_null(strstr(text, "{?"));
+    free(text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -239,6 +351,8 @@ int main(void)
         cmocka_unit_test(test_documented),
         cmocka_unit_test(test_json_carries_every_counter),
         cmocka_unit_test(test_vcd_lists_every_counter),
+        cmocka_unit_test(test_doc_is_generated),
+        cmocka_unit_test(test_summary_from_registry),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

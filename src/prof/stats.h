@@ -1,11 +1,13 @@
 /* stats.h - the registries of statistics: the engines' (stat_defs: name,
  * description, field of engine_stats_t) and engine rtl's hardware counters
- * (hw_stat_defs: each block's counters as its header registers them next to
- * its *_stats_t, e.g. PS_STATS in rtl_model/ps.h). The --stats JSON reads
- * both, the VCD's closing comment hw_stat_defs, the text summary's counter
- * table stat_defs (its hardware lines are a chosen few, to fit a 24-line
- * screen); tests/test_stats.c checks that every key is registered once and
- * documented in docs/stats.md, and in the JSON and the VCD. */
+ * (hw_stat_defs, built from rtl_model/counters.h, where each block's counters
+ * are listed once and its *_stats_t is generated from the list), with the
+ * keys computed from them (src/prof/stats.c). The --stats JSON, the text
+ * summary (templates over the JSON's keys), the VCD (its counter signals and
+ * closing comment) and docs/stats.md (stats_write_doc; `ninja -C build
+ * stats-doc`) all read them; tests/test_stats.c checks that every key is
+ * registered once, that docs/stats.md is the generated page, and the JSON,
+ * the summary and the VCD against the registry. */
 #ifndef PL_STATS_H
 #define PL_STATS_H
 
@@ -17,6 +19,7 @@ typedef struct stat_def {
     const char *name;
     const char *desc;
     const char *unit;
+    const char *doc; /* docs/stats.md's longer text, or NULL: desc */
     size_t offset; /* of a uint64_t in engine_stats_t */
 } stat_def_t;
 
@@ -27,12 +30,16 @@ uint64_t stat_value(const engine_stats_t *st, const stat_def_t *def);
 
 /* One hardware counter: its JSON object (a dotted path: "units.su",
  * "memory.ports.patch", "shader", "link"), its key there, unit, description,
- * and the offset of its uint64_t in rtl_report_t. */
+ * the object as docs/stats.md names it ("units.<u>" for every unit), the
+ * list that registers it ("SU_STATS") and the offset of its uint64_t in
+ * rtl_report_t. */
 typedef struct hw_stat_def {
     const char *group;
     const char *name;
     const char *unit;
     const char *desc;
+    const char *doc_group;
+    const char *list;
     size_t offset;
 } hw_stat_def_t;
 
@@ -53,5 +60,13 @@ typedef struct run_info {
  * Returns 0 or PL_ERR_IO with d filled. */
 int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_t *st, pl_diag_t *d);
 void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st);
+/* 1 if key ("units.su.splits", "fifos.ps_su.depth", "derived.coverage") is
+ * one the JSON can have (or one of the summary's own words, "text.*"). */
+int stats_key_known(const char *key);
+/* The summary's fields whose key the registry lacks, each reported to
+ * report (may be NULL); 0 when all are known. */
+size_t stats_summary_unknown_keys(FILE *report);
+/* docs/stats.md, generated from the registries. */
+void stats_write_doc(FILE *f);
 
 #endif
