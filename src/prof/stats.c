@@ -112,6 +112,14 @@ uint64_t hw_stat_value(const rtl_report_t *r, const hw_stat_def_t *def)
     return v;
 }
 
+const hw_stat_def_t *hw_stat_find(const char *group, const char *name)
+{
+    for (size_t k = 0; k < hw_stat_defs_count; k++)
+        if (!strcmp(hw_stat_defs[k].group, group) && !strcmp(hw_stat_defs[k].name, name))
+            return &hw_stat_defs[k];
+    return NULL;
+}
+
 /* ---- the other keys: figures over the counters and the configuration ---- */
 
 typedef enum { V_U64, V_DBL, V_STR, V_NULL, V_VEC } val_kind_t;

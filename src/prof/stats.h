@@ -47,6 +47,8 @@ extern const hw_stat_def_t hw_stat_defs[];
 extern const size_t hw_stat_defs_count;
 
 uint64_t hw_stat_value(const rtl_report_t *r, const hw_stat_def_t *def);
+/* The counter registered as group.name ("units.su", "busy"), or NULL. */
+const hw_stat_def_t *hw_stat_find(const char *group, const char *name);
 
 /* Metadata written beside the counters. */
 typedef struct run_info {

@@ -8,6 +8,9 @@
  *     tick (the registers at the end of the cycle, as fifo_sample sees them);
  *   - req/bytes are the deltas of the port's counters in the cycle (a stretch
  *     of several cycles puts any delta on its first cycle).
+ * The counters behind the signals (each unit's states, each port's requests
+ * and bytes) and the closing comment's list are the stats registry's
+ * (src/prof/stats.h), read by key from the pipeline's report.
  * Memory is bounded: a fixed signal table and one output buffer, written to
  * the stdio stream as it fills.
  */
@@ -61,7 +64,10 @@ struct vcd {
     int dumped; /* $dumpvars written */
     uint64_t period, half;
     uint64_t c_max; /* last cycle whose falling edge fits in 64-bit time */
-    unit_stats_t prev_u[RTL_NUNITS];
+    /* the registered counters the signals are made of: per unit its cycles
+     * in each unit_state_t, per port its requests, bytes read and written */
+    const hw_stat_def_t *ust[RTL_NUNITS][4], *mreq[MEM_NPORTS], *mrd[MEM_NPORTS], *mwr[MEM_NPORTS];
+    uint64_t prev_u[RTL_NUNITS][4];
     uint64_t prev_req[MEM_NPORTS], prev_bytes[MEM_NPORTS];
     int prev_state[RTL_NUNITS];
     uint64_t last[S_N]; /* the values after the previous step */
@@ -159,15 +165,30 @@ static void out_value(vcd_t *v, int s, uint64_t val)
 
 /* ---- the pipeline's signals ---- */
 
-static const unit_stats_t *unit_stats(const rtl_pipe_t *p, int u)
+/* Find the registered counters the signals read; -1 if one is missing. */
+static int find_counters(vcd_t *v)
 {
-    switch (u) {
-    case U_PS: return &p->ps.st.u;
-    case U_SU: return &p->su.st.u;
-    case U_SG: return &p->sg.st.u;
-    case U_ZB: return &p->zb.st.u;
-    default: return &p->lo.st.u;
+    static const char *const state_key[4] = {[U_IDLE] = "idle", [U_BUSY] = "busy", [U_STALL_IN] = "stall_in",
+                                             [U_STALL_OUT] = "stall_out"};
+    char grp[64];
+    int bad = 0;
+    for (int u = 0; u < RTL_NUNITS; u++) {
+        snprintf(grp, sizeof grp, "units.%s", rtl_unit_names[u]);
+        for (int s = 0; s < 4; s++)
+            bad |= !(v->ust[u][s] = hw_stat_find(grp, state_key[s]));
     }
+    for (int m = 0; m < MEM_NPORTS; m++) {
+        snprintf(grp, sizeof grp, "memory.ports.%s", mem_port_names[m]);
+        bad |= !(v->mreq[m] = hw_stat_find(grp, "requests"));
+        bad |= !(v->mrd[m] = hw_stat_find(grp, "read_bytes"));
+        bad |= !(v->mwr[m] = hw_stat_find(grp, "write_bytes"));
+    }
+    return bad ? -1 : 0;
+}
+
+static uint64_t port_bytes(const vcd_t *v, const rtl_report_t *r, int m)
+{
+    return hw_stat_value(r, v->mrd[m]) + hw_stat_value(r, v->mwr[m]);
 }
 
 static unsigned bits_for(uint64_t x)
@@ -183,13 +204,14 @@ static uint64_t mask_to(uint64_t x, unsigned width)
     return width >= 64 ? x : x & ((UINT64_C(1) << width) - 1);
 }
 
-static void snapshot(vcd_t *v, const rtl_pipe_t *p)
+static void snapshot(vcd_t *v, const rtl_report_t *r)
 {
     for (int u = 0; u < RTL_NUNITS; u++)
-        v->prev_u[u] = *unit_stats(p, u);
+        for (int s = 0; s < 4; s++)
+            v->prev_u[u][s] = hw_stat_value(r, v->ust[u][s]);
     for (int m = 0; m < MEM_NPORTS; m++) {
-        v->prev_req[m] = p->mem.st[m].requests;
-        v->prev_bytes[m] = p->mem.st[m].read_bytes + p->mem.st[m].write_bytes;
+        v->prev_req[m] = hw_stat_value(r, v->mreq[m]);
+        v->prev_bytes[m] = port_bytes(v, r, m);
     }
 }
 
@@ -198,16 +220,15 @@ static void snapshot(vcd_t *v, const rtl_pipe_t *p)
  * snapshot on. */
 static void sample(vcd_t *v, const rtl_pipe_t *p, uint64_t val[S_N], uint64_t d[RTL_NUNITS][4])
 {
+    rtl_report_t r;
+    rtl_pipe_report(p, &r);
     val[S_CLK] = 1;
     val[S_LINE] = (uint64_t)rtl_unit_line(p, U_SU);
     val[S_STACK] = p->su.sp > 0 ? (uint64_t)p->su.sp : 0;
     val[S_ACTIVE] = p->sg.n_active > 0 ? (uint64_t)p->sg.n_active : 0;
     for (int u = 0; u < RTL_NUNITS; u++) {
-        const unit_stats_t *c = unit_stats(p, u), *o = &v->prev_u[u];
-        d[u][U_IDLE] = c->idle - o->idle;
-        d[u][U_BUSY] = c->busy - o->busy;
-        d[u][U_STALL_IN] = c->stall_in - o->stall_in;
-        d[u][U_STALL_OUT] = c->stall_out - o->stall_out;
+        for (int s = 0; s < 4; s++)
+            d[u][s] = hw_stat_value(&r, v->ust[u][s]) - v->prev_u[u][s];
         val[S_STATE + u] = (uint64_t)v->prev_state[u]; /* set per segment in obs_step */
     }
     for (int f = 0; f < RTL_NFIFOS; f++) {
@@ -217,13 +238,13 @@ static void sample(vcd_t *v, const rtl_pipe_t *p, uint64_t val[S_N], uint64_t d[
         val[S_OCC(f)] = q->count;
     }
     for (int m = 0; m < MEM_NPORTS; m++) {
-        uint64_t rq = p->mem.st[m].requests, by = p->mem.st[m].read_bytes + p->mem.st[m].write_bytes;
+        uint64_t rq = hw_stat_value(&r, v->mreq[m]), by = port_bytes(v, &r, m);
         val[S_REQ(m)] = rq != v->prev_req[m];
         val[S_BYTES(m)] = by - v->prev_bytes[m];
     }
     for (int s = 0; s < S_N; s++)
         val[s] = mask_to(val[s], v->sig[s].width);
-    snapshot(v, p);
+    snapshot(v, &r);
 }
 
 /* A unit's states over a step of n cycles, in order: normally one counter grew
@@ -406,7 +427,9 @@ static void obs_begin(void *ctx, const rtl_pipe_t *p)
     for (int f = 0; f < RTL_NFIFOS; f++)
         depth[f] = p->fifo[f].depth;
     write_header(v, &p->cfg, depth, NULL);
-    snapshot(v, p);
+    rtl_report_t r;
+    rtl_pipe_report(p, &r);
+    snapshot(v, &r);
     for (int u = 0; u < RTL_NUNITS; u++)
         v->prev_state[u] = U_IDLE;
     uint64_t d[RTL_NUNITS][4];
@@ -603,6 +626,11 @@ int vcd_open(vcd_t **out, const char *path, const vcd_window_t *w, pl_diag_t *d)
         return pl_diag_set(d, PL_ERR_NOMEM, path, 0, "vcd: out of memory");
     }
     strcpy(pc, path);
+    if (find_counters(v) < 0) {
+        free(pc);
+        free(v);
+        return pl_diag_set(d, PL_ERR_USAGE, path, 0, "vcd: the stats registry lacks a unit's or a port's counters");
+    }
     errno = 0;
     v->f = pl_out_open(path, "the waveform", d); /* "-": standard output */
     if (!v->f) {
