@@ -12,6 +12,7 @@
 #include "lo.h"
 
 #include <assert.h>
+#include <stddef.h>
 #include <string.h>
 
 #include "link.h"
@@ -27,26 +28,15 @@ int lo_init(lo_t *l, const rtl_config_t *cfg, mem_t *mem, uint8_t *fb_rgb, uint3
         return -1;
     if (fx_width(&cfg->z) > 32) /* depth words are 32 bits */
         return -1;
-    memset(l, 0, sizeof *l);
-    l->cfg = rtl_lo_cfg(cfg);
-    l->mem = mem;
-    l->fb_rgb = fb_rgb;
-    l->tap_depth = tap_depth;
-    l->tap_cov = tap_cov;
-    lo_reset(l);
+    /* the wiring; every register 0 (lo_reset's state), no link */
+    *l = (lo_t){.cfg = rtl_lo_cfg(cfg), .mem = mem, .fb_rgb = fb_rgb, .tap_depth = tap_depth, .tap_cov = tap_cov};
     return 0;
 }
 
 void lo_reset(lo_t *l)
 {
-    l->active = 0;
-    l->requested = 0;
-    l->line = 0;
-    l->buf = NULL;
-    l->link_bytes = 0;
-    l->link_spans = 0;
-    l->lines_done = 0;
-    memset(&l->st, 0, sizeof l->st);
+    /* the registers are lo_t's tail, from `active` on (lo.h) */
+    memset(&l->active, 0, sizeof *l - offsetof(lo_t, active));
 }
 
 void lo_accept(lo_t *l, struct zb_line *buf, int32_t line)

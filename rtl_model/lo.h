@@ -44,7 +44,7 @@ typedef struct lo {
     uint32_t *tap_depth;   /* W * H or NULL: debug tap of the depth lines */
     uint8_t *tap_cov;      /* W * H or NULL: debug tap of coverage */
     struct link *link;     /* the USB link fed with each line, or NULL */
-    /* registers */
+    /* registers, to the end of the struct (lo_reset clears them) */
     int active;            /* a line is being written */
     int requested;         /* its memory write was issued */
     int32_t line;

@@ -32,6 +32,7 @@
 
 #include "fileio.h"
 #include "image.h"
+#include "stats.h"
 #include "vertexerr.h"
 
 #define CMP_DZ_TOL 1e-4  /* depth agreement, zs units */
@@ -422,18 +423,7 @@ int compare_write_json(const char *path, const compare_result_t *r, const char *
 #undef F
 #undef I
 #undef S
-    const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY | JSON_C_TO_STRING_NOSLASHESCAPE);
-    int rc = PL_OK;
-    FILE *f = pl_out_open(path, "the comparison", d);
-    if (!f)
-        rc = PL_ERR_IO;
-    else {
-        fputs(text, f);
-        fputc('\n', f);
-        rc = pl_out_close(f, path, "the comparison", d);
-    }
-    json_object_put(root);
-    return rc;
+    return stats_json_out(path, root, "the comparison", d);
 }
 
 void compare_print(FILE *f, const compare_result_t *r, const char *scene, const compare_opts_t *o)

@@ -414,15 +414,20 @@ int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_
     add_keys(root, eng_keys, NKEYS(eng_keys), &c);
     if (c.rs)
         add_keys(root, hw_keys, NKEYS(hw_keys), &c);
+    return stats_json_out(path, root, "stats", d);
+}
+
+int stats_json_out(const char *path, struct json_object *root, const char *what, pl_diag_t *d)
+{
     const char *text = json_object_to_json_string_ext(root, JSON_C_TO_STRING_PRETTY | JSON_C_TO_STRING_NOSLASHESCAPE);
     int rc = PL_OK;
-    FILE *f = pl_out_open(path, "stats", d);
+    FILE *f = pl_out_open(path, what, d);
     if (!f)
         rc = PL_ERR_IO;
     else {
         fputs(text, f);
         fputc('\n', f);
-        rc = pl_out_close(f, path, "stats", d);
+        rc = pl_out_close(f, path, what, d);
     }
     json_object_put(root);
     return rc;

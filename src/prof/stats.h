@@ -61,6 +61,10 @@ typedef struct run_info {
 /* Write {"scene":..,"engine":..,"view":{..},"stats":{name:value..},"derived":{..}}.
  * Returns 0 or PL_ERR_IO with d filled. */
 int stats_write_json(const char *path, const run_info_t *ri, const engine_stats_t *st, pl_diag_t *d);
+/* Write root, pretty-printed, to path ("-": standard output) and free it;
+ * what names the file in a message. Returns 0 or PL_ERR_IO with d filled. */
+struct json_object;
+int stats_json_out(const char *path, struct json_object *root, const char *what, pl_diag_t *d);
 void stats_print_summary(FILE *f, const run_info_t *ri, const engine_stats_t *st);
 /* 1 if key ("units.su.splits", "fifos.ps_su.depth", "derived.coverage") is
  * one the JSON can have (or one of the summary's own words, "text.*"). */
