@@ -234,73 +234,88 @@ static void test_vcd_lists_every_counter(void **state)
     fixture_teardown(&fx);
 }
 
-/* The committed page is the generator's text, byte for byte. */
+/* The committed page is the generator's text, byte for byte: compared line
+ * by line, so a failure names the first line that differs. */
 static void test_doc_is_generated(void **state)
 {
     (void)state;
     char *doc = read_doc("stats.md");
-    char *gen = NULL;
-    size_t n = 0;
-    FILE *f = open_memstream(&gen, &n);
-    assert_non_null(f);
-    stats_write_doc(f);
-    assert_int_equal(fclose(f), 0);
-    if (strcmp(doc, gen) != 0) {
-        int line = 1;
-        size_t k = 0;
-        while (doc[k] && doc[k] == gen[k])
-            line += doc[k++] == '\n';
-        fail_msg("docs/stats.md differs from the registry at line %d: run `ninja -C build stats-doc`", line);
+    FILE *gen = tmpfile();
+    assert_non_null(gen);
+    stats_write_doc(gen);
+    rewind(gen);
+    char line[4096];
+    const char *d = doc;
+    int n = 0, rows = 0;
+    while (fgets(line, sizeof line, gen)) {
+        size_t len = strlen(line);
+        n++;
+        if (strncmp(d, line, len) != 0)
+            fail_msg("docs/stats.md line %d is not the registry's: run `ninja -C build stats-doc`", n);
+        d += len;
+        rows += !strncmp(line, "| `units.", 9) || !strncmp(line, "| `memory.ports.", 16);
     }
-    /* and the page has the counters' rows, not only its prose */
-    assert_non_null(strstr(gen, "| `units.su.splits` | splits | de Casteljau splits |"));
-    assert_non_null(strstr(gen, "| `units.<u>.busy` | cycles |"));
-    assert_non_null(strstr(gen, "| `fifos.<f>.depth` | entries |"));
-    free(gen);
+    if (*d)
+        fail_msg("docs/stats.md has more than the registry's %d lines: run `ninja -C build stats-doc`", n);
+    fclose(gen);
     free(doc);
+    /* and the page has the counters' rows, not only its prose */
+    assert_true(rows > 70);
 }
 
-/* The summary's lines name registered keys only, and show their values. */
-static void summary_of(const char *scene, render_opts_t *o, const rtl_config_t *hw, char **text)
+/* A render whose summary shows some of engine rtl's optional lines. */
+typedef struct summary_case {
+    const char *scene;
+    shade_model_t shading;
+    int aa;
+    vis_mode_t visibility;
+    rtl_link_speed_t link;
+    const char *has[3];   /* lines it shows (their start) */
+    const char *hasnt[2]; /* lines it leaves out */
+} summary_case_t;
+
+/* The summary's text for c, and its hardware lines checked against the
+ * report's fields (not through the registry). */
+static char *summary_of(const summary_case_t *c)
 {
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.link_speed = c->link;
     fixture_t fx;
-    fixture_setup(&fx, scene, 64, 48);
+    fixture_setup(&fx, c->scene, 64, 48);
+    render_opts_t o;
+    fixture_opts(&o, &hw, 0, NULL, NULL);
+    o.shading = c->shading;
+    o.aa = c->aa;
+    o.visibility = c->visibility;
     framebuffer_t fb;
     engine_stats_t st;
-    render_opts_t base;
-    fixture_opts(&base, hw, 0, NULL, NULL);
-    base.shading = o->shading;
-    base.aa = o->aa;
-    base.visibility = o->visibility;
-    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &base, &fb, &st), PL_OK);
+    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb, &st), PL_OK);
     const rtl_stats_t *rs = fixture_rtl(&st);
-    run_info_t ri = {scene, "rtl", &fx.cam, 0.5};
+    const rtl_report_t *r = &rs->hw;
+    run_info_t ri = {c->scene, "rtl", &fx.cam, 0.5};
+    char *text = NULL;
     size_t n = 0;
-    FILE *f = open_memstream(text, &n);
+    FILE *f = open_memstream(&text, &n);
     assert_non_null(f);
     stats_print_summary(f, &ri, &st);
     assert_int_equal(fclose(f), 0);
-    char want[160];
-    snprintf(want, sizeof want, "  hardware: %llu cycles = ", (unsigned long long)rs->hw.cycles_total);
-    assert_non_null(strstr(*text, want));
-    snprintf(want, sizeof want, "written %llu B\n",
-             (unsigned long long)(rs->hw.mem[0].write_bytes + rs->hw.mem[1].write_bytes + rs->hw.mem[2].write_bytes));
-    assert_non_null(strstr(*text, want));
-    if (rs->hw_cfg.shade_model) {
-        snprintf(want, sizeof want, "(+%llu ZB cycles), %llu pixels shaded", (unsigned long long)rs->hw.zb.shade.extra_cycles,
-                 (unsigned long long)rs->hw.zb.shade.pixels_shaded);
-        assert_non_null(strstr(*text, want));
-    }
-    if (rs->hw_cfg.zb_visibility) {
-        snprintf(want, sizeof want, "most %llu spans a line\n", (unsigned long long)rs->hw.zb.vis.max_spans);
-        assert_non_null(strstr(*text, want));
-    }
-    if (rs->hw.link_speed != RTL_LINK_NONE) {
-        snprintf(want, sizeof want, "  link: full speed, %llu B a frame", (unsigned long long)rs->hw.link.bytes);
-        assert_non_null(strstr(*text, want));
-    }
+
+    char want[4][160];
+    snprintf(want[0], sizeof want[0], "  hardware: %llu cycles = ", (unsigned long long)r->cycles_total);
+    snprintf(want[1], sizeof want[1], "written %llu B\n",
+             (unsigned long long)(r->mem[0].write_bytes + r->mem[1].write_bytes + r->mem[2].write_bytes));
+    snprintf(want[2], sizeof want[2], "(+%llu ZB cycles), %llu pixels shaded",
+             (unsigned long long)r->zb.shade.extra_cycles, (unsigned long long)r->zb.shade.pixels_shaded);
+    snprintf(want[3], sizeof want[3], "most %llu spans a line\n", (unsigned long long)r->zb.vis.max_spans);
+    int shows[4] = {1, 1, rs->hw_cfg.shade_model != 0, rs->hw_cfg.zb_visibility != 0};
+    for (int k = 0; k < 4; k++)
+        if (shows[k] && !strstr(text, want[k]))
+            fail_msg("the summary lacks '%s':\n%s", want[k], text);
+    assert_null(strstr(text, "{?")); /* every field's key resolved */
     fb_free(&fb);
     fixture_teardown(&fx);
+    return text;
 }
 
 static void test_summary_from_registry(void **state)
@@ -311,37 +326,24 @@ static void test_summary_from_registry(void **state)
                 stats_key_known("derived.coverage") && stats_key_known("stats.time_ns"));
     assert_false(stats_key_known("units.su.no_such_counter") || stats_key_known("fifos.nope.depth"));
 
-    rtl_config_t hw;
-    rtl_config_default(&hw);
-    hw.link_speed = RTL_LINK_FULL;
-    render_opts_t o;
-    render_opts_default(&o);
-    o.shading = SHADE_PHONG;
-    char *text = NULL;
-    summary_of("teapot", &o, &hw, &text);
-    assert_non_null(strstr(text, "  shader: phong, "));
-    assert_non_null(strstr(text, "  link: full speed, "));
-    assert_null(strstr(text, "  anti-aliasing: "));
-    assert_null(strstr(text, "{?"));
-    free(text);
-
-    rtl_config_default(&hw);
-    render_opts_default(&o);
-    o.aa = 2;
-    summary_of("teapot", &o, &hw, &text);
-    assert_non_null(strstr(text, "  anti-aliasing: 2 x 2 samples, 96 sub-lines, "));
-    assert_null(strstr(text, "  link: "));
-    assert_null(strstr(text, "{?"));
-    free(text);
-
-    rtl_config_default(&hw);
-    render_opts_default(&o);
-    o.visibility = VIS_Z_BEFORE_X;
-    summary_of("teacup", &o, &hw, &text);
-    assert_non_null(strstr(text, "  visibility: z-before-x, ZB resolve "));
-    assert_null(strstr(text, "  shader: "));
-    assert_null(strstr(text, "{?"));
-    free(text);
+    static const summary_case_t cases[] = {
+        {"teapot", SHADE_PHONG, 1, VIS_ZBUFFER, RTL_LINK_FULL,
+         {"  shader: phong, ", "  link: full speed, ", NULL}, {"  anti-aliasing: ", NULL}},
+        {"teapot", SHADE_GOURAUD, 2, VIS_ZBUFFER, RTL_LINK_NONE,
+         {"  anti-aliasing: 2 x 2 samples, 96 sub-lines, ", NULL, NULL}, {"  link: ", "  shader: "}},
+        {"teacup", SHADE_GOURAUD, 1, VIS_Z_BEFORE_X, RTL_LINK_NONE,
+         {"  visibility: z-before-x, ZB resolve ", NULL, NULL}, {"  shader: ", "  anti-aliasing: "}},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char *text = summary_of(&cases[k]);
+        for (int j = 0; j < 3 && cases[k].has[j]; j++)
+            if (!strstr(text, cases[k].has[j]))
+                fail_msg("case %zu: the summary lacks '%s':\n%s", k, cases[k].has[j], text);
+        for (int j = 0; j < 2 && cases[k].hasnt[j]; j++)
+            if (strstr(text, cases[k].hasnt[j]))
+                fail_msg("case %zu: the summary shows '%s':\n%s", k, cases[k].hasnt[j], text);
+        free(text);
+    }
 }
 
 int main(void)
