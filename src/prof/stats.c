@@ -19,59 +19,58 @@ const stat_def_t stat_defs[] = {
       "host splits at the near plane"),
     S(near_culled, "pieces", "pieces culled behind the near plane",
       "pieces culled behind the near plane (or still crossing at the split cap)"),
-    S(splits, "splits", "de Casteljau splits at t = 1/2", NULL),
+    S(splits, "splits", "de Casteljau splits at t = 1/2",
+      ""),
     S(flat_pieces, "pieces", "pieces accepted as flat (become polygons)",
       "pieces accepted as flat (including depth-limit hits)"),
     S(culled_pieces, "pieces", "pieces dropped off screen or covering no sample line",
       "pieces dropped off screen or covering no sample line (rtl: SU culls and patches below the frame at sort)"),
     S(backface_culled, "pieces", "pieces dropped as back-facing (back-face culling on)",
       "pieces dropped as back-facing (only with back-face culling on; not in `culled_pieces`)"),
-    S(rebucketed, "pieces", "pieces sent back to the Y-sorted store", NULL),
+    S(rebucketed, "pieces", "pieces sent back to the Y-sorted store",
+      ""),
     S(depth_capped, "pieces", "pieces accepted because the depth cap was reached",
       "pieces accepted at the subdivision depth limit"),
-    S(max_depth, "levels", "deepest subdivision level", NULL),
+    S(max_depth, "levels", "deepest subdivision level",
+      ""),
     S(polygons, "polygons", "flat-piece polygons entered in the active list",
       "polygons (quads) entered in the active list"),
-    S(peak_active, "polygons", "most active polygons on one scan line", "most active polygons at once"),
+    S(peak_active, "polygons", "most active polygons on one scan line",
+      "most active polygons at once"),
     S(peak_store, "pieces", "most pieces waiting in the Y-sorted store",
       "float: most pieces waiting in the store; rtl: largest bucket"),
-    S(span_pixels, "samples", "pixel samples inside polygons (depth tests)", NULL),
-    S(pixels_written, "samples", "depth tests passed (scanline buffer writes)", "depth tests passed"),
-    S(covered_pixels, "pixels", "pixels covered in the final image", NULL),
+    S(span_pixels, "samples", "pixel samples inside polygons (depth tests)",
+      ""),
+    S(pixels_written, "samples", "depth tests passed (scanline buffer writes)",
+      "depth tests passed"),
+    S(covered_pixels, "pixels", "pixels covered in the final image",
+      ""),
     S(time_ns, "ns", "engine wall time in nanoseconds",
-      "host wall time of the engine call (with `patchline render`, engine rtl projects the scene itself, "
-      "streamed: that is in it too)"),
+      "host wall time of the engine call (with `patchline render`, engine rtl projects the scene itself, streamed: that is in it too)"),
     S(peak_bytes, "bytes", "peak bytes of the engine's working store",
-      "peak bytes of the engine's working store (active and inactive elements); 0 where an engine does not "
-      "account it"),
+      "peak bytes of the engine's working store (active and inactive elements); 0 where an engine does not account it"),
     S(words_per_element, "words", "32-bit words per stored element (paper's figure of merit)",
-      "32-bit words per stored element, the paper's figure of merit (sec. 6: 160 a patch for polygons, 192 for "
-      "cubic edges). float: packed words at the store's peak (98 an inactive piece, 33 an active polygon; "
-      "src/engines/engine_float.c); rtl: a piece record in patch memory (`rtl_piece_bytes`); the other engines: "
-      "see their docs"),
+      "32-bit words per stored element, the paper's figure of merit (sec. 6: 160 a patch for polygons, 192 for cubic edges). float: packed words at the store's peak (98 an inactive piece, 33 an active polygon; src/engines/engine_float.c); rtl: a piece record in patch memory (`rtl_piece_bytes`); the other engines: see their docs"),
     S(newton_iters, "iterations", "Newton iterations",
       "Newton iterations (engines blinn, whitted, combined, raycast where counted)"),
-    S(newton_failures, "solves", "Newton solves that did not converge", NULL),
+    S(newton_failures, "solves", "Newton solves that did not converge",
+      ""),
     S(fallbacks, "solves", "solves finished by the fallback method",
       "solves finished by the engine's fallback method"),
-    S(edges, "edges", "edges created", "edges created (whitted, combined)"),
+    S(edges, "edges", "edges created",
+      "edges created (whitted, combined)"),
     S(silhouette_defaults, "count", "silhouette generator defaults handled",
-      "cases where the paper's silhouette generator 'defaults', handled and counted; engine combined counts its "
-      "hull pieces, folded pieces on a silhouette ([engine-combined.md](engine-combined.md))"),
+      "cases where the paper's silhouette generator 'defaults', handled and counted; engine combined counts its hull pieces, folded pieces on a silhouette ([engine-combined.md](engine-combined.md))"),
     S(aa_samples, "samples", "anti-aliasing samples per pixel (N x N; 0: off)",
-      "anti-aliasing ([antialiasing.md](antialiasing.md)): N × N samples per pixel with `--aa N`, 0 when off; "
-      "then `span_pixels` and `pixels_written` count samples and `depth_complexity` divides by it (engines float "
-      "and rtl)"),
+      "anti-aliasing ([antialiasing.md](antialiasing.md)): N × N samples per pixel with `--aa N`, 0 when off; then `span_pixels` and `pixels_written` count samples and `depth_complexity` divides by it (engines float and rtl)"),
     S(vis_spans, "spans", "spans buffered for x-before-z / z-before-x",
-      "float, rtl with `--visibility x-before-z` or `z-before-x`: spans buffered per line instead of z-buffered "
-      "([visibility.md](visibility.md)); 0 with the z-buffer"),
+      "float, rtl with `--visibility x-before-z` or `z-before-x`: spans buffered per line instead of z-buffered ([visibility.md](visibility.md)); 0 with the z-buffer"),
     S(vis_sort_compares, "compares", "span sort compares (left end; per-segment depth)",
       "compares sorting the line's spans by left end, plus (z-before-x) the per-segment depth sorts"),
     S(vis_isect_tests, "tests", "span intersection tests",
       "span intersection tests (the crossing pixel of two spans' depths, a division each in rtl)"),
     S(vis_depth_compares, "compares", "x-before-z depth compares",
-      "x-before-z: depth compares where the visible span is chosen again (a new span, an intersection, the "
-      "visible span's end)"),
+      "x-before-z: depth compares where the visible span is chosen again (a new span, an intersection, the visible span's end)"),
     S(vis_segments, "segments", "z-before-x segments painted",
       "z-before-x: segments (pixel runs with a fixed depth order) painted far to near"),
     S(vis_overdraw, "pixels", "pixels painted over later on the line",
@@ -753,7 +752,7 @@ static void doc_keys(FILE *f, const key_def_t *t, size_t n)
         if (!strcmp(t[k].path, "stats"))
             for (size_t j = 0; j < stat_defs_count; j++)
                 fprintf(f, "| `stats.%s` | %s | %s |\n", stat_defs[j].name, stat_defs[j].unit,
-                        stat_defs[j].doc ? stat_defs[j].doc : stat_defs[j].desc);
+                        stat_defs[j].doc[0] ? stat_defs[j].doc : stat_defs[j].desc);
         else
             for (size_t j = 0; j < hw_stat_defs_count; j++) {
                 const hw_stat_def_t *h = &hw_stat_defs[j];

@@ -19,7 +19,7 @@ typedef struct stat_def {
     const char *name;
     const char *desc;
     const char *unit;
-    const char *doc; /* docs/stats.md's longer text, or NULL: desc */
+    const char *doc; /* docs/stats.md's longer text, or "": desc */
     size_t offset; /* of a uint64_t in engine_stats_t */
 } stat_def_t;
 
