@@ -29,7 +29,7 @@
 
 #include "perline.h"
 
-#include "fileio.h"
+#include "prof_file.h"
 #include "pipeline.h"
 
 typedef struct perline_row {
@@ -121,17 +121,12 @@ int perline_open(perline_t **out, const char *path, pl_diag_t *d)
     perline_t *pl = calloc(1, sizeof *pl);
     if (!pl)
         return pl_diag_set(d, PL_ERR_NOMEM, path, 0, "out of memory for the per-line profile");
-    snprintf(pl->path, sizeof pl->path, "%s", path);
-    /* Opened now, so a bad path fails before the frame is rendered. */
-    pl->f = pl_out_open(path, "the per-line profile", d); /* "-": standard output */
-    if (!pl->f) {
+    if (!(pl->f = prof_file_open(path, "the per-line profile", pl->path, sizeof pl->path, d))) {
         free(pl);
         return PL_ERR_IO;
     }
-    pl->obs.begin = perline_begin;
-    pl->obs.step = perline_step;
-    pl->obs.end = NULL; /* the last step has charged every cycle */
-    pl->obs.ctx = pl;
+    /* no end: the last step has charged every cycle */
+    pl->obs = (rtl_observer_t){.begin = perline_begin, .step = perline_step, .ctx = pl};
     *out = pl;
     return PL_OK;
 }
@@ -153,12 +148,7 @@ int perline_close(perline_t *pl, pl_diag_t *d)
                     r->splits, r->pixels_written, r->bytes) < 0)
             e = errno ? errno : EIO;
     }
-    if (fflush(pl->f) != 0 && !e)
-        e = errno ? errno : EIO;
-    if (ferror(pl->f) && !e)
-        e = EIO;
-    if (pl->f != stdout && fclose(pl->f) != 0 && !e)
-        e = errno ? errno : EIO;
+    e = prof_file_close(pl->f, e);
     int rc = PL_OK;
     if (pl->nomem)
         rc = pl_diag_set(d, PL_ERR_NOMEM, pl->path, 0, "out of memory for %" PRId32 " lines of the per-line profile",

@@ -39,7 +39,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fileio.h"
+#include "prof_file.h"
 #include "pipeline.h"
 #include "pl_config.h"
 #include "trace.h"
@@ -330,9 +330,7 @@ int trace_open(trace_t **out, const char *path, pl_diag_t *d)
     trace_t *t = calloc(1, sizeof *t);
     if (!t)
         return pl_diag_set(d, PL_ERR_NOMEM, path, 0, "out of memory for the trace");
-    snprintf(t->path, sizeof t->path, "%s", path);
-    t->f = pl_out_open(path, "the trace", d); /* "-": standard output */
-    if (!t->f) {
+    if (!(t->f = prof_file_open(path, "the trace", t->path, sizeof t->path, d))) {
         free(t);
         return PL_ERR_IO;
     }
@@ -341,10 +339,7 @@ int trace_open(trace_t **out, const char *path, pl_diag_t *d)
     t->clock_hz = 1;
     t->scale = 1;
     trace_printf(t, "{\"traceEvents\":[");
-    t->obs.begin = trace_begin;
-    t->obs.step = trace_step;
-    t->obs.end = trace_end;
-    t->obs.ctx = t;
+    t->obs = (rtl_observer_t){.begin = trace_begin, .step = trace_step, .end = trace_end, .ctx = t};
     *out = t;
     return PL_OK;
 }
@@ -375,13 +370,7 @@ int trace_close(trace_t *t, pl_diag_t *d)
                  ",\"counter_interval_cycles\":%d,\"events\":%" PRIu64 "}}\n",
                  t->width, t->height, t->clock_hz, t->cycle, t->ended ? "true" : "false", TRACE_INTERVAL,
                  t->events);
-    int e = t->err;
-    if (fflush(t->f) != 0 && !e)
-        e = errno ? errno : EIO;
-    if (ferror(t->f) && !e)
-        e = EIO;
-    if (t->f != stdout && fclose(t->f) != 0 && !e)
-        e = errno ? errno : EIO;
+    int e = prof_file_close(t->f, t->err);
     int rc = PL_OK;
     if (e)
         rc = pl_diag_set(d, PL_ERR_IO, t->path, 0, "cannot write: %s", strerror(e));
