@@ -11,82 +11,81 @@
 #include "su.h"
 #include "zb.h"
 
-void rtl_config_default(rtl_config_t *c)
-{
-    /* Zero first so padding is deterministic and two defaulted configs compare
-     * equal with memcmp. */
-    memset(c, 0, sizeof *c);
-    c->width = 512;
-    c->height = 512;
-    c->clock_hz = 100000000u;
+/* The default design; every field not named here is 0. Each default is a
+ * byte copy of this one object, so two defaulted configs compare equal with
+ * memcmp, padding included. */
+static const rtl_config_t rtl__default = {
+    .width = 512,
+    .height = 512,
+    .clock_hz = 100000000u,
 
-    c->xy = (fx_fmt_t){.int_bits = 15, .frac_bits = 8, .is_signed = 1};
-    c->z = (fx_fmt_t){.int_bits = 0, .frac_bits = 24, .is_signed = 0};  /* fmt.z_bits */
-    c->w = (fx_fmt_t){.int_bits = 3, .frac_bits = 20, .is_signed = 1};
-    c->a = (fx_fmt_t){.int_bits = 1, .frac_bits = 12, .is_signed = 0};  /* fmt.attr_bits */
-    c->overflow = FX_SATURATE;
+    .xy = {.int_bits = 15, .frac_bits = 8, .is_signed = 1},
+    .z = {.int_bits = 0, .frac_bits = 24, .is_signed = 0}, /* fmt.z_bits */
+    .w = {.int_bits = 3, .frac_bits = 20, .is_signed = 1},
+    .a = {.int_bits = 1, .frac_bits = 12, .is_signed = 0}, /* fmt.attr_bits */
+    .overflow = FX_SATURATE,
 
-    c->ps_buffer = 64;
-    c->ps_memory_slots = 16384;
+    .ps_buffer = 64,
+    .ps_memory_slots = 16384,
 
-    c->su_adders = 16;
-    c->su_stack_depth = 16;
-    c->su_max_depth = 24;
-    c->su_rounding = FX_HALF_EVEN;
-    c->su_flatness_px = 0.5;
-    c->su_shade_cycles = 4;
-    c->su_cull_backfaces = 0;
-    c->su_projection = RTL_PROJ_EXACT;
-    c->su_split_form = RTL_SPLIT_PAPER;
-    c->su_multipliers = 32;
-    c->su_div_cycles = 1;
-    c->h = (fx_fmt_t){.int_bits = 1, .frac_bits = 23, .is_signed = 0}; /* fmt.h_bits = 24 */
+    .su_adders = 16,
+    .su_stack_depth = 16,
+    .su_max_depth = 24,
+    .su_rounding = FX_HALF_EVEN,
+    .su_flatness_px = 0.5,
+    .su_shade_cycles = 4,
+    .su_cull_backfaces = 0,
+    .su_projection = RTL_PROJ_EXACT,
+    .su_split_form = RTL_SPLIT_PAPER,
+    .su_multipliers = 32,
+    .su_div_cycles = 1,
+    .h = {.int_bits = 1, .frac_bits = 23, .is_signed = 0}, /* fmt.h_bits = 24 */
 
-    c->sg_max_active = 1024;
-    c->sg_setup_cycles = 2;
-    c->sg_frac_bits = 16;
+    .sg_max_active = 1024,
+    .sg_setup_cycles = 2,
+    .sg_frac_bits = 16,
 
-    c->zb_pixels_per_clock = 1;
-    c->zb_setup_cycles = 2;
-    c->colour[0] = 255;
-    c->colour[1] = 219;
-    c->colour[2] = 158;
-    c->zb_aa_samples = 1; /* anti-aliasing off (aa.h) */
-    c->zb_aa_resolve_per_clock = 4;
-    c->zb_visibility = 0;
-    c->zb_alpha = 0;
-    c->zb_span_buffer = 1024;
-    c->zb_sort_cycles = 1;
-    c->zb_test_cycles = 2;
-    c->zb_merge_depth = 512;
+    .zb_pixels_per_clock = 1,
+    .zb_setup_cycles = 2,
+    .colour = {255, 219, 158},
+    .zb_aa_samples = 1, /* anti-aliasing off (aa.h) */
+    .zb_aa_resolve_per_clock = 4,
+    .zb_visibility = 0,
+    .zb_alpha = 0,
+    .zb_span_buffer = 1024,
+    .zb_sort_cycles = 1,
+    .zb_test_cycles = 2,
+    .zb_merge_depth = 512,
 
-    c->mem_bus_bytes = 8;
-    c->mem_latency = 20;
-    c->mem_burst = 8;
+    .mem_bus_bytes = 8,
+    .mem_latency = 20,
+    .mem_burst = 8,
 
-    c->fifo_ps_su = 4;
-    c->fifo_su_ps = 4;
-    c->fifo_su_sg = 4;
-    c->fifo_sg_zb = 4;
+    .fifo_ps_su = 4,
+    .fifo_su_ps = 4,
+    .fifo_su_sg = 4,
+    .fifo_sg_zb = 4,
 
-    c->link_speed = RTL_LINK_NONE;
-    c->link_efficiency = 0.8;
-    c->link_format = RTL_LINK_RGB565;
-    c->link_buffer_bytes = 4096;
+    .link_speed = RTL_LINK_NONE,
+    .link_efficiency = 0.8,
+    .link_format = RTL_LINK_RGB565,
+    .link_buffer_bytes = 4096,
 
-    c->shade_model = 0; /* Gouraud */
-    c->shade_normal_bits = 14;
-    c->shade_rsqrt_bits = 8;
-    c->shade_log_bits = 8;
-    c->shade_exp_bits = 8;
-    c->shade_phong_cycles = 2;
-    c->shade_blinn_cycles = 4;
-    c->shade_sg_cycles = 1;
+    .shade_model = 0, /* Gouraud */
+    .shade_normal_bits = 14,
+    .shade_rsqrt_bits = 8,
+    .shade_log_bits = 8,
+    .shade_exp_bits = 8,
+    .shade_phong_cycles = 2,
+    .shade_blinn_cycles = 4,
+    .shade_sg_cycles = 1,
 
-    c->sim_su = 0;
-    c->sim_skip = 1;
-    c->sim_cycle_cap = UINT64_C(1) << 36;
-}
+    .sim_su = 0,
+    .sim_skip = 1,
+    .sim_cycle_cap = UINT64_C(1) << 36,
+};
+
+void rtl_config_default(rtl_config_t *c) { memcpy(c, &rtl__default, sizeof *c); }
 
 /* ---- each block's part of the configuration (the same field names) ----
  * Each starts from zeros (deterministic padding) and copies its fields. */
