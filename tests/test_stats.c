@@ -1,7 +1,7 @@
 /* test_stats.c - the statistics registries (src/prof/stats.h): every key once,
  * docs/stats.md the page generated from them (so every key is documented),
  * the --stats JSON carrying each registered counter with its field's value,
- * as the VCD's counter signals and closing comment do, and the text summary
+ * as the VCD's closing comment does, and the text summary
  * naming only registered keys. (Every field of the blocks' *_stats_t is
  * registered by construction: rtl_model/counters.h generates the structs.) */
 #include <setjmp.h>

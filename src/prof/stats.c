@@ -715,8 +715,8 @@ static const char doc_invariant[] =
     "construction. `RTL_COUNTER_GROUPS` there places each list in the report\n"
     "and in the JSON; `src/prof/stats.c` builds `hw_stat_defs` from it and adds\n"
     "the keys computed from the counters and the configuration. The JSON, the\n"
-    "text summary, the VCD's counter signals and closing comment\n"
-    "([profiling.md](profiling.md)) and this page read them.\n";
+    "text summary, the VCD (its unit-state and memory signals and its closing\n"
+    "list, [profiling.md](profiling.md)) and this page read them.\n";
 
 static const char doc_table[] = "\n| key | unit | meaning |\n|---|---|---|\n";
 

@@ -3,8 +3,8 @@
  * (hw_stat_defs, built from rtl_model/counters.h, where each block's counters
  * are listed once and its *_stats_t is generated from the list), with the
  * keys computed from them (src/prof/stats.c). The --stats JSON, the text
- * summary (templates over the JSON's keys), the VCD (its counter signals and
- * closing comment) and docs/stats.md (stats_write_doc; `ninja -C build
+ * summary (templates over the JSON's keys), the VCD (its unit-state and
+ * memory signals, its closing comment) and docs/stats.md (stats_write_doc; `ninja -C build
  * stats-doc`) all read them; tests/test_stats.c checks that every key is
  * registered once, that docs/stats.md is the generated page, and the JSON,
  * the summary and the VCD against the registry. */
