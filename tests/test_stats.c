@@ -1,7 +1,9 @@
 /* test_stats.c - the statistics registries (src/prof/stats.h): every key once,
- * every key documented in docs/stats.md, and the --stats JSON carrying each
- * registered counter with its field's value, as the VCD's closing comment does. (That every field of the blocks'
- * *_stats_t is registered is checked at compile time in src/prof/stats.c.) */
+ * docs/stats.md the page generated from them (so every key is documented),
+ * the --stats JSON carrying each registered counter with its field's value,
+ * as the VCD's closing comment does, and the text summary
+ * naming only registered keys. (Every field of the blocks' *_stats_t is
+ * registered by construction: rtl_model/counters.h generates the structs.) */
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -222,5 +224,117 @@ FIXTURE_TEST(test_vcd_lists_every_counter, "teacup", 48, 32)
     fb_free(&fb);
 }
 
+/* The committed page is the generator's text, byte for byte: compared line
+ * by line, so a failure names the first line that differs. */
+static void test_doc_is_generated(void **state)
+{
+    (void)state;
+    char *doc = read_doc("stats.md");
+    FILE *gen = tmpfile();
+    assert_non_null(gen);
+    stats_write_doc(gen);
+    rewind(gen);
+    char line[4096];
+    const char *d = doc;
+    int n = 0, rows = 0;
+    while (fgets(line, sizeof line, gen)) {
+        size_t len = strlen(line);
+        n++;
+        if (strncmp(d, line, len) != 0)
+            fail_msg("docs/stats.md line %d is not the registry's: run `ninja -C build stats-doc`", n);
+        d += len;
+        rows += !strncmp(line, "| `units.", 9) || !strncmp(line, "| `memory.ports.", 16);
+    }
+    if (*d)
+        fail_msg("docs/stats.md has more than the registry's %d lines: run `ninja -C build stats-doc`", n);
+    fclose(gen);
+    free(doc);
+    /* and the page has the counters' rows, not only its prose */
+    assert_true(rows > 70);
+}
+
+/* A render whose summary shows some of engine rtl's optional lines. */
+typedef struct summary_case {
+    const char *scene;
+    shade_model_t shading;
+    int aa;
+    vis_mode_t visibility;
+    rtl_link_speed_t link;
+    const char *has[3];   /* lines it shows (their start) */
+    const char *hasnt[2]; /* lines it leaves out */
+} summary_case_t;
+
+/* The summary's text for c, and its hardware lines checked against the
+ * report's fields (not through the registry). */
+static char *summary_of(const summary_case_t *c)
+{
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.link_speed = c->link;
+    fixture_t fx;
+    fixture_setup(&fx, c->scene, 64, 48);
+    render_opts_t o;
+    fixture_opts(&o, &hw, 0, NULL, NULL);
+    o.shading = c->shading;
+    o.aa = c->aa;
+    o.visibility = c->visibility;
+    framebuffer_t fb;
+    engine_stats_t st;
+    assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb, &st), PL_OK);
+    const rtl_stats_t *rs = fixture_rtl(&st);
+    const rtl_report_t *r = &rs->hw;
+    run_info_t ri = {c->scene, "rtl", &fx.cam, 0.5};
+    char *text = NULL;
+    size_t n = 0;
+    FILE *f = open_memstream(&text, &n);
+    assert_non_null(f);
+    stats_print_summary(f, &ri, &st);
+    assert_int_equal(fclose(f), 0);
+
+    char want[4][160];
+    snprintf(want[0], sizeof want[0], "  hardware: %llu cycles = ", (unsigned long long)r->cycles_total);
+    snprintf(want[1], sizeof want[1], "written %llu B\n",
+             (unsigned long long)(r->mem[0].write_bytes + r->mem[1].write_bytes + r->mem[2].write_bytes));
+    snprintf(want[2], sizeof want[2], "(+%llu ZB cycles), %llu pixels shaded",
+             (unsigned long long)r->zb.shade.extra_cycles, (unsigned long long)r->zb.shade.pixels_shaded);
+    snprintf(want[3], sizeof want[3], "most %llu spans a line\n", (unsigned long long)r->zb.vis.max_spans);
+    int shows[4] = {1, 1, rs->hw_cfg.shade_model != 0, rs->hw_cfg.zb_visibility != 0};
+    for (int k = 0; k < 4; k++)
+        if (shows[k] && !strstr(text, want[k]))
+            fail_msg("the summary lacks '%s':\n%s", want[k], text);
+    assert_null(strstr(text, "{?")); /* every field's key resolved */
+    fb_free(&fb);
+    fixture_teardown(&fx);
+    return text;
+}
+
+static void test_summary_from_registry(void **state)
+{
+    (void)state;
+    assert_int_equal(stats_summary_unknown_keys(stderr), 0);
+    assert_true(stats_key_known("units.su.splits") && stats_key_known("fifos.sg_zb.full_cycles") &&
+                stats_key_known("derived.coverage") && stats_key_known("stats.time_ns"));
+    assert_false(stats_key_known("units.su.no_such_counter") || stats_key_known("fifos.nope.depth"));
+
+    static const summary_case_t cases[] = {
+        {"teapot", SHADE_PHONG, 1, VIS_ZBUFFER, RTL_LINK_FULL,
+         {"  shader: phong, ", "  link: full speed, ", NULL}, {"  anti-aliasing: ", NULL}},
+        {"teapot", SHADE_GOURAUD, 2, VIS_ZBUFFER, RTL_LINK_NONE,
+         {"  anti-aliasing: 2 x 2 samples, 96 sub-lines, ", NULL, NULL}, {"  link: ", "  shader: "}},
+        {"teacup", SHADE_GOURAUD, 1, VIS_Z_BEFORE_X, RTL_LINK_NONE,
+         {"  visibility: z-before-x, ZB resolve ", NULL, NULL}, {"  shader: ", "  anti-aliasing: "}},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        char *text = summary_of(&cases[k]);
+        for (int j = 0; j < 3 && cases[k].has[j]; j++)
+            if (!strstr(text, cases[k].has[j]))
+                fail_msg("case %zu: the summary lacks '%s':\n%s", k, cases[k].has[j], text);
+        for (int j = 0; j < 2 && cases[k].hasnt[j]; j++)
+            if (strstr(text, cases[k].hasnt[j]))
+                fail_msg("case %zu: the summary shows '%s':\n%s", k, cases[k].hasnt[j], text);
+        free(text);
+    }
+}
+
 PL_TEST_MAIN(NULL, NULL, test_keys_once, test_documented, test_json_carries_every_counter,
-             test_vcd_lists_every_counter)
+             test_vcd_lists_every_counter, test_doc_is_generated, test_summary_from_registry)
