@@ -59,6 +59,26 @@ int engine_check_frame(int width, int height, int aa, double tol, pl_diag_t *d)
     return PL_OK;
 }
 
+int engine_render_begin(const screen_scene_t *ss, const render_opts_t *o, const framebuffer_t *fb,
+                        engine_stats_t *st, struct timespec *t0, pl_diag_t *d)
+{
+    int rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    if (rc)
+        return rc;
+    clock_gettime(CLOCK_MONOTONIC, t0);
+    st->patches = ss->count;
+    st->near_splits = ss->near_splits;
+    st->near_culled = ss->near_culled + ss->near_capped;
+    return PL_OK;
+}
+
+void engine_render_time(engine_stats_t *st, const struct timespec *t0)
+{
+    struct timespec t1;
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    st->time_ns = (uint64_t)(t1.tv_sec - t0->tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0->tv_nsec);
+}
+
 /* Each capability's option, as the messages name it, and its verb. */
 static const struct {
     unsigned cap;
@@ -124,44 +144,36 @@ const engine_t *engine_find(const char *name)
     return NULL;
 }
 
-int fb_alloc(framebuffer_t *fb, int width, int height)
+/* fb_alloc (zeroed planes, depth 1) or fb_alloc_uninit (planes from fb__plane, left as they come). */
+static int fb__alloc(framebuffer_t *fb, int width, int height, int zeroed)
 {
     memset(fb, 0, sizeof *fb);
     if (width < 1 || height < 1 || width > VIEW_MAX_SIZE || height > VIEW_MAX_SIZE)
         return PL_ERR_RANGE;
     size_t n = (size_t)width * (size_t)height;
-    /* calloc: the zero planes come from fresh pages, untouched until drawn */
-    fb->rgb = calloc(n, 3);
-    fb->depth = malloc(n * sizeof *fb->depth);
-    fb->mask = calloc(n, 1);
+    if (zeroed) { /* calloc: the zero planes come from fresh pages, untouched until drawn */
+        fb->rgb = calloc(n, 3);
+        fb->depth = malloc(n * sizeof *fb->depth);
+        fb->mask = calloc(n, 1);
+    } else {
+        fb->rgb = fb__plane(n * 3);
+        fb->depth = fb__plane(n * sizeof *fb->depth);
+        fb->mask = fb__plane(n);
+    }
     if (!fb->rgb || !fb->depth || !fb->mask) {
         fb_free(fb);
         return PL_ERR_NOMEM;
     }
     fb->width = width;
     fb->height = height;
-    for (size_t k = 0; k < n; k++)
+    for (size_t k = 0; zeroed && k < n; k++)
         fb->depth[k] = 1.0f;
     return PL_OK;
 }
 
-int fb_alloc_uninit(framebuffer_t *fb, int width, int height)
-{
-    memset(fb, 0, sizeof *fb);
-    if (width < 1 || height < 1 || width > VIEW_MAX_SIZE || height > VIEW_MAX_SIZE)
-        return PL_ERR_RANGE;
-    size_t n = (size_t)width * (size_t)height;
-    fb->rgb = fb__plane(n * 3);
-    fb->depth = fb__plane(n * sizeof *fb->depth);
-    fb->mask = fb__plane(n);
-    if (!fb->rgb || !fb->depth || !fb->mask) {
-        fb_free(fb);
-        return PL_ERR_NOMEM;
-    }
-    fb->width = width;
-    fb->height = height;
-    return PL_OK;
-}
+int fb_alloc(framebuffer_t *fb, int width, int height) { return fb__alloc(fb, width, height, 1); }
+
+int fb_alloc_uninit(framebuffer_t *fb, int width, int height) { return fb__alloc(fb, width, height, 0); }
 
 void fb_clear(framebuffer_t *fb)
 {

@@ -16,6 +16,7 @@
 #define PL_ENGINE_H
 
 #include <stdint.h>
+#include <time.h>
 
 #include "camera.h"
 #include "pl_error.h"
@@ -210,6 +211,15 @@ extern uint64_t engine_sample_limit;
  * the subdivision work). PL_OK, or PL_ERR_RANGE with a message in d that
  * names the options (--size, --aa, --tolerance / su.flatness_px). */
 int engine_check_frame(int width, int height, int aa, double tol, pl_diag_t *d);
+
+/* A reference engine's render opens with engine_render_begin: engine_check_frame
+ * of fb's size and o's --aa and tolerance (before any allocation), then the
+ * monotonic clock into *t0 and ss's counts into st (patches, near-plane splits,
+ * near-plane culled and capped). PL_OK or the check's code. It closes with
+ * engine_render_time: st->time_ns, the time since *t0. */
+int engine_render_begin(const screen_scene_t *ss, const render_opts_t *o, const framebuffer_t *fb,
+                        engine_stats_t *st, struct timespec *t0, pl_diag_t *d);
+void engine_render_time(engine_stats_t *st, const struct timespec *t0);
 
 /* Shading shared by the host engines' corner computation: s * max(0, L.N) with N
  * oriented towards the eye at point p. n need not be unit; a zero n gives 0. */

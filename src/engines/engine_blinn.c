@@ -1100,14 +1100,10 @@ static int cmp_inact(const void *a, const void *b)
 static int bl_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                      engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     st->words_per_element = (sizeof(bl_elem_t) + 3) / 4;
     fb_clear(fb);
     bl_ctx_t C;
@@ -1208,8 +1204,7 @@ done:
     bl_work_free(C.work);
     free(in);
     free(act);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     if (rc)
         return pl_diag_set(d, rc, NULL, 0, "blinn engine: out of memory");
     return PL_OK;

@@ -822,11 +822,10 @@ static int comb_process(void *ctx, int32_t id, long j) { return process_item(ctx
 static int comb_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                        engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
     comb_t C;
     memset(&C, 0, sizeof C);
     C.ss = ss;
@@ -837,9 +836,6 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     C.h = fb->height;
     C.sp = render_opts_shade_params(o);
     C.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     if (ss->count > UINT32_MAX)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "combined engine: too many patches (%zu)", ss->count);
     int rc = ysort_init(&C.ys, C.h);
@@ -891,8 +887,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     st->newton_failures = C.cs.newton_failures;
     st->fallbacks = C.cs.fallbacks;
     comb_free(&C);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return PL_OK;
 nomem:
     comb_free(&C);

@@ -596,11 +596,10 @@ static void lcf_free(lcf_t *L)
 static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o,
                       framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
     lcf_t L;
     memset(&L, 0, sizeof L);
     L.cam = cam;
@@ -617,9 +616,6 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     L.h = fb->height * L.aa;
     L.sp = render_opts_shade_params(o);
     L.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     L.alpha = o->alpha;
     if (!(o->alpha > 0.0 && o->alpha <= 1.0) || (o->alpha < 1.0 && o->visibility != VIS_Z_BEFORE_X))
         return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
@@ -717,8 +713,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     }
     st->covered_pixels = fb_covered(fb);
     lcf_free(&L);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return PL_OK;
 nomem:
     lcf_free(&L);

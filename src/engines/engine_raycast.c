@@ -520,14 +520,10 @@ void rc_bvh_free(rc_bvh_t *b)
 static int rc_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                      engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     fb_clear(fb);
     rc_bvh_t b;
     if (bvh_init(&b, ss, cam, fb->width, fb->height, st)) {
@@ -565,8 +561,7 @@ static int rc_render(const screen_scene_t *ss, const camera_t *cam, const render
     st->peak_active = cnt.peak;
     st->covered_pixels = fb_covered(fb);
     bvh_free(&b);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return PL_OK;
 }
 

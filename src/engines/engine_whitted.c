@@ -1061,18 +1061,14 @@ static void wh_free(wh_t *W)
 static int wh_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                      engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
     if (o->visibility != VIS_ZBUFFER || o->alpha != 1.0 || o->aa != 1 || o->cull_backfaces)
         return pl_diag_set(d, PL_ERR_USAGE, NULL, 0,
                            "whitted engine: --visibility, --alpha, --aa and --cull-backfaces are not supported "
                            "(z-buffer, opaque, one sample, no culling only)");
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     fb_clear(fb);
     wh_t W;
     memset(&W, 0, sizeof W);
@@ -1116,8 +1112,7 @@ static int wh_render(const screen_scene_t *ss, const camera_t *cam, const render
     st->words_per_element = W.nedge ? (store + 4 * W.nedge - 1) / (4 * W.nedge) : 0;
     st->covered_pixels = fb_covered(fb);
     wh_free(&W);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return PL_OK;
 }
 

@@ -539,7 +539,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cam = cam;
     h.rs = rs;
     h.x = x;
-    struct timespec t0, t1;
+    struct timespec t0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int rc = configure(&h, o, fb, d);
     if (rc)
@@ -601,8 +601,7 @@ done:
     su_hdl_free(hdl);
     rtl_pipe_destroy(pipe);
     free(h.slots);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return rc;
 }
 

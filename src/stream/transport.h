@@ -92,6 +92,15 @@ typedef struct plt_backend {
     int (*close)(plt_t *t, char *msg);
 } plt_backend_t;
 
+/* The table of backend `label` whose members are prefix_open .. prefix_close. */
+#define PLT_BACKEND_TABLE(label, prefix)                                                      \
+    {                                                                                         \
+        .name = label, .open = prefix##_open, .get_info = prefix##_get_info,                  \
+        .bulk_write = prefix##_bulk_write, .flush = prefix##_flush,                           \
+        .control_in = prefix##_control_in, .control_out = prefix##_control_out,               \
+        .close = prefix##_close,                                                              \
+    }
+
 /* The part of every transport the core and callers see; backends embed it
  * first in their own state. */
 struct plt {

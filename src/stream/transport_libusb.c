@@ -518,15 +518,6 @@ out:
     return PLT_OK;
 }
 
-const plt_backend_t plt_backend_usb = {
-    .name = "usb",
-    .open = vu_open,
-    .get_info = vu_get_info,
-    .bulk_write = vu_bulk_write,
-    .flush = vu_flush,
-    .control_in = vu_control_in,
-    .control_out = vu_control_out,
-    .close = vu_close,
-};
+const plt_backend_t plt_backend_usb = PLT_BACKEND_TABLE("usb", vu);
 
 #endif /* PL_HAVE_USB */

@@ -68,6 +68,16 @@ static int num(const char *s, size_t n, int base, size_t maxdig, unsigned long l
     return 0;
 }
 
+/* "A:B", each a num of base and maxdig digits, A in [alo, ahi], B in [blo, bhi]; 0 or -1. */
+static int num_pair(const char *s, int base, size_t maxdig, unsigned long alo, unsigned long ahi, unsigned long blo,
+                    unsigned long bhi, unsigned long *a, unsigned long *b)
+{
+    const char *c = strchr(s, ':');
+    if (!c || num(s, (size_t)(c - s), base, maxdig, alo, ahi, a) || num(c + 1, strlen(c + 1), base, maxdig, blo, bhi, b))
+        return -1;
+    return 0;
+}
+
 int plt_parse_spec(const char *s, plt_spec_t *out)
 {
     memset(out, 0, sizeof *out);
@@ -88,16 +98,14 @@ int plt_parse_spec(const char *s, plt_spec_t *out)
         return PLT_OK;
     }
     if (!strncmp(s, "usb:", 4)) {
-        const char *p = s + 4, *c = strchr(p, ':');
-        if (!c || num(p, (size_t)(c - p), 10, 3, 1, 255, &a) || num(c + 1, strlen(c + 1), 10, 3, 1, 127, &b))
+        if (num_pair(s + 4, 10, 3, 1, 255, 1, 127, &a, &b))
             return PLT_E_SPEC;
         out->kind = PLT_SPEC_BUSADDR;
         out->bus = (uint8_t)a;
         out->addr = (uint8_t)b;
         return PLT_OK;
     }
-    const char *c = strchr(s, ':');
-    if (!c || num(s, (size_t)(c - s), 16, 4, 0, 0xFFFF, &a) || num(c + 1, strlen(c + 1), 16, 4, 0, 0xFFFF, &b))
+    if (num_pair(s, 16, 4, 0, 0xFFFF, 0, 0xFFFF, &a, &b))
         return PLT_E_SPEC;
     out->kind = PLT_SPEC_VIDPID;
     out->vid = (uint16_t)a;
@@ -379,16 +387,7 @@ static int vb_open(const plt_spec_t *sp, plt_t **out, char *msg)
     return PLT_OK;
 }
 
-const plt_backend_t plt_backend_virtual = {
-    .name = "virtual",
-    .open = vb_open,
-    .get_info = vb_get_info,
-    .bulk_write = vb_bulk_write,
-    .flush = vb_flush,
-    .control_in = vb_control_in,
-    .control_out = vb_control_out,
-    .close = vb_close,
-};
+const plt_backend_t plt_backend_virtual = PLT_BACKEND_TABLE("virtual", vb);
 
 const uint8_t *plt_virtual_frame(plt_t *t, int *w, int *h, const uint8_t **wire, uint8_t *format)
 {
