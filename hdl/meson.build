@@ -15,26 +15,29 @@
 #   e5   su.adders 5, su.multipliers 3, a5's formats with fmt.h_bits 16, stack 2;
 #   e48  su.adders 48, su.multipliers 7, xy 15.16 with fmt.h_bits 26 (xy + h
 #        = 58 bits: su.c's 128-bit flatness path), z 16, w 2.12, stack 1.
+hdl_fmt_d = {'xy_int' : 15, 'xy_frac' : 8, 'z_bits' : 24, 'w_int' : 3, 'w_frac' : 20, 'attr_bits' : 12,
+             'normal_bits' : 14}
+hdl_fmt_a5 = {'xy_int' : 13, 'xy_frac' : 6, 'z_bits' : 20, 'w_int' : 3, 'w_frac' : 16, 'attr_bits' : 10,
+              'normal_bits' : 12}
+hdl_fmt_a48 = {'xy_int' : 11, 'xy_frac' : 4, 'z_bits' : 16, 'w_int' : 2, 'w_frac' : 12, 'attr_bits' : 8,
+               'normal_bits' : 10}
+hdl_affine = {'exact' : 0, 'h_bits' : 24, 'mults' : 32}
 hdl_models = [
-  {'name' : 'd16', 'adders' : 16, 'xy_int' : 15, 'xy_frac' : 8, 'z_bits' : 24, 'w_int' : 3, 'w_frac' : 20,
-   'attr_bits' : 12, 'normal_bits' : 14, 'stack_depth' : 16, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
-   'mults' : 32},
-  {'name' : 'a5', 'adders' : 5, 'xy_int' : 13, 'xy_frac' : 6, 'z_bits' : 20, 'w_int' : 3, 'w_frac' : 16,
-   'attr_bits' : 10, 'normal_bits' : 12, 'stack_depth' : 2, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
-   'mults' : 32},
-  {'name' : 'a48', 'adders' : 48, 'xy_int' : 11, 'xy_frac' : 4, 'z_bits' : 16, 'w_int' : 2, 'w_frac' : 12,
-   'attr_bits' : 8, 'normal_bits' : 10, 'stack_depth' : 1, 'has_cull' : 1, 'exact' : 0, 'h_bits' : 24,
-   'mults' : 32},
-  {'name' : 'e16', 'adders' : 16, 'xy_int' : 15, 'xy_frac' : 8, 'z_bits' : 24, 'w_int' : 3, 'w_frac' : 20,
-   'attr_bits' : 12, 'normal_bits' : 14, 'stack_depth' : 16, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 24,
-   'mults' : 32},
-  {'name' : 'e5', 'adders' : 5, 'xy_int' : 13, 'xy_frac' : 6, 'z_bits' : 20, 'w_int' : 3, 'w_frac' : 16,
-   'attr_bits' : 10, 'normal_bits' : 12, 'stack_depth' : 2, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 16,
-   'mults' : 3},
-  {'name' : 'e48', 'adders' : 48, 'xy_int' : 15, 'xy_frac' : 16, 'z_bits' : 16, 'w_int' : 2, 'w_frac' : 12,
-   'attr_bits' : 8, 'normal_bits' : 10, 'stack_depth' : 1, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 26,
-   'mults' : 7},
+  {'name' : 'd16', 'adders' : 16, 'stack_depth' : 16, 'has_cull' : 1} + hdl_fmt_d + hdl_affine,
+  {'name' : 'a5', 'adders' : 5, 'stack_depth' : 2, 'has_cull' : 1} + hdl_fmt_a5 + hdl_affine,
+  {'name' : 'a48', 'adders' : 48, 'stack_depth' : 1, 'has_cull' : 1} + hdl_fmt_a48 + hdl_affine,
+  {'name' : 'e16', 'adders' : 16, 'stack_depth' : 16, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 24,
+   'mults' : 32} + hdl_fmt_d,
+  {'name' : 'e5', 'adders' : 5, 'stack_depth' : 2, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 16,
+   'mults' : 3} + hdl_fmt_a5,
+  {'name' : 'e48', 'adders' : 48, 'stack_depth' : 1, 'has_cull' : 1, 'exact' : 1, 'h_bits' : 26,
+   'mults' : 7} + hdl_fmt_a48 + {'xy_int' : 15, 'xy_frac' : 16},
 ]
+# The parameters of su.sv, in the order of su_hdl_models.c's entries.
+hdl_params = [['ADDERS', 'adders'], ['XY_INT', 'xy_int'], ['XY_FRAC', 'xy_frac'], ['Z_BITS', 'z_bits'],
+              ['W_INT', 'w_int'], ['W_FRAC', 'w_frac'], ['A_BITS', 'attr_bits'], ['N_BITS', 'normal_bits'],
+              ['STACK_DEPTH', 'stack_depth'], ['HAS_CULL', 'has_cull'], ['EXACT', 'exact'],
+              ['H_BITS', 'h_bits'], ['MULTS', 'mults']]
 hdl_inc = include_directories('.')
 hdl_src = files('su_ports.c')
 hdl_links = []
@@ -51,18 +54,17 @@ if have_verilator
   entries = ''
   foreach m : hdl_models
     n = m['name']
+    gargs = []
+    vals = []
+    foreach p : hdl_params
+      gargs += '-G@0@=@1@'.format(p[0], m[p[1]])
+      vals += '@0@'.format(m[p[1]])
+    endforeach
     vt = custom_target('vsu_' + n,
       input : 'su.sv',
       output : ['libVsu_' + n + '.a', 'Vsu_' + n + '.h'],
       command : [find_program('python3'), files('verilate.py'), verilator_prog, '@INPUT@', n, '@OUTDIR@',
-                 '@OUTPUT0@', '@OUTPUT1@',
-                 '-GADDERS=@0@'.format(m['adders']), '-GXY_INT=@0@'.format(m['xy_int']),
-                 '-GXY_FRAC=@0@'.format(m['xy_frac']), '-GZ_BITS=@0@'.format(m['z_bits']),
-                 '-GW_INT=@0@'.format(m['w_int']), '-GW_FRAC=@0@'.format(m['w_frac']),
-                 '-GA_BITS=@0@'.format(m['attr_bits']), '-GN_BITS=@0@'.format(m['normal_bits']),
-                 '-GSTACK_DEPTH=@0@'.format(m['stack_depth']), '-GHAS_CULL=@0@'.format(m['has_cull']),
-                 '-GEXACT=@0@'.format(m['exact']), '-GH_BITS=@0@'.format(m['h_bits']),
-                 '-GMULTS=@0@'.format(m['mults'])])
+                 '@OUTPUT0@', '@OUTPUT1@'] + gargs)
     hdl_links += static_library('su_hdl_' + n, 'su_hdl_model.cpp', vt[1],
       cpp_args : ['-DSU_HDL_HEADER="Vsu_' + n + '.h"', '-DSU_HDL_CLASS=Vsu_' + n,
                   '-DSU_HDL_FACTORY=su_hdl_new_' + n],
@@ -70,9 +72,7 @@ if have_verilator
       override_options : ['cpp_std=c++17'],
       link_with : vt[0])
     decls += 'su_hdl_t *su_hdl_new_@0@(void);\n'.format(n)
-    entries += '    {"@0@", @1@, @2@, @3@, @4@, @5@, @6@, @7@, @8@, @9@, @10@, @11@, @12@, @13@, su_hdl_new_@0@},\n'.format(
-      n, m['adders'], m['xy_int'], m['xy_frac'], m['z_bits'], m['w_int'], m['w_frac'], m['attr_bits'],
-      m['normal_bits'], m['stack_depth'], m['has_cull'], m['exact'], m['h_bits'], m['mults'])
+    entries += '    {"@0@", @1@, su_hdl_new_@0@},\n'.format(n, ', '.join(vals))
   endforeach
   models_c = configure_file(input : 'su_hdl_models.c.in', output : 'su_hdl_models.c',
     configuration : {'DECLS' : decls, 'ENTRIES' : entries, 'N' : hdl_models.length()})

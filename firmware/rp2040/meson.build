@@ -25,20 +25,8 @@ incs = include_directories('../../include', '../core')
 cargs = ['-DPLB_PANEL_W=' + panel[0], '-DPLB_PANEL_H=' + panel[1]]
 objcopy = find_program('arm-none-eabi-objcopy')
 
-# The SRAM image (patchline-board): loaded into SRAM and run there.
-ld = meson.current_source_dir() / 'rp2040_sram.ld'
-elf = executable('patchline-board', srcs,
-  include_directories : incs, c_args : cargs,
-  link_args : ['-T' + ld, '-Wl,-Map=patchline-board.map', '-lgcc'],
-  link_depends : ld,
-  name_suffix : 'elf')
-custom_target('patchline-board.bin',
-  input : elf, output : 'patchline-board.bin',
-  command : [objcopy, '-O', 'binary', '@INPUT@', '@OUTPUT@'],
-  build_by_default : true)
-
-# The flash image (patchline-board-flash): boot2 for the W25Q080 with the
-# bootrom's checksum (boot2crc, a native tool), then the image in place.
+# The flash image's boot2 for the W25Q080 with the bootrom's checksum
+# (boot2crc, a native tool).
 add_languages('c', native : true)
 boot2crc = executable('boot2crc', '../tools/boot2crc.c', native : true)
 boot2_ld = meson.current_source_dir() / 'boot2.ld'
@@ -52,13 +40,20 @@ boot2_bin = custom_target('boot2.bin',
 boot2_blob = custom_target('boot2_blob.S',
   input : boot2_bin, output : 'boot2_blob.S',
   command : [boot2crc, '@INPUT@', '@OUTPUT@'])
-flash_ld = meson.current_source_dir() / 'rp2040_flash.ld'
-flash_elf = executable('patchline-board-flash', srcs, boot2_blob,
-  include_directories : incs, c_args : cargs,
-  link_args : ['-T' + flash_ld, '-Wl,-Map=patchline-board-flash.map', '-lgcc'],
-  link_depends : flash_ld,
-  name_suffix : 'elf')
-custom_target('patchline-board-flash.bin',
-  input : flash_elf, output : 'patchline-board-flash.bin',
-  command : [objcopy, '-O', 'binary', '@INPUT@', '@OUTPUT@'],
-  build_by_default : true)
+
+# The two images, each an ELF and its raw .bin:
+#   patchline-board        loaded into SRAM and run there;
+#   patchline-board-flash  boot2 first, then the image in place in flash.
+foreach img : [['patchline-board', 'rp2040_sram.ld', []],
+               ['patchline-board-flash', 'rp2040_flash.ld', [boot2_blob]]]
+  img_ld = meson.current_source_dir() / img[1]
+  img_elf = executable(img[0], srcs, img[2],
+    include_directories : incs, c_args : cargs,
+    link_args : ['-T' + img_ld, '-Wl,-Map=' + img[0] + '.map', '-lgcc'],
+    link_depends : img_ld,
+    name_suffix : 'elf')
+  custom_target(img[0] + '.bin',
+    input : img_elf, output : img[0] + '.bin',
+    command : [objcopy, '-O', 'binary', '@INPUT@', '@OUTPUT@'],
+    build_by_default : true)
+endforeach

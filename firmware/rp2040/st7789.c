@@ -300,6 +300,14 @@ void st_end(void)
     hw_gpio_put(PLB_PIN_CS, 1);
 }
 
+/* A command without arguments, finished (st_end), then a wait of us. */
+static void st__cmd_wait(uint8_t cmd, uint32_t us)
+{
+    st__cmd(cmd, 0, 0);
+    st_end();
+    hw_delay_us(us);
+}
+
 void st_init(void)
 {
     static const uint8_t colmod = 0x55u, madctl = PLB_PANEL_MADCTL;
@@ -323,22 +331,14 @@ void st_init(void)
     hw_gpio_put(PLB_PIN_RST, 1);
     hw_delay_us(120000);
 
-    st__cmd(ST_SWRESET, 0, 0);
-    st_end();
-    hw_delay_us(150000);
-    st__cmd(ST_SLPOUT, 0, 0);
-    st_end();
-    hw_delay_us(120000);
+    st__cmd_wait(ST_SWRESET, 150000);
+    st__cmd_wait(ST_SLPOUT, 120000);
     st__cmd(ST_COLMOD, &colmod, 1);
     st__cmd(ST_MADCTL, &madctl, 1);
     st__cmd(ST_INVON, 0, 0);
     st_window(0, 0, PLB_PANEL_W - 1, PLB_PANEL_H - 1);
     st_fill565(0, (uint32_t)PLB_PANEL_W * PLB_PANEL_H);
-    st__cmd(ST_NORON, 0, 0);
-    st_end();
-    hw_delay_us(10000);
-    st__cmd(ST_DISPON, 0, 0);
-    st_end();
-    hw_delay_us(10000);
+    st__cmd_wait(ST_NORON, 10000);
+    st__cmd_wait(ST_DISPON, 10000);
     hw_gpio_put(PLB_PIN_BL, 1);
 }

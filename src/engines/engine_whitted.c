@@ -432,15 +432,22 @@ static vec3 world_normal(const vec3 w[4][4], double tiny, double u, double v)
     return l > 0.0 ? v3_scale(n, 1.0 / l) : n;
 }
 
+/* Room for need elements of elem bytes in *p (capacity *cap), unless full, a
+ * budget (WH_MAX_*) reached: then W->over is set. PL_OK or PL_ERR_NOMEM. */
+static int wh_room(wh_t *W, int full, void **p, size_t *cap, size_t need, size_t elem)
+{
+    if (full) {
+        W->over = 1;
+        return PL_ERR_NOMEM;
+    }
+    return pl_grow(p, cap, need, elem);
+}
+
 /* A new edge: its curve p, and the parameter path it follows on the patch
  * (for the normal cubics of its pieces, made in piece_add). */
 static int edge_new(wh_t *W, const double p[3][4], const wh_path_t *path, uint32_t *id)
 {
-    if (W->nedge >= WH_MAX_EDGES) {
-        W->over = 1;
-        return PL_ERR_NOMEM;
-    }
-    if (pl_grow((void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
+    if (wh_room(W, W->nedge >= WH_MAX_EDGES, (void **)&W->edge, &W->edge_cap, W->nedge + 1, sizeof *W->edge) ||
         pl_grow((void **)&W->path, &W->path_cap, W->nedge + 1, sizeof *W->path))
         return PL_ERR_NOMEM;
     memcpy(W->edge[W->nedge].p, p, sizeof W->edge[W->nedge].p);
@@ -501,11 +508,8 @@ static int side_add(wh_t *W, uint32_t e, double a, double b)
 /* Starts a pending cell whose sides follow (side_add), ended by cell_end. */
 static int cell_begin(wh_t *W)
 {
-    if (W->ncell + W->ncside / 3 >= WH_MAX_CELLS) {
-        W->over = 1;
-        return PL_ERR_NOMEM;
-    }
-    if (pl_grow((void **)&W->cside, &W->cside_cap, W->ncside + 3, sizeof *W->cside))
+    if (wh_room(W, W->ncell + W->ncside / 3 >= WH_MAX_CELLS, (void **)&W->cside, &W->cside_cap, W->ncside + 3,
+                sizeof *W->cside))
         return PL_ERR_NOMEM;
     W->cside[W->ncside++] = (uint32_t)W->nside;
     W->cside[W->ncside++] = 0;
@@ -691,11 +695,7 @@ static int piece_add(wh_t *W, uint32_t e, double t0, double t1)
     }
     for (int a = 0; a < 3; a++)
         interp4(nn[a], pc.nc[a]);
-    if (W->npiece >= WH_MAX_PIECES) {
-        W->over = 1;
-        return PL_ERR_NOMEM;
-    }
-    if (pl_grow((void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
+    if (wh_room(W, W->npiece >= WH_MAX_PIECES, (void **)&W->piece, &W->piece_cap, W->npiece + 1, sizeof *W->piece))
         return PL_ERR_NOMEM;
     W->piece[W->npiece++] = pc;
     W->epn[e]++;
@@ -747,11 +747,7 @@ static int finish_patch(wh_t *W, size_t e0)
                 const wh_piece_t *pc = &W->piece[pi];
                 if (pc->t0 < sd->a || pc->t1 > sd->b)
                     continue;
-                if (W->nref >= WH_MAX_REFS) {
-                    W->over = 1;
-                    return PL_ERR_NOMEM;
-                }
-                if (pl_grow((void **)&W->ref, &W->ref_cap, W->nref + 1, sizeof *W->ref))
+                if (wh_room(W, W->nref >= WH_MAX_REFS, (void **)&W->ref, &W->ref_cap, W->nref + 1, sizeof *W->ref))
                     return PL_ERR_NOMEM;
                 W->ref[W->nref++] = pi;
                 cl.count++;
@@ -772,6 +768,22 @@ static int finish_patch(wh_t *W, size_t e0)
     return PL_OK;
 }
 
+/* The iso-parameter edges of direction dir at at[0..nat] into ids, each
+ * with a break point at brk[0..nbrk]. PL_OK or the first error. */
+static int iso_edges(wh_t *W, const spatch_t *p, int dir, const double *at, int nat, const double *brk, int nbrk,
+                     uint32_t *ids)
+{
+    int rc;
+    for (int a = 0; a <= nat; a++) {
+        if ((rc = iso_edge(W, p, dir, at[a], &ids[a])))
+            return rc;
+        for (int b = 0; b <= nbrk; b++)
+            if ((rc = bp_add(W, ids[a], brk[b])))
+                return rc;
+    }
+    return PL_OK;
+}
+
 static int build_patch(wh_t *W, const spatch_t *p)
 {
     int m, n, rc;
@@ -789,20 +801,8 @@ static int build_patch(wh_t *W, const spatch_t *p)
     for (int j = 0; j <= n; j++)
         vg[j] = (double)j / n;
     uint32_t eu[WH_MAX_K + 1], ev[WH_MAX_K + 1];
-    for (int j = 0; j <= n; j++) {
-        if ((rc = iso_edge(W, p, 0, vg[j], &eu[j])))
-            return rc;
-        for (int i = 0; i <= m; i++)
-            if ((rc = bp_add(W, eu[j], ug[i])))
-                return rc;
-    }
-    for (int i = 0; i <= m; i++) {
-        if ((rc = iso_edge(W, p, 1, ug[i], &ev[i])))
-            return rc;
-        for (int j = 0; j <= n; j++)
-            if ((rc = bp_add(W, ev[i], vg[j])))
-                return rc;
-    }
+    if ((rc = iso_edges(W, p, 0, vg, n, ug, m, eu)) || (rc = iso_edges(W, p, 1, ug, m, vg, n, ev)))
+        return rc;
     for (int i = 0; i < m; i++)
         for (int j = 0; j < n; j++) {
             wh_quad_t q = {ug[i], ug[i + 1], vg[j], vg[j + 1], {eu[j], ev[i + 1], eu[j + 1], ev[i]}};
