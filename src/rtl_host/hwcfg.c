@@ -33,6 +33,7 @@ typedef enum hw_type {
     HW_U64,      /* uint64_t field, min..max */
     HW_POW2,     /* int field, a power of two in min..max */
     HW_DOUBLE,   /* double field, finite, min < v <= max */
+    /* HW_ROUND .. HW_SKIP, contiguous: the keys set by name (key_is_enum) */
     HW_ROUND,    /* fx_round_t field, by name */
     HW_OVERFLOW, /* fx_overflow_t field, by name */
     HW_LINK_SPEED,  /* rtl_link_speed_t field, by name */
@@ -222,6 +223,9 @@ static const char *const *enum_names(const hw_key_t *k)
     }
 }
 
+/* The keys set by name: HW_ROUND .. HW_SKIP. */
+static bool key_is_enum(const hw_key_t *k) { return k->type >= HW_ROUND && k->type <= HW_SKIP; }
+
 /* An enum key's field as an int, and back. */
 static int enum_get(const hw_key_t *k, const void *p)
 {
@@ -273,18 +277,12 @@ static void key_range(const hw_key_t *k, char *buf, size_t n)
 {
     size_t used = 0;
     buf[0] = 0;
-    switch (k->type) {
-    case HW_ROUND:
-    case HW_OVERFLOW:
-    case HW_LINK_SPEED:
-    case HW_LINK_FORMAT:
-    case HW_PROJECTION:
-    case HW_SPLIT_FORM:
-    case HW_SIM:
-    case HW_SKIP:
+    if (key_is_enum(k)) {
         for (const char *const *p = enum_names(k); *p && used < n; p++)
             used += (size_t)snprintf(buf + used, n - used, "%s%s", p == enum_names(k) ? "" : "|", *p);
-        break;
+        return;
+    }
+    switch (k->type) {
     case HW_POW2:
         for (long v = k->min; v <= k->max && used < n; v *= 2)
             used += (size_t)snprintf(buf + used, n - used, "%s%ld", v == k->min ? "" : "|", v);
@@ -348,14 +346,10 @@ static void key_value(const rtl_config_t *c, const hw_key_t *k, char *buf, size_
         fmt_double(v, buf, n);
         break;
     }
-    case HW_ROUND:
-    case HW_OVERFLOW:
-    case HW_LINK_SPEED:
-    case HW_LINK_FORMAT:
-    case HW_PROJECTION:
-    case HW_SPLIT_FORM:
-    case HW_SIM:
-    case HW_SKIP: {
+    case HW_FIFO_ALL:
+        snprintf(buf, n, "%d", fifo_common_depth(c));
+        break;
+    default: { /* the enum keys */
         int v = enum_get(k, p);
         const char *const *names = enum_names(k);
         int count = 0;
@@ -367,9 +361,6 @@ static void key_value(const rtl_config_t *c, const hw_key_t *k, char *buf, size_
             snprintf(buf, n, "%d", v); /* not a name: reads back as an error */
         break;
     }
-    case HW_FIFO_ALL:
-        snprintf(buf, n, "%d", fifo_common_depth(c));
-        break;
     }
 }
 
@@ -478,14 +469,7 @@ static int key_store(const hw_key_t *k, const char *text, rtl_config_t *cfg, int
         memcpy(p, &v, sizeof v);
         return PL_OK;
     }
-    case HW_ROUND:
-    case HW_OVERFLOW:
-    case HW_LINK_SPEED:
-    case HW_LINK_FORMAT:
-    case HW_PROJECTION:
-    case HW_SPLIT_FORM:
-    case HW_SIM:
-    case HW_SKIP: {
+    default: { /* the enum keys */
         const char *const *names = enum_names(k);
         for (int i = 0; names[i]; i++) {
             if (strcmp(text, names[i]) == 0) {
