@@ -87,18 +87,11 @@ typedef struct comb {
     const camera_t *cam;
     const render_opts_t *o;
     engine_stats_t *st;
-    int w, h;
+    lc_lines_t lc;          /* store, work stack, free ids, scanline z-buffer (lc_loop.h) */
     comb_item_t *pool;
     size_t pool_n, pool_cap;
-    int32_t *free_ids;
-    size_t free_n, free_cap;
-    ysort_t ys;
-    int32_t *stack;
-    size_t stack_n, stack_cap;
     comb_act_t *act;
     size_t act_n, act_cap;
-    double *zline, *iline;
-    uint8_t *mline;
     int perpix;
     shade_params_t sp;
     comb_solve_stats_t cs;
@@ -348,16 +341,9 @@ static void account(comb_t *C)
 
 static int32_t item_new(comb_t *C)
 {
-    int32_t id;
-    if (C->free_n) {
-        id = C->free_ids[--C->free_n];
-    } else {
-        if (C->pool_n >= INT32_MAX)
-            return -1;
-        if (pl_grow((void **)&C->pool, &C->pool_cap, C->pool_n + 1, sizeof *C->pool))
-            return -1;
-        id = (int32_t)C->pool_n++;
-    }
+    int32_t id = lc_id_new(&C->lc, (void **)&C->pool, &C->pool_n, &C->pool_cap, sizeof *C->pool);
+    if (id < 0)
+        return -1;
     C->live_items++;
     account(C);
     return id;
@@ -365,9 +351,8 @@ static int32_t item_new(comb_t *C)
 
 static int item_free(comb_t *C, int32_t id)
 {
-    if (pl_grow((void **)&C->free_ids, &C->free_cap, C->free_n + 1, sizeof *C->free_ids))
+    if (lc_id_free(&C->lc, id))
         return PL_ERR_NOMEM;
-    C->free_ids[C->free_n++] = id;
     C->live_items--;
     return PL_OK;
 }
@@ -515,8 +500,8 @@ static int activate(comb_t *C, const comb_item_t *it, const vec3 s[4][4], int hu
                 long j0 = ysort_line_of(ymin), j1 = (long)ceil(ymax - 0.5) - 1; /* centres in [ymin, ymax) */
                 if (j0 < j)
                     j0 = j;
-                if (j1 > C->h - 1)
-                    j1 = C->h - 1;
+                if (j1 > C->lc.h - 1)
+                    j1 = C->lc.h - 1;
                 if (j1 < j0)
                     continue;
                 comb_seg_t *S = &A->seg[A->nseg++];
@@ -582,13 +567,13 @@ static int process_item(comb_t *C, int32_t id, long j)
     comb_expand((const vec3(*)[4])src->s, &it.r, pc.s);
     double x0, x1, y0, y1;
     grid_bounds((const vec3(*)[4])pc.s, &x0, &x1, &y0, &y1);
-    if (x1 < 0.5 || x0 > C->w - 0.5 || y1 < yc || y0 > C->h - 0.5) {
+    if (x1 < 0.5 || x0 > C->lc.w - 0.5 || y1 < yc || y0 > C->lc.h - 0.5) {
         C->st->culled_pieces++;
         return item_free(C, id);
     }
     if (y0 > yc) {
         C->st->rebucketed++;
-        return ysort_push(&C->ys, (int)ysort_line_of(y0), id);
+        return ysort_push(&C->lc.ys, (int)ysort_line_of(y0), id);
     }
     if (C->o->cull_backfaces && lcf_backfacing(&pc)) {
         C->st->backface_culled++;
@@ -646,7 +631,7 @@ static int process_item(comb_t *C, int32_t id, long j)
             child.r.vl = (uint8_t)(it.r.vl + 1);
         }
         grid_bounds((const vec3(*)[4])half[h], &x0, &x1, &y0, &y1);
-        if (x1 < 0.5 || x0 > C->w - 0.5 || y1 < yc || y0 > C->h - 0.5) {
+        if (x1 < 0.5 || x0 > C->lc.w - 0.5 || y1 < yc || y0 > C->lc.h - 0.5) {
             C->st->culled_pieces++;
             continue;
         }
@@ -656,13 +641,12 @@ static int process_item(comb_t *C, int32_t id, long j)
         C->pool[c] = child;
         if (y0 > yc) {
             C->st->rebucketed++;
-            if ((rc = ysort_push(&C->ys, (int)ysort_line_of(y0), c)))
+            if ((rc = ysort_push(&C->lc.ys, (int)ysort_line_of(y0), c)))
                 return rc;
             continue;
         }
-        if (pl_grow((void **)&C->stack, &C->stack_cap, C->stack_n + 1, sizeof *C->stack))
+        if (lc_push(&C->lc, c))
             return PL_ERR_NOMEM;
-        C->stack[C->stack_n++] = c;
     }
     return PL_OK;
 }
@@ -688,8 +672,8 @@ static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
     long i0 = (long)ceil(l->x - 0.5), i1 = (long)ceil(r->x - 0.5) - 1; /* centres in [xl, xr) */
     if (i0 < 0)
         i0 = 0;
-    if (i1 > C->w - 1)
-        i1 = C->w - 1;
+    if (i1 > C->lc.w - 1)
+        i1 = C->lc.w - 1;
     if (i1 < i0)
         return;
     double inv = 1.0 / (r->x - l->x);
@@ -700,16 +684,16 @@ static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
         double t = off + (double)(i - i0);
         double z = l->z + t * dz;
         C->st->span_pixels++;
-        if (z < C->zline[i]) {
-            C->zline[i] = z;
+        if (z < C->lc.zline[i]) {
+            C->lc.zline[i] = z;
             if (C->perpix) {
                 vec3 n = v3_add(l->n, v3_scale(dn, t));
-                C->iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
+                C->lc.iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
                                          eye_dir_at(C->cam, (double)i + 0.5, (double)j + 0.5));
             } else {
-                C->iline[i] = l->i + t * di;
+                C->lc.iline[i] = l->i + t * di;
             }
-            C->mline[i] = 1;
+            C->lc.mline[i] = 1;
             C->st->pixels_written++;
         }
     }
@@ -807,17 +791,19 @@ static void scan_active(comb_t *C, long j)
 static void comb_free(comb_t *C)
 {
     free(C->pool);
-    free(C->free_ids);
-    free(C->stack);
     free(C->act);
-    free(C->zline);
-    free(C->iline);
-    free(C->mline);
-    ysort_free(&C->ys);
+    lc_lines_free(&C->lc);
 }
 
 /* process_item as lc_loop's process function. */
 static int comb_process(void *ctx, int32_t id, long j) { return process_item(ctx, id, j); }
+
+/* scan_active as lc_run's scan function (lc_run writes the line out). */
+static int comb_scan(void *ctx, long j)
+{
+    scan_active(ctx, j);
+    return 0;
+}
 
 static int comb_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                        engine_stats_t *st, pl_diag_t *d)
@@ -832,17 +818,13 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     C.cam = cam;
     C.o = o;
     C.st = st;
-    C.w = fb->width;
-    C.h = fb->height;
+    C.lc.w = fb->width;
+    C.lc.h = fb->height;
     C.sp = render_opts_shade_params(o);
     C.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
     if (ss->count > UINT32_MAX)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "combined engine: too many patches (%zu)", ss->count);
-    int rc = ysort_init(&C.ys, C.h);
-    C.zline = malloc((size_t)C.w * sizeof *C.zline);
-    C.iline = malloc((size_t)C.w * sizeof *C.iline);
-    C.mline = malloc((size_t)C.w);
-    if (rc || !C.zline || !C.iline || !C.mline)
+    if (lc_lines_init(&C.lc, C.lc.w, C.lc.h))
         goto nomem;
     fb_clear(fb);
 
@@ -850,7 +832,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     for (size_t k = 0; k < ss->count; k++) {
         double x0, x1, y0, y1;
         grid_bounds((const vec3(*)[4])ss->patches[k].s, &x0, &x1, &y0, &y1);
-        long line = lc_first_line(x0, x1, y0, y1, C.w, C.h);
+        long line = lc_first_line(x0, x1, y0, y1, C.lc.w, C.lc.h);
         if (line < 0) {
             st->culled_pieces++;
             continue;
@@ -860,26 +842,15 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
             goto nomem;
         memset(&C.pool[id], 0, sizeof C.pool[id]);
         C.pool[id].r.src = (uint32_t)k;
-        if (ysort_push(&C.ys, (int)line, id))
+        if (ysort_push(&C.lc.ys, (int)line, id))
             goto nomem;
     }
-    if (C.ys.count > st->peak_store)
-        st->peak_store = C.ys.count;
+    if (C.lc.ys.count > st->peak_store)
+        st->peak_store = C.lc.ys.count;
 
-    int step = C.h / 100 > 0 ? C.h / 100 : 1;
-    for (long j = 0; j < C.h; j++) {
-        if (lc_subdivide_line(&C.ys, j, &C.stack, &C.stack_n, &C.stack_cap, comb_process, &C))
-            goto nomem;
-        if (C.ys.count > st->peak_store)
-            st->peak_store = C.ys.count;
-        if (C.act_n > st->peak_active)
-            st->peak_active = C.act_n;
-        lc_line_clear(C.zline, C.iline, C.mline, C.w);
-        scan_active(&C, j);
-        lc_line_out(fb, j, C.zline, C.iline, C.mline, NULL, o->colour, 0);
-        if (o->progress && ((j + 1) % step == 0 || j + 1 == C.h))
-            o->progress(o->progress_ctx, (int)j + 1, C.h);
-    }
+    const lc_engine_t eng = {comb_process, comb_scan, &C.act_n, NULL, 0};
+    if (lc_run(&C.lc, &eng, &C, o, st, fb))
+        goto nomem;
     st->covered_pixels = fb_covered(fb);
     st->peak_bytes = 4u * C.peak_words;
     st->words_per_element = C.peak_elems ? (C.peak_words + C.peak_elems / 2) / C.peak_elems : 0;

@@ -68,18 +68,11 @@ typedef struct lcf {
     const camera_t *cam;
     const render_opts_t *o;
     engine_stats_t *st;
-    int w, h;
+    lc_lines_t lc;       /* store, work stack, free ids, scanline z-buffer (lc_loop.h) */
     piece_t *pool;
     size_t pool_n, pool_cap;
-    int32_t *free_ids;
-    size_t free_n, free_cap;
-    ysort_t ys;
-    int32_t *stack;
-    size_t stack_n, stack_cap;
     poly_t *act;
     size_t act_n, act_cap;
-    double *zline, *iline;
-    uint8_t *mline;
     int perpix;          /* shade per pixel (phong, blinn) */
     shade_params_t sp;
     long jcur;           /* the scan line being converted */
@@ -97,27 +90,16 @@ typedef struct lcf {
     double *uline;       /* alpha < 1: the colour beneath the top layer, 3 per pixel */
     double merge_depth;  /* alpha < 1: layers this close in zs are one surface */
     int oom;
+    framebuffer_t *fb;   /* the frame (rows out of the anti-aliasing accumulator) */
 } lcf_t;
 
 
 static int32_t piece_new(lcf_t *L)
 {
-    if (L->free_n)
-        return L->free_ids[--L->free_n];
-    if (L->pool_n >= INT32_MAX)
-        return -1;
-    if (pl_grow((void **)&L->pool, &L->pool_cap, L->pool_n + 1, sizeof *L->pool))
-        return -1;
-    return (int32_t)L->pool_n++;
+    return lc_id_new(&L->lc, (void **)&L->pool, &L->pool_n, &L->pool_cap, sizeof *L->pool);
 }
 
-static int piece_free(lcf_t *L, int32_t id)
-{
-    if (pl_grow((void **)&L->free_ids, &L->free_cap, L->free_n + 1, sizeof *L->free_ids))
-        return PL_ERR_NOMEM;
-    L->free_ids[L->free_n++] = id;
-    return PL_OK;
-}
+static int piece_free(lcf_t *L, int32_t id) { return lc_id_free(&L->lc, id); }
 
 void lcf_deviation(const spatch_t *p, double *dxy, double *dz)
 {
@@ -331,8 +313,8 @@ static int emit_polygon(lcf_t *L, const piece_t *pc, long jcur)
         int t = vy[a] < vy[b] ? a : b, u = t == a ? b : a;
         long j0 = ysort_line_of(vy[t]);
         long j1 = (long)ceil(vy[u] - 0.5) - 1; /* centres in [ytop, ybot) */
-        if (j1 > L->h - 1)
-            j1 = L->h - 1;
+        if (j1 > L->lc.h - 1)
+            j1 = L->lc.h - 1;
         if (j0 < jcur)
             j0 = jcur;
         if (j1 < j0)
@@ -403,8 +385,8 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
     long i0 = (long)ceil(l->x - 0.5), i1 = (long)ceil(r->x - 0.5) - 1; /* centres in [xl, xr) */
     if (i0 < 0)
         i0 = 0;
-    if (i1 > L->w - 1)
-        i1 = L->w - 1;
+    if (i1 > L->lc.w - 1)
+        i1 = L->lc.w - 1;
     if (i1 < i0)
         return;
     double inv = 1.0 / (r->x - l->x);
@@ -424,15 +406,15 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
     }
     for (long i = i0; i <= i1; i++, z += dz, in += di, n[0] += dn[0], n[1] += dn[1], n[2] += dn[2]) {
         L->st->span_pixels++;
-        if (z < L->zline[i]) {
-            L->zline[i] = z;
+        if (z < L->lc.zline[i]) {
+            L->lc.zline[i] = z;
             if (L->perpix)
-                L->iline[i] = shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
+                L->lc.iline[i] = shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
                                          eye_dir_at(L->cam, ((double)i + 0.5) / L->aa,
                                                     ((double)L->jcur + 0.5) / L->aa));
             else
-                L->iline[i] = in;
-            L->mline[i] = 1;
+                L->lc.iline[i] = in;
+            L->lc.mline[i] = 1;
             L->st->pixels_written++;
         }
     }
@@ -452,18 +434,18 @@ static void lcf_vis_paint(void *ctx, long i, double z, double in, const double n
          * beneath (uline) instead of stacking on it; as ZB (zb_vis.h). */
         const vec3 c = L->o->colour;
         double *px = &L->cline[3 * i], *beh = &L->uline[3 * i];
-        int merge = L->mline[i] && fabs(z - L->zline[i]) <= L->merge_depth;
+        int merge = L->lc.mline[i] && fabs(z - L->lc.zline[i]) <= L->merge_depth;
         if (!merge)
             for (int m = 0; m < 3; m++)
-                beh[m] = L->mline[i] ? px[m] : 0.0;
+                beh[m] = L->lc.mline[i] ? px[m] : 0.0;
         px[0] = L->alpha * (I * c.x) + (1.0 - L->alpha) * beh[0];
         px[1] = L->alpha * (I * c.y) + (1.0 - L->alpha) * beh[1];
         px[2] = L->alpha * (I * c.z) + (1.0 - L->alpha) * beh[2];
     } else {
-        L->iline[i] = I;
+        L->lc.iline[i] = I;
     }
-    L->zline[i] = z;
-    L->mline[i] = 1;
+    L->lc.zline[i] = z;
+    L->lc.mline[i] = 1;
 }
 
 /* Scan-convert every active polygon on line j, then step their edges and retire
@@ -532,14 +514,14 @@ static int process_piece(lcf_t *L, int32_t id, long j)
     double yc = (double)j + 0.5;
     double x0, x1, y0, y1;
     piece_bounds(&L->pool[id].g, &x0, &x1, &y0, &y1);
-    if (x1 < 0.5 || x0 > L->w - 0.5 || y1 < yc || y0 > L->h - 0.5) {
+    if (x1 < 0.5 || x0 > L->lc.w - 0.5 || y1 < yc || y0 > L->lc.h - 0.5) {
         L->st->culled_pieces++;
         return piece_free(L, id);
     }
     if (y0 > yc) {
         /* No longer reaches this line: back to the store, bucket of its own top. */
         L->st->rebucketed++;
-        return ysort_push(&L->ys, (int)ysort_line_of(y0), id);
+        return ysort_push(&L->lc.ys, (int)ysort_line_of(y0), id);
     }
     if (L->o->cull_backfaces && lcf_backfacing(&L->pool[id].g)) {
         L->st->backface_culled++;
@@ -567,29 +549,56 @@ static int process_piece(lcf_t *L, int32_t id, long j)
     int rc = piece_free(L, id);
     if (rc)
         return rc;
-    if (pl_grow((void **)&L->stack, &L->stack_cap, L->stack_n + 2, sizeof *L->stack))
+    if (lc_push(&L->lc, b) || lc_push(&L->lc, a))
         return PL_ERR_NOMEM;
-    L->stack[L->stack_n++] = b;
-    L->stack[L->stack_n++] = a;
     return PL_OK;
 }
 
 /* process_piece as lc_loop's process function. */
 static int lcf_process(void *ctx, int32_t id, long j) { return process_piece(ctx, id, j); }
 
+/* Step 3 as lc_run's scan function: the peak of the store in words, the
+ * scan conversion (and with --visibility the resolve); with anti-aliasing the
+ * sub-line goes into the accumulator, and the pixel row out after its last. */
+static int lcf_scan(void *ctx, long j)
+{
+    lcf_t *L = ctx;
+    engine_stats_t *st = L->st;
+    const render_opts_t *o = L->o;
+    uint64_t words = (uint64_t)L->lc.ys.count * LCF_WORDS_INACTIVE + (uint64_t)L->act_n * LCF_WORDS_ACTIVE;
+    if (4u * words > st->peak_bytes) {
+        uint64_t n = (uint64_t)L->lc.ys.count + (uint64_t)L->act_n;
+        st->peak_bytes = 4u * words;
+        st->words_per_element = n ? (words + n / 2) / n : 0;
+    }
+    if (L->cline)
+        memset(L->cline, 0, (size_t)L->lc.w * 3 * sizeof *L->cline); /* all-zero bits are 0.0 (IEEE 754) */
+    scan_active(L, j);
+    if (L->use_vis) {
+        if (L->oom)
+            return PL_ERR_NOMEM;
+        lvis_resolve(&L->vis, lcf_vis_paint, L);
+    }
+    if (L->aa <= 1)
+        return 0;
+    aaf_subline(&L->aaf, L->lc.zline, L->lc.iline, L->lc.mline, o->colour);
+    if (j % L->aa == L->aa - 1) {
+        aaf_row(&L->aaf, L->fb, j / L->aa);
+        long r = j / L->aa + 1, hp = L->fb->height, stp = hp / 100 > 0 ? hp / 100 : 1;
+        if (o->progress && (r % stp == 0 || r == hp))
+            o->progress(o->progress_ctx, (int)r, (int)hp);
+    }
+    return 1;
+}
+
 static void lcf_free(lcf_t *L)
 {
     free(L->pool);
-    free(L->free_ids);
-    free(L->stack);
     free(L->act);
-    free(L->zline);
-    free(L->iline);
-    free(L->mline);
     free(L->cline);
     free(L->uline);
     lvis_free(&L->vis);
-    ysort_free(&L->ys);
+    lc_lines_free(&L->lc);
     aaf_free(&L->aaf);
 }
 
@@ -612,8 +621,8 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     st->aa_samples = L.aa > 1 ? (uint64_t)L.aa * (uint64_t)L.aa : 0;
     L.tol_xy = o->flat_tol * L.aa;
     L.exact = o->projection == RENDER_PROJ_EXACT;
-    L.w = fb->width * L.aa;
-    L.h = fb->height * L.aa;
+    L.lc.w = fb->width * L.aa;
+    L.lc.h = fb->height * L.aa;
     L.sp = render_opts_shade_params(o);
     L.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
     L.alpha = o->alpha;
@@ -623,22 +632,18 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
     if (o->alpha < 1.0 && L.aa > 1) /* the sub-line accumulator takes opaque intensities only */
         return pl_diag_set(d, PL_ERR_USAGE, NULL, 0, "float engine: --alpha below 1 with --aa is not supported");
     L.use_vis = o->visibility == VIS_X_BEFORE_Z || o->visibility == VIS_Z_BEFORE_X;
-    if (L.use_vis && lvis_init(&L.vis, L.w, o->visibility, st)) {
+    if (L.use_vis && lvis_init(&L.vis, L.lc.w, o->visibility, st)) {
         lcf_free(&L);
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
     }
     /* the caller sets it from zb.merge_depth, engine rtl's depth (rtl_opts_apply) */
     L.merge_depth = o->merge_depth;
-    if (L.alpha < 1.0 && (!(L.cline = malloc((size_t)L.w * 3 * sizeof *L.cline)) ||
-                          !(L.uline = malloc((size_t)L.w * 3 * sizeof *L.uline)))) {
+    if (L.alpha < 1.0 && (!(L.cline = malloc((size_t)L.lc.w * 3 * sizeof *L.cline)) ||
+                          !(L.uline = malloc((size_t)L.lc.w * 3 * sizeof *L.uline)))) {
         lcf_free(&L);
         return pl_diag_set(d, PL_ERR_NOMEM, NULL, 0, "float engine: out of memory");
     }
-    int rc = ysort_init(&L.ys, L.h);
-    L.zline = malloc((size_t)L.w * sizeof *L.zline);
-    L.iline = malloc((size_t)L.w * sizeof *L.iline);
-    L.mline = malloc((size_t)L.w);
-    if (rc || !L.zline || !L.iline || !L.mline || (L.aa > 1 && aaf_init(&L.aaf, L.aa, fb->width)))
+    if (lc_lines_init(&L.lc, L.lc.w, L.lc.h) || (L.aa > 1 && aaf_init(&L.aaf, L.aa, fb->width)))
         goto nomem;
     fb_clear(fb);
 
@@ -647,7 +652,7 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
         double x0, x1, y0, y1;
         piece_bounds(&ss->patches[k], &x0, &x1, &y0, &y1);
         x0 *= L.aa, x1 *= L.aa, y0 *= L.aa, y1 *= L.aa; /* anti-aliasing: sample grid (exact) */
-        long line = lc_first_line(x0, x1, y0, y1, L.w, L.h);
+        long line = lc_first_line(x0, x1, y0, y1, L.lc.w, L.lc.h);
         if (line < 0) {
             st->culled_pieces++;
             continue;
@@ -664,53 +669,19 @@ static int lcf_render(const screen_scene_t *ss, const camera_t *cam, const rende
                 L.pool[id].g.h[i][m].x *= L.aa;
                 L.pool[id].g.h[i][m].y *= L.aa;
             }
-        if (ysort_push(&L.ys, (int)line, id))
+        if (ysort_push(&L.lc.ys, (int)line, id))
             goto nomem;
     }
-    if (L.ys.count > st->peak_store)
-        st->peak_store = L.ys.count;
+    if (L.lc.ys.count > st->peak_store)
+        st->peak_store = L.lc.ys.count;
 
-    int step = L.h / 100 > 0 ? L.h / 100 : 1;
-    for (long j = 0; j < L.h; j++) {
-        /* Step 2: subdivide this line's pieces until they leave it or are flat. */
-        if (lc_subdivide_line(&L.ys, j, &L.stack, &L.stack_n, &L.stack_cap, lcf_process, &L))
-            goto nomem;
-        if (L.ys.count > st->peak_store)
-            st->peak_store = L.ys.count;
-        if (L.act_n > st->peak_active)
-            st->peak_active = L.act_n;
-        {
-            uint64_t words = (uint64_t)L.ys.count * LCF_WORDS_INACTIVE + (uint64_t)L.act_n * LCF_WORDS_ACTIVE;
-            if (4u * words > st->peak_bytes) {
-                uint64_t n = (uint64_t)L.ys.count + (uint64_t)L.act_n;
-                st->peak_bytes = 4u * words;
-                st->words_per_element = n ? (words + n / 2) / n : 0;
-            }
-        }
-        /* Steps 3-4: scan-convert into the scanline z-buffer, then line out. */
-        lc_line_clear(L.zline, L.iline, L.mline, L.w);
-        if (L.cline)
-            memset(L.cline, 0, (size_t)L.w * 3 * sizeof *L.cline); /* all-zero bits are 0.0 (IEEE 754) */
-        scan_active(&L, j);
-        if (L.use_vis) {
-            if (L.oom)
-                goto nomem;
-            lvis_resolve(&L.vis, lcf_vis_paint, &L);
-        }
-        if (L.aa > 1) { /* anti-aliasing: accumulate the sub-line; the row after its last */
-            aaf_subline(&L.aaf, L.zline, L.iline, L.mline, o->colour);
-            if (j % L.aa == L.aa - 1) {
-                aaf_row(&L.aaf, fb, j / L.aa);
-                long r = j / L.aa + 1, hp = fb->height, stp = hp / 100 > 0 ? hp / 100 : 1;
-                if (o->progress && (r % stp == 0 || r == hp))
-                    o->progress(o->progress_ctx, (int)r, (int)hp);
-            }
-            continue;
-        }
-        lc_line_out(fb, j, L.zline, L.iline, L.mline, L.cline, o->colour, 1);
-        if (o->progress && ((j + 1) % step == 0 || j + 1 == L.h))
-            o->progress(o->progress_ctx, (int)j + 1, L.h);
-    }
+    /* Steps 2-4 per line: subdivide this line's pieces until they leave it or
+     * are flat (lcf_process), scan-convert into the scanline z-buffer
+     * (lcf_scan), then line out. */
+    L.fb = fb;
+    const lc_engine_t eng = {lcf_process, lcf_scan, &L.act_n, L.cline, 1};
+    if (lc_run(&L.lc, &eng, &L, o, st, fb))
+        goto nomem;
     st->covered_pixels = fb_covered(fb);
     lcf_free(&L);
     engine_render_time(st, &t0);

@@ -8,8 +8,10 @@
  *   2. lc_line_clear: clears the scanline z-buffer (z 1, intensity 0, no mask);
  *   3. scan-converts its active pieces into the line (its own code);
  *   4. lc_line_out: writes the line's covered pixels into the frame.
- * The engine keeps its records, its store and its counters; these helpers
- * only walk them. */
+ * lc_run drives steps 1, 2 and 4 around the engine's step 3 for every line.
+ * The engine keeps its records and its counters in its own types; lc_lines_t
+ * holds what both engines keep alike: the Y-sorted store, the work stack, the
+ * record ids freed for reuse, and the scanline z-buffer. */
 #ifndef PL_LC_LOOP_H
 #define PL_LC_LOOP_H
 
@@ -18,6 +20,32 @@
 
 #include "engine.h"
 #include "ysort.h"
+
+typedef struct lc_lines {
+    int w, h;                     /* samples a line, lines */
+    ysort_t ys;                   /* the Y-sorted store of record ids */
+    int32_t *stack;               /* step 1's work stack */
+    size_t stack_n, stack_cap;
+    int32_t *free_ids;            /* ids freed for reuse, last freed first */
+    size_t free_n, free_cap;
+    double *zline, *iline;        /* the scanline z-buffer: depth, intensity, */
+    uint8_t *mline;               /* and mask, w each */
+} lc_lines_t;
+
+/* The store for h lines and the z-buffer for w samples. PL_OK or
+ * PL_ERR_NOMEM (then lc_lines_free releases what was made). */
+int lc_lines_init(lc_lines_t *l, int w, int h);
+void lc_lines_free(lc_lines_t *l);
+
+/* A record id: the last one freed, else pool entry *pool_n of elem bytes
+ * (the pool *pool of capacity *pool_cap grown with pl_grow). -1 when out of
+ * memory or ids. */
+int32_t lc_id_new(lc_lines_t *l, void **pool, size_t *pool_n, size_t *pool_cap, size_t elem);
+/* Gives id back for reuse. PL_OK or PL_ERR_NOMEM. */
+int lc_id_free(lc_lines_t *l, int32_t id);
+/* Pushes id onto the work stack (a process function's pieces to do next,
+ * last pushed first). PL_OK or PL_ERR_NOMEM. */
+int lc_push(lc_lines_t *l, int32_t id);
 
 /* The first scan line of a piece with screen bounds [x0, x1] x [y0, y1] on
  * a w x h sample grid (sample centres at i + 0.5, j + 0.5), as ysort_line_of;
@@ -44,5 +72,26 @@ void lc_line_clear(double *z, double *in, uint8_t *m, int w);
  * depth z[i] and its mask, and with cov (and fb->cov) its coverage 1. */
 void lc_line_out(framebuffer_t *fb, long j, const double *z, const double *in, const uint8_t *m,
                  const double *rgb, vec3 colour, int cov);
+
+/* What lc_run calls for the engine ctx on each line j. */
+typedef struct lc_engine {
+    lc_process_fn process;        /* step 1 */
+    /* Step 3, after step 2 (the line is clear): the engine's own accounting
+     * of the line and its scan conversion. Returns 0 to have lc_run write the
+     * line out (step 4) and report progress, 1 when it has done so itself, or
+     * a negative pl_err. */
+    int (*scan)(void *ctx, long j);
+    const size_t *act_n;          /* the engine's count of active pieces */
+    const double *rgb;            /* lc_line_out's rgb and cov */
+    int cov;
+} lc_engine_t;
+
+/* For j = 0 .. l->h - 1: step 1 (lc_subdivide_line with e->process), the
+ * peaks of st (peak_store: the store's records, peak_active: *e->act_n),
+ * step 2, e->scan, then unless it returned 1, step 4 (in o->colour) and o->progress every
+ * hundredth of the lines and at the last. PL_OK, PL_ERR_NOMEM for an error
+ * of step 1, or e->scan's error. */
+int lc_run(lc_lines_t *l, const lc_engine_t *e, void *ctx, const render_opts_t *o, engine_stats_t *st,
+           framebuffer_t *fb);
 
 #endif
