@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "numerics.h"
 
 int aaf_valid(int n) { return n == 1 || n == 2 || n == 4 || n == 8 || n == 16; }
@@ -28,10 +29,7 @@ int aaf_init(aaf_t *a, int n, int w)
 
 void aaf_free(aaf_t *a)
 {
-    free(a->acc);
-    free(a->cnt);
-    free(a->zmin);
-    memset(a, 0, sizeof *a);
+    PL_FREE_ZERO(a, a->acc, a->cnt, a->zmin);
 }
 
 static double clamp01(double v) { return v > 0.0 ? (v < 1.0 ? v : 1.0) : 0.0; }

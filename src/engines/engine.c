@@ -3,6 +3,7 @@
 #endif
 #include "engine.h"
 
+#include "grow.h"
 #include "hwcfg.h"
 
 #include <math.h>
@@ -195,11 +196,7 @@ int fb_alloc_cov(framebuffer_t *fb)
 
 void fb_free(framebuffer_t *fb)
 {
-    free(fb->rgb);
-    free(fb->depth);
-    free(fb->mask);
-    free(fb->cov);
-    memset(fb, 0, sizeof *fb);
+    PL_FREE_ZERO(fb, fb->rgb, fb->depth, fb->mask, fb->cov);
 }
 
 uint64_t fb_covered(const framebuffer_t *fb)

@@ -2,6 +2,7 @@
 
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "pl_error.h"
 
@@ -23,4 +24,11 @@ int pl_grow(void **p, size_t *cap, size_t need, size_t elem)
     *p = np;
     *cap = nc;
     return PL_OK;
+}
+
+void pl_free_zero(void *obj, size_t size, void *const *p, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        free(p[k]);
+    memset(obj, 0, size);
 }

@@ -25,12 +25,7 @@ int lvis_init(lvis_t *v, int w, vis_mode_t mode, engine_stats_t *st)
 
 void lvis_free(lvis_t *v)
 {
-    free(v->sp);
-    free(v->order);
-    free(v->tmp);
-    free(v->mark);
-    free(v->painted);
-    memset(v, 0, sizeof *v);
+    PL_FREE_ZERO(v, v->sp, v->order, v->tmp, v->mark, v->painted);
 }
 
 int lvis_push(lvis_t *v, long i0, long i1, double z0, double dz, double in0, double di, const double n0[3],

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "pl_error.h"
 
 int ysort_init(ysort_t *ys, int lines)
@@ -25,10 +26,7 @@ int ysort_init(ysort_t *ys, int lines)
 
 void ysort_free(ysort_t *ys)
 {
-    free(ys->head);
-    free(ys->tail);
-    free(ys->next);
-    memset(ys, 0, sizeof *ys);
+    PL_FREE_ZERO(ys, ys->head, ys->tail, ys->next);
 }
 
 int ysort_push(ysort_t *ys, int line, int32_t id)

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "grow.h"
 #include "rld565.h"
 #include "stream.h"
 
@@ -252,10 +253,7 @@ int pls_enc_end(pls_enc_t *e, pls_buf_t *out, uint32_t *crc)
 
 void pls_enc_free(pls_enc_t *e)
 {
-    free(e->row);
-    free(e->row565);
-    free(e->tok);
-    memset(e, 0, sizeof *e);
+    PL_FREE_ZERO(e, e->row, e->row565, e->tok);
 }
 
 uint32_t pls_frame_crc(const pls_frame_t *f, const uint8_t *rgb, const uint8_t *cov)
