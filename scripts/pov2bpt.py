@@ -52,6 +52,9 @@ import os
 import re
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+import bptconv  # noqa: E402 (beside this script)
+
 
 MAX_PATCHES = 200000      # refused beyond this (instancing can multiply them)
 MAX_FILE_BYTES = 16 << 20
@@ -248,18 +251,17 @@ class Parser:
 
     # expressions: floats and 3-vectors (a float is promoted where a vector is needed)
     def expr(self, in_vector=False):
-        v = self.term(in_vector)
-        while self.peek()[1] in ("+", "-") and self.peek()[0] == "punct":
-            op = self.next()[1]
-            w = self.term(in_vector)
-            v = self.arith(op, v, w)
-        return v
+        return self.left_assoc(("+", "-"), self.term, in_vector)
 
     def term(self, in_vector):
-        v = self.factor(in_vector)
-        while self.peek()[1] in ("*", "/") and self.peek()[0] == "punct":
+        return self.left_assoc(("*", "/"), self.factor, in_vector)
+
+    def left_assoc(self, ops, operand, in_vector):
+        """operand (op operand)* for the left-associative operators ops."""
+        v = operand(in_vector)
+        while self.peek()[1] in ops and self.peek()[0] == "punct":
             op = self.next()[1]
-            w = self.factor(in_vector)
+            w = operand(in_vector)
             v = self.arith(op, v, w)
         return v
 
@@ -569,13 +571,14 @@ def parse_file(path, want=None, defines=None, ignore_shapes=False, warn=None):
     return patches
 
 
+def bpt_points(patches):
+    """Each patch's 16 world points in patchline's axes, rows = i = u."""
+    return [[patchline_from_pov(q) for q in p.world_points()] for p in patches]
+
+
 def write_bpt(patches, out):
     """patchline .bpt: count, then per patch '3 3' and 16 points, rows = i = u."""
-    out.write("%d\n" % len(patches))
-    for p in patches:
-        out.write("3 3\n")
-        for q in p.world_points():
-            out.write("%.17g %.17g %.17g\n" % patchline_from_pov(q))
+    bptconv.write_bpt(bpt_points(patches), out)
 
 
 def parse_defines(items):
@@ -600,21 +603,11 @@ def main(argv=None):
     ap.add_argument("--ignore-shapes", action="store_true",
                     help="skip shapes other than bicubic_patch instead of refusing them")
     a = ap.parse_args(argv)
-    try:
+    def convert():
         defines = parse_defines(a.define)
-        patches = parse_file(a.scene, a.object, defines, a.ignore_shapes,
-                             lambda m: print("pov2bpt: " + m, file=sys.stderr))
-        if a.output:
-            with open(a.output, "w") as f:
-                write_bpt(patches, f)
-        else:
-            write_bpt(patches, sys.stdout)
-    except (PovError, ValueError, OSError) as e:
-        print("pov2bpt: %s" % e, file=sys.stderr)
-        return 1
-    print("pov2bpt: %d patch%s" % (len(patches), "" if len(patches) == 1 else "es"),
-          file=sys.stderr)
-    return 0
+        return bpt_points(parse_file(a.scene, a.object, defines, a.ignore_shapes,
+                                     lambda m: print("pov2bpt: " + m, file=sys.stderr)))
+    return bptconv.run("pov2bpt", a.output, convert, (PovError, ValueError, OSError))
 
 
 if __name__ == "__main__":

@@ -37,6 +37,9 @@ import os
 import re
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
+import bptconv  # noqa: E402 (beside this script)
+
 _TOKEN = re.compile(r"""
     (?P<ws>[ \t\r\f\v]+) |
     (?P<nl>\n) |
@@ -321,12 +324,7 @@ def parse_file(path, ignore_shapes=False, warn=None):
     return Parser(text, path, ignore_shapes, warn).file()
 
 
-def write_bpt(patches, out):
-    out.write("%d\n" % len(patches))
-    for p in patches:
-        out.write("3 3\n")
-        for q in p:
-            out.write("%.17g %.17g %.17g\n" % q)
+write_bpt = bptconv.write_bpt
 
 
 def main(argv=None):
@@ -336,20 +334,9 @@ def main(argv=None):
     ap.add_argument("--ignore-shapes", action="store_true",
                     help="skip other geometry instead of refusing it")
     a = ap.parse_args(argv)
-    try:
-        patches = parse_file(a.scene, a.ignore_shapes,
-                             lambda m: print("rib2bpt: " + m, file=sys.stderr))
-        if a.output:
-            with open(a.output, "w") as f:
-                write_bpt(patches, f)
-        else:
-            write_bpt(patches, sys.stdout)
-    except (RibError, OSError) as e:
-        print("rib2bpt: %s" % e, file=sys.stderr)
-        return 1
-    print("rib2bpt: %d patch%s" % (len(patches), "" if len(patches) == 1 else "es"),
-          file=sys.stderr)
-    return 0
+    def convert():
+        return parse_file(a.scene, a.ignore_shapes, lambda m: print("rib2bpt: " + m, file=sys.stderr))
+    return bptconv.run("rib2bpt", a.output, convert, (RibError, OSError))
 
 
 if __name__ == "__main__":
