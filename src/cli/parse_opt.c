@@ -98,3 +98,11 @@ int parse_size(const char *s, int max, int *w, int *h)
     *h = (int)hh;
     return PL_OK;
 }
+
+int parse_choice(const char *s, const char *const *names)
+{
+    for (int k = 0; names[k]; k++)
+        if (!strcmp(s, names[k]))
+            return k;
+    return -1;
+}

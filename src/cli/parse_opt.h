@@ -13,5 +13,7 @@ int parse_long(const char *s, long lo, long hi, long *out);
 int parse_vec3(const char *s, vec3 *out);
 /* "WxH", each in 1..max */
 int parse_size(const char *s, int max, int *w, int *h);
+/* The index of s in names (NULL-terminated), or -1 when it is none of them. */
+int parse_choice(const char *s, const char *const *names);
 
 #endif

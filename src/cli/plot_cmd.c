@@ -55,12 +55,7 @@ static void plot_help(FILE *f)
           f);
 }
 
-static int plot_usage(const char *what, const char *arg)
-{
-    fprintf(stderr, "patchline plot: %s%s%s%s\nTry 'patchline plot --help'.\n", what, arg[0] ? " '" : "", arg,
-            arg[0] ? "'" : "");
-    return EXIT_USAGE;
-}
+static int plot_usage(const char *what, const char *arg) { return cli_usage_error("plot", what, arg); }
 
 /* ------------------------------------------------------------ the CSV */
 

@@ -330,7 +330,9 @@ int cmd_stream(int argc, char **argv)
     double orbit = 0.0;
     long frames = 1;
     uint8_t format = PLP_FMT_RGB565, comp = PLP_COMP_NONE;
-    int c, rc;
+    static const char *const format_names[] = {"rgb565", "rgb888", NULL}, *const comp_names[] = {"none", "rld565", NULL};
+    static const uint8_t format_ids[] = {PLP_FMT_RGB565, PLP_FMT_RGB888}, comp_ids[] = {PLP_COMP_NONE, PLP_COMP_RLD565};
+    int c, k, rc;
     optind = 1;
     opterr = 0;
     while ((c = getopt_long(argc, argv, ":d:qh", longopts, NULL)) != -1) {
@@ -347,20 +349,14 @@ int cmd_stream(int argc, char **argv)
                 return cli_value_error("stream", rc ? rc : PL_ERR_RANGE, "--orbit", optarg, "degrees in [-360, 360]");
             break;
         case OPT_FORMAT:
-            if (!strcmp(optarg, "rgb565"))
-                format = PLP_FMT_RGB565;
-            else if (!strcmp(optarg, "rgb888"))
-                format = PLP_FMT_RGB888;
-            else
+            if ((k = parse_choice(optarg, format_names)) < 0)
                 return usage_error("--format takes rgb565 or rgb888, not", optarg);
+            format = format_ids[k];
             break;
         case OPT_COMPRESS:
-            if (!strcmp(optarg, "none"))
-                comp = PLP_COMP_NONE;
-            else if (!strcmp(optarg, "rld565"))
-                comp = PLP_COMP_RLD565;
-            else
+            if ((k = parse_choice(optarg, comp_names)) < 0)
                 return usage_error("--compress takes none or rld565, not", optarg);
+            comp = comp_ids[k];
             break;
         default:
             if ((rc = cli_group_option("stream", c, argv, &vo, &ho, NULL)))

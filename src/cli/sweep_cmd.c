@@ -70,12 +70,7 @@ static void sweep_help(FILE *f)
           f);
 }
 
-static int sweep_usage(const char *what, const char *arg)
-{
-    fprintf(stderr, "patchline sweep: %s%s%s%s\nTry 'patchline sweep --help'.\n", what, arg[0] ? " '" : "", arg,
-            arg[0] ? "'" : "");
-    return EXIT_USAGE;
-}
+static int sweep_usage(const char *what, const char *arg) { return cli_usage_error("sweep", what, arg); }
 
 /* ------------------------------------------------------------ the command */
 

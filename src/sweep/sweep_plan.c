@@ -7,18 +7,14 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cli_common.h"
 #include "compare.h"
 #include "hwcfg.h"
 #include "parse_opt.h"
 #include "sweep.h"
 
 /* A usage error of the --grid text, worded as the command's own. */
-static int grid_usage(const char *what, const char *arg)
-{
-    fprintf(stderr, "patchline sweep: %s%s%s%s\nTry 'patchline sweep --help'.\n", what, arg[0] ? " '" : "", arg,
-            arg[0] ? "'" : "");
-    return EXIT_USAGE;
-}
+static int grid_usage(const char *what, const char *arg) { return cli_usage_error("sweep", what, arg); }
 
 void sweep_plan_free(sweep_plan_t *p)
 {
