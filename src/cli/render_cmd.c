@@ -205,63 +205,37 @@ int cmd_render(int argc, char **argv)
     perline_t *perline = NULL;
     int nobs = 0;
     if (vcd_path) {
-        if ((rc = vcd_open(&vcd, vcd_path, &vwin, &d))) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
+        if ((rc = vcd_open(&vcd, vcd_path, &vwin, &d)))
+            goto failed;
         rx.observers[nobs++] = vcd_observer(vcd);
     }
     if (trace_path) {
-        if ((rc = trace_open(&trace, trace_path, &d))) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
+        if ((rc = trace_open(&trace, trace_path, &d)))
+            goto failed;
         rx.observers[nobs++] = trace_observer(trace);
     }
     if (perline_path) {
-        if ((rc = perline_open(&perline, perline_path, &d))) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
+        if ((rc = perline_open(&perline, perline_path, &d)))
+            goto failed;
         rx.observers[nobs++] = perline_observer(perline);
     }
     rc = eng->render(&ss, &cam, &ro, &fb, &st, &d);
-    if (rc) {
-        cli_report(&d);
-        status = 1;
-        goto done;
-    }
-    /* Close the profiles now, so that a write error is reported. */
-    if (vcd) {
-        rc = vcd_close(vcd, &d);
-        vcd = NULL;
-        if (rc) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
-    }
-    if (trace) {
-        rc = trace_close(trace, &d);
+    if (rc)
+        goto failed;
+    /* Close the profiles now, so that a write error is reported: the first
+     * error stops here, and done closes the rest. */
+    rc = vcd ? vcd_close(vcd, &d) : PL_OK;
+    vcd = NULL;
+    if (!rc) {
+        rc = trace ? trace_close(trace, &d) : PL_OK;
         trace = NULL;
-        if (rc) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
     }
-    if (perline) {
-        rc = perline_close(perline, &d);
+    if (!rc) {
+        rc = perline ? perline_close(perline, &d) : PL_OK;
         perline = NULL;
-        if (rc) {
-            cli_report(&d);
-            status = 1;
-            goto done;
-        }
     }
+    if (rc)
+        goto failed;
     cli_warn_pieces(eng, &st, eng_hw ? hw.su_max_depth : ro.max_depth);
     {
         /* Engine rtl streamed the scene (never held whole): to say why nothing
@@ -292,17 +266,11 @@ int cmd_render(int argc, char **argv)
             goto done;
         }
     }
-    if ((rc = image_write_rgb(out, &fb, &d)) || (depth_out && (rc = image_write_depth(depth_out, &fb, &d)))) {
-        cli_report(&d);
-        status = 1;
-        goto done;
-    }
+    if ((rc = image_write_rgb(out, &fb, &d)) || (depth_out && (rc = image_write_depth(depth_out, &fb, &d))))
+        goto failed;
     run_info_t ri = {scene.name, eng->name, &cam, eng_hw ? hw.su_flatness_px : ho.tol};
-    if (stats_out && (rc = stats_write_json(stats_out, &ri, &st, &d))) {
-        cli_report(&d);
-        status = 1;
-        goto done;
-    }
+    if (stats_out && (rc = stats_write_json(stats_out, &ri, &st, &d)))
+        goto failed;
     if (!quiet) {
         /* With an output on stdout (-o -), the summary goes to stderr. */
         FILE *sf = stdout;
@@ -316,6 +284,10 @@ int cmd_render(int argc, char **argv)
                trace_path ? ", " : "", trace_path ? trace_path : "", perline_path ? ", " : "",
                perline_path ? perline_path : "");
     }
+    goto done;
+failed: /* an error in d */
+    cli_report(&d);
+    status = 1;
 done:
     if (vcd)
         vcd_close(vcd, NULL);
