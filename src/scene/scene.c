@@ -26,6 +26,7 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,6 +223,23 @@ static int bpt_next(bpt_reader *r, bpt_tok *tok, int maxtok, int *ntok)
     return 0;
 }
 
+/* bpt_next with up to 4 tokens, where the file must go on: at its end, a
+ * PL_ERR_PARSE at the line after the last, worded by eof_fmt. */
+static int bpt_need(bpt_reader *r, bpt_tok *tok, int *ntok, const char *eof_fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+static int bpt_need(bpt_reader *r, bpt_tok *tok, int *ntok, const char *eof_fmt, ...)
+{
+    int rc = bpt_next(r, tok, 4, ntok);
+    if (rc != 0)
+        return rc;
+    char msg[160];
+    va_list ap;
+    va_start(ap, eof_fmt);
+    vsnprintf(msg, sizeof msg, eof_fmt, ap);
+    va_end(ap);
+    return pl_diag_set(r->diag, PL_ERR_PARSE, r->fname, r->nlines + 1, "%s", msg);
+}
+
 /* Strict decimal integer token (optional sign). Returns 0, or PL_ERR_PARSE.
  * Magnitudes beyond LONG range saturate (*overflow set). */
 static int parse_long_tok(const bpt_tok *t, long *out, int *overflow)
@@ -263,13 +281,9 @@ int scene_parse_bpt(const char *buf, size_t len, const char *fname, scene_t *out
     int nt = 0;
     char shown[40];
     char why[160];
-    int rc = bpt_next(&r, tok, 4, &nt);
+    int rc = bpt_need(&r, tok, &nt, "empty file: expected a patch count");
     if (rc < 0)
         goto fail;
-    if (rc == 0) {
-        rc = pl_diag_set(diag, PL_ERR_PARSE, fname, r.nlines + 1, "empty file: expected a patch count");
-        goto fail;
-    }
     if (nt != 1) {
         rc = pl_diag_set(diag, PL_ERR_PARSE, fname, r.line,
                          "expected a single patch count on the first line, found %d fields", nt);
@@ -295,15 +309,10 @@ int scene_parse_bpt(const char *buf, size_t len, const char *fname, scene_t *out
 
     size_t cap = 0;
     for (long k = 0; k < declared; k++) {
-        rc = bpt_next(&r, tok, 4, &nt);
+        rc = bpt_need(&r, tok, &nt, "unexpected end of file: expected the degree line of patch %ld of %ld", k + 1,
+                      declared);
         if (rc < 0)
             goto fail;
-        if (rc == 0) {
-            rc = pl_diag_set(diag, PL_ERR_PARSE, fname, r.nlines + 1,
-                             "unexpected end of file: expected the degree line of patch %ld of %ld", k + 1,
-                             declared);
-            goto fail;
-        }
         long du = 0, dv = 0;
         int o1 = 0, o2 = 0;
         if (nt != 2 || parse_long_tok(&tok[0], &du, &o1) < 0 || parse_long_tok(&tok[1], &dv, &o2) < 0) {
@@ -322,15 +331,10 @@ int scene_parse_bpt(const char *buf, size_t len, const char *fname, scene_t *out
         }
         patch_t p;
         for (int q = 0; q < 16; q++) {
-            rc = bpt_next(&r, tok, 4, &nt);
+            rc = bpt_need(&r, tok, &nt, "unexpected end of file: patch %ld of %ld has %d of 16 points", k + 1,
+                          declared, q);
             if (rc < 0)
                 goto fail;
-            if (rc == 0) {
-                rc = pl_diag_set(diag, PL_ERR_PARSE, fname, r.nlines + 1,
-                                 "unexpected end of file: patch %ld of %ld has %d of 16 points", k + 1,
-                                 declared, q);
-                goto fail;
-            }
             if (nt != 3) {
                 rc = pl_diag_set(diag, PL_ERR_PARSE, fname, r.line,
                                  "expected 3 coordinates 'x y z' (point %d of patch %ld), found %d field%s",
