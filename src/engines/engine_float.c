@@ -261,11 +261,7 @@ static void report_piece(const lcf_t *L, const piece_t *pc)
         return;
     piece_rec_t r;
     memset(&r, 0, sizeof r);
-    r.pid = pc->g.pid;
-    r.u0 = pc->g.u0;
-    r.v0 = pc->g.v0;
-    r.ul = pc->g.ul;
-    r.vl = pc->g.vl;
+    PL_SIDEBAND_COPY(&r, &pc->g);
     for (int k = 0; k < 4; k++) {
         vec3 s = pc->g.s[corner_i[k]][corner_j[k]];
         r.x[k] = s.x / L->aa; /* anti-aliasing: samples to pixels */

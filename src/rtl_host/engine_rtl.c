@@ -149,11 +149,7 @@ static int quantise(host_t *h, const spatch_t *p)
     q->ztol = fx_from_double(h->tol * p->zscale, &c->z, c->overflow, &ov[1]);
     q->kind = K_ITEM;
     /* The validation sideband (rtl.h): not hardware data. */
-    q->pid = p->pid;
-    q->u0 = p->u0;
-    q->v0 = p->v0;
-    q->ul = p->ul;
-    q->vl = p->vl;
+    PL_SIDEBAND_COPY(q, p);
     int rc;
     if (h->narrow && !rtl_piece_fits_narrow(q) && (rc = slots_widen(h)))
         return rc;
@@ -238,11 +234,7 @@ static void drain_tap(rtl_pipe_t *p, const render_opts_t *o)
         const rtl_quad_t *q = &su->tap[n];
         piece_rec_t r;
         memset(&r, 0, sizeof r);
-        r.pid = q->pid;
-        r.u0 = q->u0;
-        r.v0 = q->v0;
-        r.ul = q->ul;
-        r.vl = q->vl;
+        PL_SIDEBAND_COPY(&r, q);
         double sc = aa_n(&p->cfg); /* anti-aliasing: sample coordinates to pixels (exact) */
         for (int k = 0; k < 4; k++) {
             r.x[k] = fx_to_double(q->x[k], &su->cfg.xy) / sc;

@@ -254,11 +254,7 @@ static int near_resolve(const camera_t *c, const vec3 w[4][4], const spatch_t *r
     if (in_front == 16) {
         spatch_t sp;
         memset(&sp, 0, sizeof sp);
-        sp.pid = rg->pid;
-        sp.u0 = rg->u0;
-        sp.v0 = rg->v0;
-        sp.ul = rg->ul;
-        sp.vl = rg->vl;
+        PL_SIDEBAND_COPY(&sp, rg);
         double zmx = 0.0;
         for (int i = 0; i < 4; i++)
             for (int j = 0; j < 4; j++) {

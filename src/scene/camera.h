@@ -59,6 +59,18 @@ vec3 camera_eye_to_screen(const camera_t *c, vec3 e);
  * validation only (src/prof/vertexerr.h): patch pid, parameters u in [u0, u0 + 1] / 2^ul,
  * v in [v0, v0 + 1] / 2^vl. Every split (near plane, guard band, the engines')
  * updates them with spatch_split_range; exact while ul, vl <= 32. */
+/* Copies the validation sideband, the source patch and the dyadic parameter
+ * box (pid, u0, v0, ul, vl), between any two records that carry it: screen
+ * pieces, region records, rtl_model's pieces and quads, piece reports. */
+#define PL_SIDEBAND_COPY(dst, src)                                                                             \
+    do {                                                                                                       \
+        (dst)->pid = (src)->pid;                                                                               \
+        (dst)->u0 = (src)->u0;                                                                                 \
+        (dst)->v0 = (src)->v0;                                                                                 \
+        (dst)->ul = (src)->ul;                                                                                 \
+        (dst)->vl = (src)->vl;                                                                                 \
+    } while (0)
+
 typedef struct spatch {
     vec3 s[4][4]; /* screen space: x, y in pixels, z = zs */
     vec3 h[4][4]; /* homogeneous screen space (X, Y, H) = (cx ze + f xe, cy ze - f ye, ze):
