@@ -95,6 +95,7 @@ typedef struct comb {
     int perpix;
     shade_params_t sp;
     comb_solve_stats_t cs;
+    long jcur;              /* the scan line being converted */
     /* the working store now: records alive (store + work stack), active pieces */
     uint64_t live_items, act_words;
     uint64_t peak_elems, peak_words;
@@ -653,28 +654,15 @@ static int process_item(comb_t *C, int32_t id, long j)
 
 /* ---- scan conversion ---- */
 
-typedef struct xing {
-    double x, z, i;
-    int wind;
-    vec3 n;
-} xing_t;
+typedef lc_xing_t xing_t;
 
-static vec3 eye_dir_at(const camera_t *c, double x, double y)
+/* Scan-converts the span between crossings l and r on line C->jcur. */
+static void fill_span(void *ctx, const xing_t *l, const xing_t *r)
 {
-    vec3 d = v3_add(c->fwd, v3_sub(v3_scale(c->right, (x - c->cx) / c->f), v3_scale(c->upv, (y - c->cy) / c->f)));
-    return v3_scale(d, -1.0 / v3_len(d));
-}
-
-static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
-{
-    if (!(r->x > l->x))
-        return;
-    long i0 = (long)ceil(l->x - 0.5), i1 = (long)ceil(r->x - 0.5) - 1; /* centres in [xl, xr) */
-    if (i0 < 0)
-        i0 = 0;
-    if (i1 > C->lc.w - 1)
-        i1 = C->lc.w - 1;
-    if (i1 < i0)
+    comb_t *C = ctx;
+    long j = C->jcur;
+    long i0, i1;
+    if (!lc_span_cols(l->x, r->x, C->lc.w, &i0, &i1))
         return;
     double inv = 1.0 / (r->x - l->x);
     double dz = (r->z - l->z) * inv, di = (r->i - l->i) * inv;
@@ -689,7 +677,7 @@ static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
             if (C->perpix) {
                 vec3 n = v3_add(l->n, v3_scale(dn, t));
                 C->lc.iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
-                                         eye_dir_at(C->cam, (double)i + 0.5, (double)j + 0.5));
+                                         camera_eye_dir(C->cam, (double)i + 0.5, (double)j + 0.5));
             } else {
                 C->lc.iline[i] = l->i + t * di;
             }
@@ -723,7 +711,7 @@ static void scan_hull(comb_t *C, const comb_act_t *A, long j)
             }
         }
     if (l.x <= r.x)
-        fill_span(C, &l, &r, j);
+        fill_span(C, &l, &r);
 }
 
 static void scan_curved(comb_t *C, comb_act_t *A, long j)
@@ -755,23 +743,13 @@ static void scan_curved(comb_t *C, comb_act_t *A, long j)
         X->i = shade_lambert(C->cam, C->o, nw, p);
         X->n = C->perpix ? eye_unit(C->cam, nw, p) : v3(0, 0, 0);
     }
-    for (int a = 1; a < n; a++)
-        for (int b = a; b > 0 && x[b].x < x[b - 1].x; b--) {
-            xing_t t = x[b];
-            x[b] = x[b - 1];
-            x[b - 1] = t;
-        }
-    int wn = 0;
-    for (int a = 0; a + 1 < n; a++) {
-        wn += x[a].wind;
-        if (wn != 0)
-            fill_span(C, &x[a], &x[a + 1], j);
-    }
+    lc_fill_winding(x, n, fill_span, C);
 }
 
 static void scan_active(comb_t *C, long j)
 {
     size_t k = 0;
+    C->jcur = j;
     while (k < C->act_n) {
         comb_act_t *A = &C->act[k];
         if (A->hull)

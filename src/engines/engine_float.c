@@ -360,40 +360,21 @@ static int emit_polygon(lcf_t *L, const piece_t *pc, long jcur)
     return PL_OK;
 }
 
-typedef struct xing {
-    double x, z, i;
-    int wind;
-    double n[3];
-} xing_t;
+typedef lc_xing_t xing_t;
 
-/* Unit direction towards the eye from the surface seen at screen (x, y): minus
- * the eye ray d = fwd + right (x - cx) / f - upv (y - cy) / f (camera.h). */
-static vec3 eye_dir_at(const camera_t *c, double x, double y)
+/* Scan-converts the span between crossings l and r on line L->jcur. */
+static void fill_span(void *ctx, const xing_t *l, const xing_t *r)
 {
-    vec3 d = v3_add(c->fwd, v3_sub(v3_scale(c->right, (x - c->cx) / c->f), v3_scale(c->upv, (y - c->cy) / c->f)));
-    return v3_scale(d, -1.0 / v3_len(d));
-}
-
-static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
-{
-    if (!(r->x > l->x))
-        return;
-    long i0 = (long)ceil(l->x - 0.5), i1 = (long)ceil(r->x - 0.5) - 1; /* centres in [xl, xr) */
-    if (i0 < 0)
-        i0 = 0;
-    if (i1 > L->lc.w - 1)
-        i1 = L->lc.w - 1;
-    if (i1 < i0)
+    lcf_t *L = ctx;
+    long i0, i1;
+    if (!lc_span_cols(l->x, r->x, L->lc.w, &i0, &i1))
         return;
     double inv = 1.0 / (r->x - l->x);
     double dz = (r->z - l->z) * inv, di = (r->i - l->i) * inv;
     double off = (double)i0 + 0.5 - l->x;
     double z = l->z + off * dz, in = l->i + off * di;
-    double dn[3], n[3];
-    for (int m = 0; m < 3; m++) {
-        dn[m] = (r->n[m] - l->n[m]) * inv;
-        n[m] = l->n[m] + off * dn[m];
-    }
+    double dn[3] = {(r->n.x - l->n.x) * inv, (r->n.y - l->n.y) * inv, (r->n.z - l->n.z) * inv};
+    double n[3] = {l->n.x + off * dn[0], l->n.y + off * dn[1], l->n.z + off * dn[2]};
     if (L->use_vis) { /* hook: vis_float.h buffers the span; the line is resolved after scan_active */
         L->st->span_pixels += (uint64_t)(i1 - i0 + 1);
         if (lvis_push(&L->vis, i0, i1, z, dz, in, di, n, dn))
@@ -406,7 +387,7 @@ static void fill_span(lcf_t *L, const xing_t *l, const xing_t *r)
             L->lc.zline[i] = z;
             if (L->perpix)
                 L->lc.iline[i] = shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
-                                         eye_dir_at(L->cam, ((double)i + 0.5) / L->aa,
+                                         camera_eye_dir(L->cam, ((double)i + 0.5) / L->aa,
                                                     ((double)L->jcur + 0.5) / L->aa));
             else
                 L->lc.iline[i] = in;
@@ -422,7 +403,7 @@ static void lcf_vis_paint(void *ctx, long i, double z, double in, const double n
 {
     lcf_t *L = ctx;
     double I = L->perpix ? shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
-                                      eye_dir_at(L->cam, (double)i + 0.5, (double)L->jcur + 0.5))
+                                      camera_eye_dir(L->cam, (double)i + 0.5, (double)L->jcur + 0.5))
                          : in;
     if (L->alpha < 1.0) {
         /* A layer within merge_depth of the top one is the same surface (seams
@@ -468,18 +449,7 @@ static void scan_active(lcf_t *L, long j)
         }
         /* Sort the crossings by x; fill where the winding number is nonzero (a
          * twisted or self-overlapping outline is filled once). */
-        for (int a = 1; a < n; a++)
-            for (int b = a; b > 0 && x[b].x < x[b - 1].x; b--) {
-                xing_t t = x[b];
-                x[b] = x[b - 1];
-                x[b - 1] = t;
-            }
-        int wn = 0;
-        for (int a = 0; a + 1 < n; a++) {
-            wn += x[a].wind;
-            if (wn != 0)
-                fill_span(L, &x[a], &x[a + 1]);
-        }
+        lc_fill_winding(x, n, fill_span, L);
         if (P->jlast <= j)
             L->act[k] = L->act[--L->act_n];
         else

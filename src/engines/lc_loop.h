@@ -53,6 +53,26 @@ int lc_push(lc_lines_t *l, int32_t id);
  * or below the last. */
 long lc_first_line(double x0, double x1, double y0, double y1, int w, int h);
 
+/* Step 3's span: the columns i whose sample centres i + 0.5 lie in [xl, xr),
+ * clipped to 0 .. w - 1, as [*i0, *i1]. 0 when there is none (also for
+ * xr <= xl or NaN), else 1. */
+int lc_span_cols(double xl, double xr, int w, long *i0, long *i1);
+
+/* A crossing of a piece's outline with the scan line: x, depth z, intensity
+ * i, the winding direction wind (+1 or -1) and the normal n that per-pixel
+ * shading interpolates. */
+typedef struct lc_xing {
+    double x, z, i;
+    int wind;
+    vec3 n;
+} lc_xing_t;
+
+/* Sorts the n crossings x by x (insertion sort: equal x keep their order)
+ * and calls span for each pair of neighbours between which the winding
+ * number is nonzero (a twisted or self-overlapping outline is filled once). */
+void lc_fill_winding(lc_xing_t *x, int n, void (*span)(void *ctx, const lc_xing_t *l, const lc_xing_t *r),
+                     void *ctx);
+
 /* Process record id on line j: may push further ids onto the work stack.
  * Returns PL_OK or an error code. */
 typedef int (*lc_process_fn)(void *ctx, int32_t id, long j);

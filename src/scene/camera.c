@@ -160,6 +160,12 @@ vec3 camera_to_eye(const camera_t *c, vec3 w)
     return v3(v3_dot(r, c->right), v3_dot(r, c->upv), v3_dot(r, c->fwd));
 }
 
+vec3 camera_eye_dir(const camera_t *c, double x, double y)
+{
+    vec3 d = v3_add(c->fwd, v3_sub(v3_scale(c->right, (x - c->cx) / c->f), v3_scale(c->upv, (y - c->cy) / c->f)));
+    return v3_scale(d, -1.0 / v3_len(d));
+}
+
 vec3 camera_eye_to_screen(const camera_t *c, vec3 e)
 {
     double inv = 1.0 / e.z;

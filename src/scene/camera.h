@@ -52,6 +52,9 @@ void camera_default_view(const scene_t *s, view_t *v);
 vec3 camera_to_eye(const camera_t *c, vec3 world);
 /* Eye space -> screen (x px, y px down, zs). Requires e.z >= znear. */
 vec3 camera_eye_to_screen(const camera_t *c, vec3 e);
+/* Unit direction towards the eye from the surface seen at screen (x, y): minus
+ * the eye ray d = fwd + right (x - cx) / f - upv (y - cy) / f. */
+vec3 camera_eye_dir(const camera_t *c, double x, double y);
 
 /* A screen-space patch: projected control points plus the world-space control
  * points, which the engines subdivide in step so that shading can use true normals.
