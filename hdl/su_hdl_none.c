@@ -5,7 +5,7 @@
 #include "pipeline.h"
 #include "su_hdl.h"
 
-const su_hdl_model_t su_hdl_models[1] = {{NULL, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, NULL}};
+const su_hdl_model_t su_hdl_models[1] = {{.name = NULL, .create = NULL}}; /* none: su_hdl_n_models is 0 */
 const int su_hdl_n_models = 0;
 
 int su_hdl_available(void) { return 0; }
