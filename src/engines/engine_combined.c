@@ -677,7 +677,7 @@ static void fill_span(void *ctx, const xing_t *l, const xing_t *r)
             if (C->perpix) {
                 vec3 n = v3_add(l->n, v3_scale(dn, t));
                 C->lc.iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
-                                         camera_eye_dir(C->cam, (double)i + 0.5, (double)j + 0.5));
+                                            camera_eye_dir(C->cam, (double)i + 0.5, (double)j + 0.5));
             } else {
                 C->lc.iline[i] = l->i + t * di;
             }

@@ -387,8 +387,8 @@ static void fill_span(void *ctx, const xing_t *l, const xing_t *r)
             L->lc.zline[i] = z;
             if (L->perpix)
                 L->lc.iline[i] = shade_eval(&L->sp, v3(n[0], n[1], n[2]), L->cam->light_dir,
-                                         camera_eye_dir(L->cam, ((double)i + 0.5) / L->aa,
-                                                    ((double)L->jcur + 0.5) / L->aa));
+                                            camera_eye_dir(L->cam, ((double)i + 0.5) / L->aa,
+                                                           ((double)L->jcur + 0.5) / L->aa));
             else
                 L->lc.iline[i] = in;
             L->lc.mline[i] = 1;
