@@ -87,21 +87,15 @@ typedef struct comb {
     const camera_t *cam;
     const render_opts_t *o;
     engine_stats_t *st;
-    int w, h;
+    lc_lines_t lc;          /* store, work stack, free ids, scanline z-buffer (lc_loop.h) */
     comb_item_t *pool;
     size_t pool_n, pool_cap;
-    int32_t *free_ids;
-    size_t free_n, free_cap;
-    ysort_t ys;
-    int32_t *stack;
-    size_t stack_n, stack_cap;
     comb_act_t *act;
     size_t act_n, act_cap;
-    double *zline, *iline;
-    uint8_t *mline;
     int perpix;
     shade_params_t sp;
     comb_solve_stats_t cs;
+    long jcur;              /* the scan line being converted */
     /* the working store now: records alive (store + work stack), active pieces */
     uint64_t live_items, act_words;
     uint64_t peak_elems, peak_words;
@@ -348,16 +342,9 @@ static void account(comb_t *C)
 
 static int32_t item_new(comb_t *C)
 {
-    int32_t id;
-    if (C->free_n) {
-        id = C->free_ids[--C->free_n];
-    } else {
-        if (C->pool_n >= INT32_MAX)
-            return -1;
-        if (pl_grow((void **)&C->pool, &C->pool_cap, C->pool_n + 1, sizeof *C->pool))
-            return -1;
-        id = (int32_t)C->pool_n++;
-    }
+    int32_t id = lc_id_new(&C->lc, (void **)&C->pool, &C->pool_n, &C->pool_cap, sizeof *C->pool);
+    if (id < 0)
+        return -1;
     C->live_items++;
     account(C);
     return id;
@@ -365,9 +352,8 @@ static int32_t item_new(comb_t *C)
 
 static int item_free(comb_t *C, int32_t id)
 {
-    if (pl_grow((void **)&C->free_ids, &C->free_cap, C->free_n + 1, sizeof *C->free_ids))
+    if (lc_id_free(&C->lc, id))
         return PL_ERR_NOMEM;
-    C->free_ids[C->free_n++] = id;
     C->live_items--;
     return PL_OK;
 }
@@ -515,8 +501,8 @@ static int activate(comb_t *C, const comb_item_t *it, const vec3 s[4][4], int hu
                 long j0 = ysort_line_of(ymin), j1 = (long)ceil(ymax - 0.5) - 1; /* centres in [ymin, ymax) */
                 if (j0 < j)
                     j0 = j;
-                if (j1 > C->h - 1)
-                    j1 = C->h - 1;
+                if (j1 > C->lc.h - 1)
+                    j1 = C->lc.h - 1;
                 if (j1 < j0)
                     continue;
                 comb_seg_t *S = &A->seg[A->nseg++];
@@ -582,13 +568,13 @@ static int process_item(comb_t *C, int32_t id, long j)
     comb_expand((const vec3(*)[4])src->s, &it.r, pc.s);
     double x0, x1, y0, y1;
     grid_bounds((const vec3(*)[4])pc.s, &x0, &x1, &y0, &y1);
-    if (x1 < 0.5 || x0 > C->w - 0.5 || y1 < yc || y0 > C->h - 0.5) {
+    if (x1 < 0.5 || x0 > C->lc.w - 0.5 || y1 < yc || y0 > C->lc.h - 0.5) {
         C->st->culled_pieces++;
         return item_free(C, id);
     }
     if (y0 > yc) {
         C->st->rebucketed++;
-        return ysort_push(&C->ys, (int)ysort_line_of(y0), id);
+        return ysort_push(&C->lc.ys, (int)ysort_line_of(y0), id);
     }
     if (C->o->cull_backfaces && lcf_backfacing(&pc)) {
         C->st->backface_culled++;
@@ -646,7 +632,7 @@ static int process_item(comb_t *C, int32_t id, long j)
             child.r.vl = (uint8_t)(it.r.vl + 1);
         }
         grid_bounds((const vec3(*)[4])half[h], &x0, &x1, &y0, &y1);
-        if (x1 < 0.5 || x0 > C->w - 0.5 || y1 < yc || y0 > C->h - 0.5) {
+        if (x1 < 0.5 || x0 > C->lc.w - 0.5 || y1 < yc || y0 > C->lc.h - 0.5) {
             C->st->culled_pieces++;
             continue;
         }
@@ -656,41 +642,27 @@ static int process_item(comb_t *C, int32_t id, long j)
         C->pool[c] = child;
         if (y0 > yc) {
             C->st->rebucketed++;
-            if ((rc = ysort_push(&C->ys, (int)ysort_line_of(y0), c)))
+            if ((rc = ysort_push(&C->lc.ys, (int)ysort_line_of(y0), c)))
                 return rc;
             continue;
         }
-        if (pl_grow((void **)&C->stack, &C->stack_cap, C->stack_n + 1, sizeof *C->stack))
+        if (lc_push(&C->lc, c))
             return PL_ERR_NOMEM;
-        C->stack[C->stack_n++] = c;
     }
     return PL_OK;
 }
 
 /* ---- scan conversion ---- */
 
-typedef struct xing {
-    double x, z, i;
-    int wind;
-    vec3 n;
-} xing_t;
+typedef lc_xing_t xing_t;
 
-static vec3 eye_dir_at(const camera_t *c, double x, double y)
+/* Scan-converts the span between crossings l and r on line C->jcur. */
+static void fill_span(void *ctx, const xing_t *l, const xing_t *r)
 {
-    vec3 d = v3_add(c->fwd, v3_sub(v3_scale(c->right, (x - c->cx) / c->f), v3_scale(c->upv, (y - c->cy) / c->f)));
-    return v3_scale(d, -1.0 / v3_len(d));
-}
-
-static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
-{
-    if (!(r->x > l->x))
-        return;
-    long i0 = (long)ceil(l->x - 0.5), i1 = (long)ceil(r->x - 0.5) - 1; /* centres in [xl, xr) */
-    if (i0 < 0)
-        i0 = 0;
-    if (i1 > C->w - 1)
-        i1 = C->w - 1;
-    if (i1 < i0)
+    comb_t *C = ctx;
+    long j = C->jcur;
+    long i0, i1;
+    if (!lc_span_cols(l->x, r->x, C->lc.w, &i0, &i1))
         return;
     double inv = 1.0 / (r->x - l->x);
     double dz = (r->z - l->z) * inv, di = (r->i - l->i) * inv;
@@ -700,16 +672,16 @@ static void fill_span(comb_t *C, const xing_t *l, const xing_t *r, long j)
         double t = off + (double)(i - i0);
         double z = l->z + t * dz;
         C->st->span_pixels++;
-        if (z < C->zline[i]) {
-            C->zline[i] = z;
+        if (z < C->lc.zline[i]) {
+            C->lc.zline[i] = z;
             if (C->perpix) {
                 vec3 n = v3_add(l->n, v3_scale(dn, t));
-                C->iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
-                                         eye_dir_at(C->cam, (double)i + 0.5, (double)j + 0.5));
+                C->lc.iline[i] = shade_eval(&C->sp, n, C->cam->light_dir,
+                                            camera_eye_dir(C->cam, (double)i + 0.5, (double)j + 0.5));
             } else {
-                C->iline[i] = l->i + t * di;
+                C->lc.iline[i] = l->i + t * di;
             }
-            C->mline[i] = 1;
+            C->lc.mline[i] = 1;
             C->st->pixels_written++;
         }
     }
@@ -739,7 +711,7 @@ static void scan_hull(comb_t *C, const comb_act_t *A, long j)
             }
         }
     if (l.x <= r.x)
-        fill_span(C, &l, &r, j);
+        fill_span(C, &l, &r);
 }
 
 static void scan_curved(comb_t *C, comb_act_t *A, long j)
@@ -771,23 +743,13 @@ static void scan_curved(comb_t *C, comb_act_t *A, long j)
         X->i = shade_lambert(C->cam, C->o, nw, p);
         X->n = C->perpix ? eye_unit(C->cam, nw, p) : v3(0, 0, 0);
     }
-    for (int a = 1; a < n; a++)
-        for (int b = a; b > 0 && x[b].x < x[b - 1].x; b--) {
-            xing_t t = x[b];
-            x[b] = x[b - 1];
-            x[b - 1] = t;
-        }
-    int wn = 0;
-    for (int a = 0; a + 1 < n; a++) {
-        wn += x[a].wind;
-        if (wn != 0)
-            fill_span(C, &x[a], &x[a + 1], j);
-    }
+    lc_fill_winding(x, n, fill_span, C);
 }
 
 static void scan_active(comb_t *C, long j)
 {
     size_t k = 0;
+    C->jcur = j;
     while (k < C->act_n) {
         comb_act_t *A = &C->act[k];
         if (A->hull)
@@ -807,46 +769,40 @@ static void scan_active(comb_t *C, long j)
 static void comb_free(comb_t *C)
 {
     free(C->pool);
-    free(C->free_ids);
-    free(C->stack);
     free(C->act);
-    free(C->zline);
-    free(C->iline);
-    free(C->mline);
-    ysort_free(&C->ys);
+    lc_lines_free(&C->lc);
 }
 
 /* process_item as lc_loop's process function. */
 static int comb_process(void *ctx, int32_t id, long j) { return process_item(ctx, id, j); }
 
+/* scan_active as lc_run's scan function (lc_run writes the line out). */
+static int comb_scan(void *ctx, long j)
+{
+    scan_active(ctx, j);
+    return 0;
+}
+
 static int comb_render(const screen_scene_t *ss, const camera_t *cam, const render_opts_t *o, framebuffer_t *fb,
                        engine_stats_t *st, pl_diag_t *d)
 {
-    int lim_rc = engine_check_frame(fb->width, fb->height, o->aa, o->flat_tol, d); /* before any allocation */
+    struct timespec t0;
+    int lim_rc = engine_render_begin(ss, o, fb, st, &t0, d);
     if (lim_rc)
         return lim_rc;
-    struct timespec t0, t1;
-    clock_gettime(CLOCK_MONOTONIC, &t0);
     comb_t C;
     memset(&C, 0, sizeof C);
     C.ss = ss;
     C.cam = cam;
     C.o = o;
     C.st = st;
-    C.w = fb->width;
-    C.h = fb->height;
+    C.lc.w = fb->width;
+    C.lc.h = fb->height;
     C.sp = render_opts_shade_params(o);
     C.perpix = o->shading == SHADE_PHONG || o->shading == SHADE_BLINN;
-    st->patches = ss->count;
-    st->near_splits = ss->near_splits;
-    st->near_culled = ss->near_culled + ss->near_capped;
     if (ss->count > UINT32_MAX)
         return pl_diag_set(d, PL_ERR_RANGE, NULL, 0, "combined engine: too many patches (%zu)", ss->count);
-    int rc = ysort_init(&C.ys, C.h);
-    C.zline = malloc((size_t)C.w * sizeof *C.zline);
-    C.iline = malloc((size_t)C.w * sizeof *C.iline);
-    C.mline = malloc((size_t)C.w);
-    if (rc || !C.zline || !C.iline || !C.mline)
+    if (lc_lines_init(&C.lc, C.lc.w, C.lc.h))
         goto nomem;
     fb_clear(fb);
 
@@ -854,7 +810,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     for (size_t k = 0; k < ss->count; k++) {
         double x0, x1, y0, y1;
         grid_bounds((const vec3(*)[4])ss->patches[k].s, &x0, &x1, &y0, &y1);
-        long line = lc_first_line(x0, x1, y0, y1, C.w, C.h);
+        long line = lc_first_line(x0, x1, y0, y1, C.lc.w, C.lc.h);
         if (line < 0) {
             st->culled_pieces++;
             continue;
@@ -864,26 +820,15 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
             goto nomem;
         memset(&C.pool[id], 0, sizeof C.pool[id]);
         C.pool[id].r.src = (uint32_t)k;
-        if (ysort_push(&C.ys, (int)line, id))
+        if (ysort_push(&C.lc.ys, (int)line, id))
             goto nomem;
     }
-    if (C.ys.count > st->peak_store)
-        st->peak_store = C.ys.count;
+    if (C.lc.ys.count > st->peak_store)
+        st->peak_store = C.lc.ys.count;
 
-    int step = C.h / 100 > 0 ? C.h / 100 : 1;
-    for (long j = 0; j < C.h; j++) {
-        if (lc_subdivide_line(&C.ys, j, &C.stack, &C.stack_n, &C.stack_cap, comb_process, &C))
-            goto nomem;
-        if (C.ys.count > st->peak_store)
-            st->peak_store = C.ys.count;
-        if (C.act_n > st->peak_active)
-            st->peak_active = C.act_n;
-        lc_line_clear(C.zline, C.iline, C.mline, C.w);
-        scan_active(&C, j);
-        lc_line_out(fb, j, C.zline, C.iline, C.mline, NULL, o->colour, 0);
-        if (o->progress && ((j + 1) % step == 0 || j + 1 == C.h))
-            o->progress(o->progress_ctx, (int)j + 1, C.h);
-    }
+    const lc_engine_t eng = {comb_process, comb_scan, &C.act_n, NULL, 0};
+    if (lc_run(&C.lc, &eng, &C, o, st, fb))
+        goto nomem;
     st->covered_pixels = fb_covered(fb);
     st->peak_bytes = 4u * C.peak_words;
     st->words_per_element = C.peak_elems ? (C.peak_words + C.peak_elems / 2) / C.peak_elems : 0;
@@ -891,8 +836,7 @@ static int comb_render(const screen_scene_t *ss, const camera_t *cam, const rend
     st->newton_failures = C.cs.newton_failures;
     st->fallbacks = C.cs.fallbacks;
     comb_free(&C);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return PL_OK;
 nomem:
     comb_free(&C);

@@ -149,11 +149,7 @@ static int quantise(host_t *h, const spatch_t *p)
     q->ztol = fx_from_double(h->tol * p->zscale, &c->z, c->overflow, &ov[1]);
     q->kind = K_ITEM;
     /* The validation sideband (rtl.h): not hardware data. */
-    q->pid = p->pid;
-    q->u0 = p->u0;
-    q->v0 = p->v0;
-    q->ul = p->ul;
-    q->vl = p->vl;
+    PL_SIDEBAND_COPY(q, p);
     int rc;
     if (h->narrow && !rtl_piece_fits_narrow(q) && (rc = slots_widen(h)))
         return rc;
@@ -238,11 +234,7 @@ static void drain_tap(rtl_pipe_t *p, const render_opts_t *o)
         const rtl_quad_t *q = &su->tap[n];
         piece_rec_t r;
         memset(&r, 0, sizeof r);
-        r.pid = q->pid;
-        r.u0 = q->u0;
-        r.v0 = q->v0;
-        r.ul = q->ul;
-        r.vl = q->vl;
+        PL_SIDEBAND_COPY(&r, q);
         double sc = aa_n(&p->cfg); /* anti-aliasing: sample coordinates to pixels (exact) */
         for (int k = 0; k < 4; k++) {
             r.x[k] = fx_to_double(q->x[k], &su->cfg.xy) / sc;
@@ -539,7 +531,7 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     h.cam = cam;
     h.rs = rs;
     h.x = x;
-    struct timespec t0, t1;
+    struct timespec t0;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     int rc = configure(&h, o, fb, d);
     if (rc)
@@ -601,8 +593,7 @@ done:
     su_hdl_free(hdl);
     rtl_pipe_destroy(pipe);
     free(h.slots);
-    clock_gettime(CLOCK_MONOTONIC, &t1);
-    st->time_ns = (uint64_t)(t1.tv_sec - t0.tv_sec) * 1000000000u + (uint64_t)(t1.tv_nsec - t0.tv_nsec);
+    engine_render_time(st, &t0);
     return rc;
 }
 

@@ -160,6 +160,12 @@ vec3 camera_to_eye(const camera_t *c, vec3 w)
     return v3(v3_dot(r, c->right), v3_dot(r, c->upv), v3_dot(r, c->fwd));
 }
 
+vec3 camera_eye_dir(const camera_t *c, double x, double y)
+{
+    vec3 d = v3_add(c->fwd, v3_sub(v3_scale(c->right, (x - c->cx) / c->f), v3_scale(c->upv, (y - c->cy) / c->f)));
+    return v3_scale(d, -1.0 / v3_len(d));
+}
+
 vec3 camera_eye_to_screen(const camera_t *c, vec3 e)
 {
     double inv = 1.0 / e.z;
@@ -254,11 +260,7 @@ static int near_resolve(const camera_t *c, const vec3 w[4][4], const spatch_t *r
     if (in_front == 16) {
         spatch_t sp;
         memset(&sp, 0, sizeof sp);
-        sp.pid = rg->pid;
-        sp.u0 = rg->u0;
-        sp.v0 = rg->v0;
-        sp.ul = rg->ul;
-        sp.vl = rg->vl;
+        PL_SIDEBAND_COPY(&sp, rg);
         double zmx = 0.0;
         for (int i = 0; i < 4; i++)
             for (int j = 0; j < 4; j++) {

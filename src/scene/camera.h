@@ -52,6 +52,9 @@ void camera_default_view(const scene_t *s, view_t *v);
 vec3 camera_to_eye(const camera_t *c, vec3 world);
 /* Eye space -> screen (x px, y px down, zs). Requires e.z >= znear. */
 vec3 camera_eye_to_screen(const camera_t *c, vec3 e);
+/* Unit direction towards the eye from the surface seen at screen (x, y): minus
+ * the eye ray d = fwd + right (x - cx) / f - upv (y - cy) / f. */
+vec3 camera_eye_dir(const camera_t *c, double x, double y);
 
 /* A screen-space patch: projected control points plus the world-space control
  * points, which the engines subdivide in step so that shading can use true normals.
@@ -59,6 +62,18 @@ vec3 camera_eye_to_screen(const camera_t *c, vec3 e);
  * validation only (src/prof/vertexerr.h): patch pid, parameters u in [u0, u0 + 1] / 2^ul,
  * v in [v0, v0 + 1] / 2^vl. Every split (near plane, guard band, the engines')
  * updates them with spatch_split_range; exact while ul, vl <= 32. */
+/* Copies the validation sideband, the source patch and the dyadic parameter
+ * box (pid, u0, v0, ul, vl), between any two records that carry it: screen
+ * pieces, region records, rtl_model's pieces and quads, piece reports. */
+#define PL_SIDEBAND_COPY(dst, src)                                                                             \
+    do {                                                                                                       \
+        (dst)->pid = (src)->pid;                                                                               \
+        (dst)->u0 = (src)->u0;                                                                                 \
+        (dst)->v0 = (src)->v0;                                                                                 \
+        (dst)->ul = (src)->ul;                                                                                 \
+        (dst)->vl = (src)->vl;                                                                                 \
+    } while (0)
+
 typedef struct spatch {
     vec3 s[4][4]; /* screen space: x, y in pixels, z = zs */
     vec3 h[4][4]; /* homogeneous screen space (X, Y, H) = (cx ze + f xe, cy ze - f ye, ze):
