@@ -73,6 +73,26 @@ static inline fx_t fx_shr(fx_t v, unsigned s, fx_round_t r)
     return q + (fx_t)(half_bit & (above | tie_up));
 }
 
+/* fx_shr on an int32 value, the same rule and result (v / 2^s rounded by
+ * r, s in 1..30): the subdivision datapath's narrow lanes (su.c), written
+ * without branches so that the compiler can run several lanes at once. */
+static inline int32_t fx_shr32(int32_t v, unsigned s, fx_round_t r)
+{
+    int32_t q;
+    if (((int32_t)-1 >> 1) == (int32_t)-1 && ((int32_t)-5 >> 1) == (int32_t)-3) {
+        q = v >> s;
+    } else {
+        int32_t sm = -(int32_t)(v < 0);
+        q = ((v ^ sm) >> s) ^ sm;
+    }
+    if (r == FX_TRUNC)
+        return q;
+    uint32_t uv = (uint32_t)v, half_bit = (uv >> (s - 1)) & 1u;
+    uint32_t above = (uv & ((((uint32_t)1 << s) >> 1) - 1u)) != 0;
+    uint32_t tie_up = r == FX_HALF_UP ? 1u : ((uint32_t)q & 1u);
+    return q + (int32_t)(half_bit & (above | tie_up));
+}
+
 /* n / d rounded to nearest, ties away from zero; a quotient beyond int64
  * saturates; 0 for d == 0 (never asked). The divider of SG's edge and ZB's
  * span set-up (fx.c). Inline: a numerator within int64 (nearly every call)

@@ -120,6 +120,12 @@ static int is_exact(const su_cfg_t *c) { return c->su_projection == RTL_PROJ_EXA
 
 /* ---- split ---- */
 
+/* A component's format in SPLIT. */
+static const fx_fmt_t *comp_fmt(const su_cfg_t *cfg, int c)
+{
+    return c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
+}
+
 /* One curve; every computed value is fitted to [lo, hi] by fx_fit's rule (f,
  * ovp, counted into *ovf), so each register of the datapath holds an
  * in-range value; lo = INT64_MIN, hi = INT64_MAX fits nothing. Every shift
@@ -177,10 +183,7 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
         const fx_fmt_t *f = NULL;
         fx_t flo = INT64_MIN, fhi = INT64_MAX;
         if (cfg) {
-            f = c <= C_Y                                      ? &cfg->xy
-                : c != C_Z                                    ? &cfg->w
-                : cfg->su_projection == RTL_PROJ_EXACT ? &cfg->h
-                                                              : &cfg->z;
+            f = comp_fmt(cfg, c);
             flo = fx_min(f);
             fhi = fx_max(f);
         }
@@ -273,24 +276,145 @@ static inline int split_fast(const rtl_piece_t *in, int dir, fx_round_t rnd, int
     return 0;
 }
 
-/* split_fast for a constant rounding and form, then split_curves if needed. */
+/* The narrow path's lanes: split_lanes on int32, 4 * RTL_NCOMP lanes, the
+ * rounding and the form constants in every caller, so that the compiler
+ * vectorises the loop. Returns nonzero if a result left its lane's range. */
+#if defined(__GNUC__)
+#define SU_ALWAYS_INLINE __attribute__((always_inline)) /* one copy per constant rounding and form */
+#else
+#define SU_ALWAYS_INLINE
+#endif
+static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t (*a)[4 * RTL_NCOMP], int32_t *restrict q1, int32_t *restrict q2,
+                               int32_t *restrict q3, int32_t *restrict r1, int32_t *restrict r2,
+                               const su_lanes_t *L, fx_round_t rnd, int halves)
+{
+    uint32_t bad = 0;
+    /* in range iff v - lo <= span = 2^k - 1 (every format's span), i.e. no
+     * bit of ~span set in v - lo */
+#define SU_OUT32(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
+    for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+        int32_t p0 = a[0][n], p1 = a[1][n], p2 = a[2][n], p3 = a[3][n];
+        int32_t vq1 = fx_shr32(p0 + p1, 1, rnd), vr2 = fx_shr32(p2 + p3, 1, rnd), m, vq2, vr1;
+        if (halves) {
+            m = fx_shr32(p1 + p2, 1, rnd);
+            vq2 = fx_shr32(vq1 + m, 1, rnd);
+            vr1 = fx_shr32(m + vr2, 1, rnd);
+        } else {
+            m = fx_shr32(p1 + p2, 2, rnd);
+            vq2 = fx_shr32(vq1, 1, rnd) + m;
+            vr1 = m + fx_shr32(vr2, 1, rnd);
+        }
+        int32_t vq3 = fx_shr32(vq2 + vr1, 1, rnd);
+        bad |= SU_OUT32(vq1) | SU_OUT32(vr2) | SU_OUT32(m) | SU_OUT32(vq2) | SU_OUT32(vr1) | SU_OUT32(vq3);
+        q1[n] = vq1;
+        q2[n] = vq2;
+        q3[n] = vq3;
+        r1[n] = vr1;
+        r2[n] = vr2;
+    }
+#undef SU_OUT32
+    return bad;
+}
+
+/* The narrow path: the same 24 curves as split_fast in int32 lanes, for a
+ * piece whose control points all lie in their formats of at most
+ * SU_NARROW_BITS bits (L->narrow), so every input converts exactly and every
+ * sum and result stays within int32 (each result is within 1 of its format's
+ * range before the check). Lane n = t * RTL_NCOMP + c holds curve (t, c)
+ * whatever the direction, so both directions run the same 24 lanes. The same
+ * integers and the same rejection rule as split_lanes: 0 if kept, else
+ * nonzero and lo, hi untouched. */
+static int split_narrow(const rtl_piece_t *in, int dir, fx_round_t rnd, int halves, rtl_piece_t *lo, rtl_piece_t *hi,
+                        const su_lanes_t *L)
+{
+    enum { NL = 4 * RTL_NCOMP };
+    int32_t a[4][NL], q1[NL], q2[NL], q3[NL], r1[NL], r2[NL];
+    /* curve (t, c) of direction u is [k][t][c], of v [t][k][c] */
+#define SU_EACH_LANE for (int k = 0; k < 4; k++) for (int t = 0; t < 4; t++) for (int c = 0; c < RTL_NCOMP; c++)
+    if (dir == 0)
+        SU_EACH_LANE a[k][t * RTL_NCOMP + c] = (int32_t)in->p[k][t][c];
+    else
+        SU_EACH_LANE a[k][t * RTL_NCOMP + c] = (int32_t)in->p[t][k][c];
+    uint32_t bad;
+    switch (rnd == FX_TRUNC ? 0 : rnd == FX_HALF_UP ? 2 : 4) {
+    case 0: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 0); break;
+    case 2: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_UP, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_UP, 0); break;
+    default: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_EVEN, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_EVEN, 0); break;
+    }
+    if (bad)
+        return 1;
+    /* lo = (P0, Q1, Q2, Q3), hi = (Q3, R1, R2, P3) along the curves */
+    const int32_t *qs[4] = {a[0], q1, q2, q3}, *rs[4] = {q3, r1, r2, a[3]};
+    if (dir == 0)
+        SU_EACH_LANE {
+            lo->p[k][t][c] = qs[k][t * RTL_NCOMP + c];
+            hi->p[k][t][c] = rs[k][t * RTL_NCOMP + c];
+        }
+    else
+        SU_EACH_LANE {
+            lo->p[t][k][c] = qs[k][t * RTL_NCOMP + c];
+            hi->p[t][k][c] = rs[k][t * RTL_NCOMP + c];
+        }
+#undef SU_EACH_LANE
+    return 0;
+}
+
+/* split_narrow (a piece in range, narrow formats) or split_fast for a
+ * constant rounding and form, then split_curves if the lanes left a format. */
 static inline void split_dispatch(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                                  const su_cfg_t *cfg, uint64_t *ovf, const fx_t lo6[RTL_NCOMP],
-                                  const uint64_t span6[RTL_NCOMP])
+                                  const su_cfg_t *cfg, uint64_t *ovf, const su_lanes_t *L, int in_range)
 {
     int halves = cfg && cfg->su_split_form == RTL_SPLIT_HALVES;
-    int bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, lo6, span6) : split_fast(in, dir, rnd, 0, lo, hi, lo6, span6);
+    int bad;
+    if (L->narrow && in_range)
+        bad = split_narrow(in, dir, rnd, halves, lo, hi, L);
+    else
+        bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, L->lo, L->span)
+                     : split_fast(in, dir, rnd, 0, lo, hi, L->lo, L->span);
     if (bad)
         split_curves(in, dir, rnd, lo, hi, cfg, ovf);
+}
+
+/* SPLIT's ranges for cfg; without cfg the whole int64 range, not narrow. */
+static void split_ranges(const su_cfg_t *cfg, su_lanes_t *L)
+{
+    L->narrow = cfg != NULL;
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        if (cfg) {
+            const fx_fmt_t *f = comp_fmt(cfg, c);
+            L->lo[c] = fx_min(f);
+            L->span[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
+            L->narrow &= fx_width(f) <= SU_NARROW_BITS;
+        } else {
+            L->lo[c] = INT64_MIN;
+            L->span[c] = UINT64_MAX;
+        }
+    }
+    for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+        L->lo32[n] = L->narrow ? (int32_t)L->lo[n % RTL_NCOMP] : 0;
+        L->span32[n] = L->narrow ? (uint32_t)L->span[n % RTL_NCOMP] : 0;
+    }
+}
+
+/* 1 if every control point of p lies in its component's range of L. */
+static int piece_in_range(const rtl_piece_t *p, const su_lanes_t *L)
+{
+    uint64_t bad = 0;
+    for (int n = 0; n < 16; n++)
+        for (int c = 0; c < RTL_NCOMP; c++)
+            bad |= (uint64_t)p->p[n >> 2][n & 3][c] - (uint64_t)L->lo[c] > L->span[c];
+    return !bad;
 }
 
 /* cfg == NULL: no fitting. Every control point of lo and hi is written by the
  * curves; the fields before them (kind, depth, line, ztol, the sideband and the
  * padding) are copied from in, as a whole-struct copy would. The sideband's
  * box halves in the split direction (rtl.h): lo 2 u0, hi 2 u0 + 1, ul + 1
- * (v likewise); unsigned, so it wraps beyond 32 levels. */
+ * (v likewise); unsigned, so it wraps beyond 32 levels. in_range: every
+ * control point of in lies in L's ranges (then lo and hi do too: the values
+ * kept are in range or fitted, and P0, P3 are in's). */
 static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                            const su_cfg_t *cfg, uint64_t *ovf)
+                            const su_cfg_t *cfg, uint64_t *ovf, const su_lanes_t *L, int in_range)
 {
     uint8_t depth = (uint8_t)(in->depth + 1);
     uint32_t u0 = in->u0, v0 = in->v0;
@@ -299,24 +423,10 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
         memcpy(lo, in, offsetof(rtl_piece_t, p));
     if (hi != in)
         memcpy(hi, in, offsetof(rtl_piece_t, p));
-    /* The lanes' ranges: each component's format (split_curves), or the
-     * whole int64 range without cfg. */
-    fx_t lo6[RTL_NCOMP];
-    uint64_t span6[RTL_NCOMP];
-    for (int c = 0; c < RTL_NCOMP; c++) {
-        if (cfg) {
-            const fx_fmt_t *f = c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
-            lo6[c] = fx_min(f);
-            span6[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
-        } else {
-            lo6[c] = INT64_MIN;
-            span6[c] = UINT64_MAX;
-        }
-    }
     switch (rnd) {
-    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, lo6, span6); break;
-    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, lo6, span6); break;
-    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, lo6, span6); break; /* fx_shr's rule for any other value */
+    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, L, in_range); break;
+    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, L, in_range); break;
+    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, L, in_range); break; /* fx_shr's rule for any other value */
     }
     lo->kind = hi->kind = K_ITEM;
     lo->depth = hi->depth = depth;
@@ -333,7 +443,9 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
 
 void su_split_piece(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi)
 {
-    split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL);
+    su_lanes_t L;
+    split_ranges(NULL, &L);
+    split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL, &L, 0);
 }
 
 void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg, rtl_piece_t *lo, rtl_piece_t *hi,
@@ -341,7 +453,9 @@ void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg,
 {
     uint64_t n = 0;
     su_cfg_t sc = rtl_su_cfg(cfg);
-    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, &sc, &n);
+    su_lanes_t L;
+    split_ranges(&sc, &L);
+    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, &sc, &n, &L, piece_in_range(in, &L));
     if (ovf)
         *ovf += n;
 }
@@ -995,6 +1109,7 @@ int su_init(su_t *s, const rtl_config_t *cfg, fifo_t *in, fifo_t *out_sg, fifo_t
     s->out_ps = out_ps;
     s->mem = mem;
     s->tol9 = tol9_of(&s->cfg);
+    split_ranges(&s->cfg, &s->lanes);
     su_test_ops(cfg, &s->test_adds, &s->test_muls);
     s->test_cycles = ceil_div(s->test_adds, (uint32_t)cfg->su_adders) +
                      (s->test_muls ? ceil_div(s->test_muls, (uint32_t)cfg->su_multipliers) : 0u);
@@ -1020,6 +1135,8 @@ void su_reset(su_t *s)
     memset(&s->quad, 0, sizeof s->quad);
     s->split_dir = 0;
     memset(s->stack, 0, sizeof s->stack);
+    s->cur_in = 0;
+    memset(s->stack_in, 0, sizeof s->stack_in);
     s->sp = 0;
     s->spilled = 0;
     s->eol_line = 0;
@@ -1150,9 +1267,20 @@ static void push_staged(su_t *s)
         s->st.stack_max = (uint64_t)s->sp;
 }
 
+/* cur's control points all in range (su_t.cur_in), checked once. */
+static int cur_in_range(su_t *s)
+{
+    if (!s->cur_in)
+        s->cur_in = (int8_t)piece_in_range(&s->cur, &s->lanes);
+    return s->cur_in;
+}
+
 static void finish_split(su_t *s)
 {
-    split_piece_fit(&s->cur, s->split_dir, s->cfg.su_rounding, &s->cur, &s->stack[s->sp], &s->cfg, &s->ovf);
+    int in = s->lanes.narrow ? cur_in_range(s) : s->cur_in;
+    split_piece_fit(&s->cur, s->split_dir, s->cfg.su_rounding, &s->cur, &s->stack[s->sp], &s->cfg, &s->ovf,
+                    &s->lanes, in);
+    s->cur_in = s->stack_in[s->sp] = (int8_t)in;
     s->st.splits++;
     if (s->cur.depth > s->st.max_level)
         s->st.max_level = s->cur.depth;
@@ -1208,6 +1336,7 @@ static unit_state_t dispatch(su_t *s)
     if (s->sp > 0) {
         if (s->sp > s->spilled) {
             s->cur = s->stack[--s->sp];
+            s->cur_in = s->stack_in[s->sp];
             start_test(s);
             return op_cycle(s);
         }
@@ -1229,6 +1358,7 @@ static unit_state_t dispatch(su_t *s)
         return U_BUSY;
     }
     fifo_pop(s->in, &s->cur);
+    s->cur_in = 0; /* not known until checked */
     start_test(s);
     return op_cycle(s);
 }

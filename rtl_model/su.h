@@ -149,8 +149,22 @@ typedef struct su_cfg {
 } su_cfg_t;
 su_cfg_t rtl_su_cfg(const rtl_config_t *c); /* rtl_config.c */
 
+/* SPLIT's value ranges, from the configuration (su.c): each component's
+ * format as lo and span = hi - lo, and the same per lane of the narrow path
+ * (lane t * RTL_NCOMP + c), which runs in int32 when every format is at most
+ * SU_NARROW_BITS wide (narrow = 1). */
+#define SU_NARROW_BITS 29
+typedef struct su_lanes {
+    fx_t lo[RTL_NCOMP];
+    uint64_t span[RTL_NCOMP];
+    int32_t lo32[4 * RTL_NCOMP];
+    uint32_t span32[4 * RTL_NCOMP];
+    int narrow;
+} su_lanes_t;
+
 typedef struct su {
     su_cfg_t cfg;
+    su_lanes_t lanes;     /* SPLIT's ranges, from cfg at su_init */
     su_consts_t k;
     fifo_t *in, *out_sg, *out_ps;
     mem_t *mem;
@@ -167,6 +181,11 @@ typedef struct su {
     int split_dir;        /* decided by TEST */
     rtl_piece_t stack[SU_STACK_MAX];
     int sp;               /* entries in stack[0 .. sp) */
+    /* Model state, not hardware: 1 if every control point of cur (of
+     * stack[i]) is known to lie in its format, 0 if not known. A split of a
+     * piece in range makes two pieces in range (su.c), so the check is made
+     * once per piece taken from PS, where it is first needed. */
+    int8_t cur_in, stack_in[SU_STACK_MAX];
     int spilled;          /* the bottom `spilled` entries are in memory */
     int32_t eol_line;
     su_stats_t st;
