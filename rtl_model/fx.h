@@ -98,17 +98,21 @@ static inline int32_t fx_shr32(int32_t v, unsigned s, fx_round_t r)
  * span set-up (fx.c). Inline: a numerator within int64 (nearly every call)
  * takes one 64-bit division, with the same quotient as the general path. */
 fx_t fx_div_round_wide(fx_i128 n, fx_t d);
-static inline fx_t fx_div_round(fx_i128 n, fx_t d)
+/* The same for |n64| <= INT64_MAX and d != 0: one 64-bit division. */
+static inline fx_t fx_div_round64(int64_t n64, fx_t d)
 {
-    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
-        return fx_div_round_wide(n, d);
-    int64_t n64 = (int64_t)n;
     int neg = (n64 < 0) != (d < 0);
     uint64_t un = n64 < 0 ? (uint64_t)0 - (uint64_t)n64 : (uint64_t)n64;
     uint64_t ud = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
     uint64_t q = un / ud, r = un % ud; /* un < 2^63: q + 1 <= INT64_MAX */
     q += r >= ud - r;                  /* 2r >= |d|: a tie goes away from zero */
     return neg ? -(fx_t)q : (fx_t)q;
+}
+static inline fx_t fx_div_round(fx_i128 n, fx_t d)
+{
+    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
+        return fx_div_round_wide(n, d);
+    return fx_div_round64((int64_t)n, d);
 }
 
 /* ceil(v / 2^f - 1/2): the first sample (line or pixel) whose centre is at or

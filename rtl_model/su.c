@@ -861,10 +861,14 @@ int su_backfacing_exact(const rtl_piece_t *p)
 
 /* x = X / H (fx fraction bits) and zs = 1 - n'/H (z format), rounded to
  * nearest (ties away from zero) by the divider; H < 1 LSB divides as 1. */
-static fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf)
+static fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf, int in_range)
 {
     fx_t d = H > 0 ? H : 1;
-    return fx_fit(fx_div_round(mul2k((su_i128)X, cfg->h.frac_bits), d), &cfg->xy, cfg->overflow, ovf);
+    /* X in cfg.xy: |X 2^fh| <= 2^(xy width + h width - 2) <= 2^58 (su_init's
+     * rule), so the numerator is an int64 and the quotient the same */
+    fx_t q = in_range ? fx_div_round64(X * ((fx_t)1 << cfg->h.frac_bits), d)
+                      : fx_div_round(mul2k((su_i128)X, cfg->h.frac_bits), d);
+    return fx_fit(q, &cfg->xy, cfg->overflow, ovf);
 }
 
 static fx_t div_zs(fx_t hn, fx_t H, const su_cfg_t *cfg)
@@ -959,8 +963,10 @@ fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
     return su_shade_corner_n(p, ci, cj, k, &sc, NULL);
 }
 
-fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
-                       fx_t nout[3])
+/* The shader; clamp = 0 only for a piece whose world points all lie in
+ * cfg.w (the clamp is then the identity): the same intensity and normal. */
+static inline SU_ALWAYS_INLINE fx_t shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
+                                                 const su_cfg_t *cfg, fx_t nout[3], int clamp)
 {
     if (nout)
         nout[0] = nout[1] = nout[2] = 0;
@@ -971,7 +977,7 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
         return 0;
     fx_t wlo = fx_min(&cfg->w), whi = fx_max(&cfg->w);
     /* W[i][j][c]: fx_fit, saturating, counting nothing; formed where read. */
-#define W(i, j, c) clampv(p->p[i][j][C_WX + (c)], wlo, whi)
+#define W(i, j, c) (clamp ? clampv(p->p[i][j][C_WX + (c)], wlo, whi) : p->p[i][j][C_WX + (c)])
     int si = ci == 0 ? 1 : -1, sj = cj == 0 ? 1 : -1;
     fx_t du[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, n[3], t[3];
 #define DIFF(out, ia, ja, ib, jb, s)                                                                     \
@@ -1055,6 +1061,19 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
     uint64_t den = len << 15;
     uint64_t a = (2u * refl * (uint64_t)ndl + den) / (2u * den);
     return a > (uint64_t)top ? top : (fx_t)a;
+}
+
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
+                       fx_t nout[3])
+{
+    return shade_corner(p, ci, cj, k, cfg, nout, 1);
+}
+
+/* su_shade_corner_n for a piece in range (su_t.cur_in). */
+static fx_t shade_corner_in(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
+                            fx_t nout[3])
+{
+    return shade_corner(p, ci, cj, k, cfg, nout, 0);
 }
 
 /* ---- the block ---- */
@@ -1146,7 +1165,17 @@ void su_reset(su_t *s)
 
 
 
+/* cur's control points all in range (su_t.cur_in), checked once. */
+static int cur_in_range(su_t *s)
+{
+    if (!s->cur_in)
+        s->cur_in = (int8_t)piece_in_range(&s->cur, &s->lanes);
+    return s->cur_in;
+}
+
 static const int corner_i[4] = {0, 3, 3, 0}, corner_j[4] = {0, 0, 3, 3};
+/* Edge k's interior control points (i, j), in order from corner k to k + 1. */
+static const uint8_t edge_ij[4][2][2] = {{{1, 0}, {2, 0}}, {{3, 1}, {3, 2}}, {{2, 3}, {1, 3}}, {{0, 2}, {0, 1}}};
 
 /* The quad's geometry from the flat piece cur (the intensities come in SHADE). */
 static void quad_geometry(su_t *s)
@@ -1164,22 +1193,19 @@ static void quad_geometry(su_t *s)
      * screen space, so SG and ZB are the same in both modes). The rational
      * boundary curve lies in the hull of its projected control points, so the
      * edge cover (sg.h) stays sound on the projected interior points. */
-    int ex = is_exact(&s->cfg);
+    int ex = is_exact(&s->cfg), in = ex && cur_in_range(s);
     for (int k = 0; k < 4; k++) {
-        int b = (k + 1) & 3;
         const fx_t *c = p->p[corner_i[k]][corner_j[k]];
-        q->x[k] = ex ? div_xy(c[C_X], c[C_Z], &s->cfg, &s->ovf) : c[C_X];
-        q->y[k] = ex ? div_xy(c[C_Y], c[C_Z], &s->cfg, &s->ovf) : c[C_Y];
+        q->x[k] = ex ? div_xy(c[C_X], c[C_Z], &s->cfg, &s->ovf, in) : c[C_X];
+        q->y[k] = ex ? div_xy(c[C_Y], c[C_Z], &s->cfg, &s->ovf, in) : c[C_Y];
         q->z[k] = ex ? div_zs(p->hn, c[C_Z], &s->cfg) : c[C_Z];
         q->hq[k] = ex ? c[C_Z] : 0;
         q->a[k] = 0;
         q->n[k][0] = q->n[k][1] = q->n[k][2] = 0; /* set in SHADE for Phong and Blinn (zb_shade.h) */
-        for (int t = 1; t <= 2; t++) {
-            int ii = corner_i[k] + (corner_i[b] - corner_i[k]) * t / 3;
-            int jj = corner_j[k] + (corner_j[b] - corner_j[k]) * t / 3;
-            const fx_t *e = p->p[ii][jj];
-            q->ex[k][t - 1] = ex ? div_xy(e[C_X], e[C_Z], &s->cfg, &s->ovf) : e[C_X];
-            q->ey[k][t - 1] = ex ? div_xy(e[C_Y], e[C_Z], &s->cfg, &s->ovf) : e[C_Y];
+        for (int t = 0; t < 2; t++) {
+            const fx_t *e = p->p[edge_ij[k][t][0]][edge_ij[k][t][1]];
+            q->ex[k][t] = ex ? div_xy(e[C_X], e[C_Z], &s->cfg, &s->ovf, in) : e[C_X];
+            q->ey[k][t] = ex ? div_xy(e[C_Y], e[C_Z], &s->cfg, &s->ovf, in) : e[C_Y];
         }
     }
 }
@@ -1267,14 +1293,6 @@ static void push_staged(su_t *s)
         s->st.stack_max = (uint64_t)s->sp;
 }
 
-/* cur's control points all in range (su_t.cur_in), checked once. */
-static int cur_in_range(su_t *s)
-{
-    if (!s->cur_in)
-        s->cur_in = (int8_t)piece_in_range(&s->cur, &s->lanes);
-    return s->cur_in;
-}
-
 static void finish_split(su_t *s)
 {
     int in = s->lanes.narrow ? cur_in_range(s) : s->cur_in;
@@ -1301,6 +1319,14 @@ static void finish_split(su_t *s)
     }
 }
 
+/* SHADE's corner c of cur into the quad. */
+static void shade_one(su_t *s, int c)
+{
+    fx_t *nout = s->cfg.shade_model ? s->quad.n[c] : NULL;
+    s->quad.a[c] = cur_in_range(s) ? shade_corner_in(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg, nout)
+                                   : su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg, nout);
+}
+
 /* One cycle of TEST, SPLIT or SHADE. */
 static unit_state_t op_cycle(su_t *s)
 {
@@ -1309,8 +1335,7 @@ static unit_state_t op_cycle(su_t *s)
         uint32_t sc = (uint32_t)s->cfg.su_shade_cycles;
         if (s->countdown % sc == 0) {
             int c = 3 - (int)(s->countdown / sc);
-            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
-                                             s->cfg.shade_model ? s->quad.n[c] : NULL);
+            shade_one(s, c);
             s->st.corners_shaded++;
         }
         if (s->countdown == 0)
@@ -1531,8 +1556,7 @@ void su_skip(su_t *s, uint64_t k)
         int64_t sc = s->cfg.su_shade_cycles, hi = (int64_t)s->countdown - 1, lo = (int64_t)s->countdown - (int64_t)t;
         for (int64_t v = hi - hi % sc; v >= lo; v -= sc) {
             int c = 3 - (int)(v / sc);
-            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
-                                             s->cfg.shade_model ? s->quad.n[c] : NULL);
+            shade_one(s, c);
             s->st.corners_shaded++;
         }
         s->countdown = (uint32_t)lo;
