@@ -624,18 +624,22 @@ static void exact_bounds(const rtl_piece_t *p, const su_cfg_t *cfg, int32_t line
         int64_t cl = 1, cr = 2 * (int64_t)cfg->width - 1, cy = 2 * (int64_t)line + 1, cb = 2 * (int64_t)cfg->height - 1;
         int64_t ux = (int64_t)1 << (fh + 1), uh = (int64_t)1 << fx;
         /* Once every flag is 0 the rest of the points cannot change them
-         * (the datapath compares all 16; the model stops at the answer). */
-        for (unsigned n = 0; n < 16 && (all_l | all_r | all_a | all_below | all_b); n++) {
-            const fx_t *q = p->p[n >> 2][n & 3];
-            int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh;
-            all_l &= X < cl * Hs;
-            all_r &= X > cr * Hs;
-            all_a &= Y < cy * Hs;
-            all_below &= Y > cy * Hs;
-            all_b &= Y > cb * Hs;
-        }
-        *cull = all_l | all_r | all_a | all_b;
-        *ret = all_below;
+         * (the datapath compares all 16; the model stops at the answer,
+         * looking after each row of 4 points). The flags are kept negated
+         * ("some point is not ..."), each point's five without a branch. */
+        int not_l = 0, not_r = 0, not_a = 0, not_below = 0, not_b = 0;
+        for (int i = 0; i < 4 && !(not_l & not_r & not_a & not_below & not_b); i++)
+            for (int j = 0; j < 4; j++) {
+                const fx_t *q = p->p[i][j];
+                int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh, hy = cy * Hs;
+                not_l |= X >= cl * Hs;
+                not_r |= X <= cr * Hs;
+                not_a |= Y >= hy;
+                not_below |= Y <= hy;
+                not_b |= Y <= cb * Hs;
+            }
+        *cull = !(not_l & not_r & not_a & not_b);
+        *ret = !not_below;
         return;
     }
     for (int n = 0; n < 16; n++) {
