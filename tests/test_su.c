@@ -1526,6 +1526,155 @@ static void test_exact_flat_twin(void **state)
     assert_true(nflat > 100 && nsplit > 100);
 }
 
+/* ---- the narrow paths: SPLIT in int32 lanes, PROJECT and SHADE without
+ * their wide arithmetic and clamps for a piece in range ----
+ * Formats of at most 29 bits (SU_NARROW_BITS; a quarter at exactly 29, the
+ * edge where int32 sums of results could overflow) run SPLIT in int32 lanes;
+ * pieces in range and at their formats' ends (rounding overflows there), and
+ * one piece in six with a control point outside its format, some beyond
+ * int32, which must take the wide path. Against the fitting typing above. */
+/* X 2^fh / H rounded to nearest, ties away from zero, in 128 bits (H < 1
+ * divides as 1), as PROJECT's divider; saturates beyond int64. */
+static fx_t ref_div(fx_t X, fx_t H, unsigned fh)
+{
+    i128 n = (i128)X * ((i128)1 << fh), d = H > 0 ? H : 1;
+    i128 an = n < 0 ? -n : n, q = an / d, r = an % d;
+    q += 2 * r >= d;
+    q = n < 0 ? -q : q;
+    return q > INT64_MAX ? INT64_MAX : q < -INT64_MAX ? -INT64_MAX : (fx_t)q;
+}
+
+static fx_fmt_t narrow_fmt(int is_signed, int min_w)
+{
+    int w = rnd_int(0, 3) == 0 ? SU_NARROW_BITS : rnd_int(min_w, SU_NARROW_BITS);
+    int frac = rnd_int(w / 3, w - 1 - is_signed);
+    return (fx_fmt_t){(uint8_t)(w - frac - is_signed), (uint8_t)frac, (uint8_t)is_signed};
+}
+
+static void test_split_narrow_random(void **state)
+{
+    (void)state;
+    int n_over = 0, n_wide = 0, n_clean = 0;
+    for (int n = 0; n < 6000; n++) {
+        rtl_config_t c;
+        cfg_default(&c);
+        c.xy = narrow_fmt(1, 10);
+        c.z = narrow_fmt(0, 8);
+        c.w = narrow_fmt(1, 10);
+        c.h = (fx_fmt_t){1, (uint8_t)rnd_int(12, 25), 0};
+        c.su_projection = rnd_int(0, 1) ? RTL_PROJ_EXACT : RTL_PROJ_AFFINE;
+        c.su_rounding = (fx_round_t)rnd_int(FX_TRUNC, FX_HALF_EVEN);
+        c.su_split_form = rnd_int(0, 1) ? RTL_SPLIT_HALVES : RTL_SPLIT_PAPER;
+        c.overflow = rnd_int(0, 1) ? FX_WRAP : FX_SATURATE;
+        int exact = c.su_projection == RTL_PROJ_EXACT;
+        const fx_fmt_t *fmt[RTL_NCOMP] = {&c.xy, &c.xy, exact ? &c.h : &c.z, &c.w, &c.w, &c.w};
+        rtl_piece_t p, lo, hi, a;
+        random_piece(&p, &c);
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++)
+                for (int k = 0; k < RTL_NCOMP; k++) {
+                    p.p[i][j][k] = rnd_in(fmt[k]);
+                    if (n % 3 == 0 && rnd_int(0, 3) > 0)
+                        p.p[i][j][k] = fx_max(fmt[k]) - rnd_int(0, 1);
+                    else if (n % 3 == 1 && rnd_int(0, 3) == 0)
+                        p.p[i][j][k] = fx_min(fmt[k]) + rnd_int(0, 1);
+                }
+        int wide = n % 6 == 5;
+        if (wide) { /* one point out of its format: just beyond, or beyond int32 */
+            int k = rnd_int(0, RTL_NCOMP - 1);
+            fx_t out = rnd_int(0, 1) ? fx_max(fmt[k]) + rnd_int(1, 3) : ((fx_t)1 << 33) + rnd_int(0, 1000);
+            p.p[rnd_int(0, 3)][rnd_int(0, 3)][k] = rnd_int(0, 1) ? out : -out;
+        }
+        int dir = rnd_int(0, 1);
+        uint64_t ovf = 0, ref_ovf = 0;
+        su_split_piece_cfg(&p, dir, &c, &lo, &hi, &ovf);
+        for (int k = 0; k < RTL_NCOMP; k++)
+            for (int t = 0; t < 4; t++) {
+                fx_t cv[4], q[4], rr[4];
+                for (int e = 0; e < 4; e++)
+                    cv[e] = dir == 0 ? p.p[e][t][k] : p.p[t][e][k];
+                ref_split_curve_fit(cv, q, rr, c.su_rounding, c.su_split_form == RTL_SPLIT_HALVES, fmt[k], c.overflow,
+                                    &ref_ovf);
+                for (int e = 0; e < 4; e++) {
+                    fx_t gl = dir == 0 ? lo.p[e][t][k] : lo.p[t][e][k];
+                    fx_t gh = dir == 0 ? hi.p[e][t][k] : hi.p[t][e][k];
+                    if (gl != q[e] || gh != rr[e])
+                        fail_msg("narrow piece %d dir %d curve %d comp %d point %d: lo %lld/%lld hi %lld/%lld", n, dir,
+                                 t, k, e, (long long)gl, (long long)q[e], (long long)gh, (long long)rr[e]);
+                }
+            }
+        assert_int_equal(ovf, ref_ovf);
+        assert_int_equal(lo.depth, p.depth + 1);
+        assert_int_equal(hi.ztol, p.ztol);
+        n_wide += wide;
+        n_over += !wide && ovf > 0;
+        n_clean += !wide && ovf == 0;
+        a = p;
+        su_split_piece_cfg(&a, dir, &c, &a, &hi, NULL);
+        assert_memory_equal(a.p, lo.p, sizeof a.p);
+    }
+    print_message("# narrow split: %d in range without overflow, %d with, %d out of range\n", n_clean, n_over, n_wide);
+    assert_true(n_over > 300 && n_clean > 300 && n_wide > 300);
+}
+
+/* The block's PROJECT and SHADE of a flat exact piece, in range and with
+ * points out of range (world points beyond cfg.w in z, which the shader clamps; X
+ * beyond cfg.xy, so the quotients saturate): the quad's quotients against a
+ * division in 128 bits fitted here, its intensities and Phong normals against
+ * su_shade_corner_n, which always clamps. */
+static void test_bench_range_paths(void **state)
+{
+    (void)state;
+    static const int ci[4] = {0, 3, 3, 0}, cj[4] = {0, 0, 3, 3};
+    static const int e[4][2][2] = {{{1, 0}, {2, 0}}, {{3, 1}, {3, 2}}, {{2, 3}, {1, 3}}, {{0, 2}, {0, 1}}};
+    for (int v = 0; v < 3; v++) {
+        rtl_config_t c;
+        cfg_default(&c);
+        c.su_projection = RTL_PROJ_EXACT;
+        c.shade_model = 1;
+        rtl_piece_t p;
+        make_piece(&p, &c, 10.0, 4.0, -3.0, 3.0, 0.0, 0.0);
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < 4; j++)
+                p.p[i][j][C_Z] = fx_from_double(1.0 - 0.05 * i - 0.05 * j, &c.h, c.overflow, NULL);
+        p.hn = fx_from_double(0.02, &c.h, c.overflow, NULL);
+        p.ztol = fx_from_double(0.5, &c.z, c.overflow, NULL);
+        if (v == 1) { /* world points beyond cfg.w at corners 0 and 2 */
+            p.p[0][0][C_WZ] = fx_max(&c.w) + ((fx_t)1 << 22);
+            p.p[3][3][C_WZ] = fx_min(&c.w) - ((fx_t)3 << 21);
+        } else if (v == 2) { /* X beyond cfg.xy from the second column on, still bilinear */
+            for (int i = 1; i < 4; i++)
+                for (int j = 0; j < 4; j++)
+                    p.p[i][j][C_X] = p.p[0][j][C_X] + i * (fx_max(&c.xy) / 2 + 1);
+        }
+        bench_t *b = bench_new(&c, &p, 1);
+        while (!b->ps_eol && b->ticks < 10000)
+            bench_cycle(b);
+        assert_int_equal(b->nq, 1);
+        const rtl_quad_t *q = &b->q[0];
+        su_cfg_t sc = rtl_su_cfg(&c);
+        uint64_t ovf = 0;
+#define QDIV(X, H) fx_fit(ref_div(X, H, c.h.frac_bits), &c.xy, c.overflow, &ovf)
+        for (int k = 0; k < 4; k++) {
+            const fx_t *pt = p.p[ci[k]][cj[k]];
+            assert_int_equal(q->x[k], QDIV(pt[C_X], pt[C_Z]));
+            assert_int_equal(q->y[k], QDIV(pt[C_Y], pt[C_Z]));
+            for (int t = 0; t < 2; t++) {
+                const fx_t *ep = p.p[e[k][t][0]][e[k][t][1]];
+                assert_int_equal(q->ex[k][t], QDIV(ep[C_X], ep[C_Z]));
+                assert_int_equal(q->ey[k][t], QDIV(ep[C_Y], ep[C_Z]));
+            }
+            fx_t nr[3];
+            assert_int_equal(q->a[k], su_shade_corner_n(&p, ci[k], cj[k], &b->su.k, &sc, nr));
+            assert_memory_equal(q->n[k], nr, sizeof nr);
+        }
+#undef QDIV
+        assert_int_equal(b->su.ovf, ovf);
+        assert_true(v != 2 || ovf > 0);
+        free(b);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1551,6 +1700,8 @@ int main(void)
         cmocka_unit_test(test_bench_split_fit),
         cmocka_unit_test(test_shade_exact),
         cmocka_unit_test(test_shade_teapot),
+        cmocka_unit_test(test_split_narrow_random),
+        cmocka_unit_test(test_bench_range_paths),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
