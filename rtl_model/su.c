@@ -399,10 +399,16 @@ static void split_ranges(const su_cfg_t *cfg, su_lanes_t *L)
 /* 1 if every control point of p lies in its component's range of L. */
 static int piece_in_range(const rtl_piece_t *p, const su_lanes_t *L)
 {
-    uint64_t bad = 0;
-    for (int n = 0; n < 16; n++)
-        for (int c = 0; c < RTL_NCOMP; c++)
-            bad |= (uint64_t)p->p[n >> 2][n & 3][c] - (uint64_t)L->lo[c] > L->span[c];
+    /* v - lo <= span = 2^k - 1 iff no bit of ~span is set in v - lo */
+    uint64_t bad = 0, lo[RTL_NCOMP], out[RTL_NCOMP];
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        lo[c] = (uint64_t)L->lo[c];
+        out[c] = ~L->span[c];
+    }
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            for (int c = 0; c < RTL_NCOMP; c++)
+                bad |= ((uint64_t)p->p[i][j][c] - lo[c]) & out[c];
     return !bad;
 }
 
@@ -1073,11 +1079,17 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
     return shade_corner(p, ci, cj, k, cfg, nout, 1);
 }
 
-/* su_shade_corner_n for a piece in range (su_t.cur_in). */
-static fx_t shade_corner_in(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
-                            fx_t nout[3])
+/* su_shade_corner_n of quad corner c (corner_i, corner_j) for a piece in
+ * range (su_t.cur_in): one instance per corner, whose index arithmetic is
+ * constant. */
+static fx_t shade_corner_in(const rtl_piece_t *p, int c, const su_consts_t *k, const su_cfg_t *cfg, fx_t nout[3])
 {
-    return shade_corner(p, ci, cj, k, cfg, nout, 0);
+    switch (c) {
+    case 0: return shade_corner(p, 0, 0, k, cfg, nout, 0);
+    case 1: return shade_corner(p, 3, 0, k, cfg, nout, 0);
+    case 2: return shade_corner(p, 3, 3, k, cfg, nout, 0);
+    default: return shade_corner(p, 0, 3, k, cfg, nout, 0);
+    }
 }
 
 /* ---- the block ---- */
@@ -1327,7 +1339,7 @@ static void finish_split(su_t *s)
 static void shade_one(su_t *s, int c)
 {
     fx_t *nout = s->cfg.shade_model ? s->quad.n[c] : NULL;
-    s->quad.a[c] = cur_in_range(s) ? shade_corner_in(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg, nout)
+    s->quad.a[c] = cur_in_range(s) ? shade_corner_in(&s->cur, c, &s->k, &s->cfg, nout)
                                    : su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg, nout);
 }
 
