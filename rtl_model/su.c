@@ -871,7 +871,7 @@ int su_backfacing_exact(const rtl_piece_t *p)
 
 /* x = X / H (fx fraction bits) and zs = 1 - n'/H (z format), rounded to
  * nearest (ties away from zero) by the divider; H < 1 LSB divides as 1. */
-static fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf, int in_range)
+static inline fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf, int in_range)
 {
     fx_t d = H > 0 ? H : 1;
     /* X in cfg.xy: |X 2^fh| <= 2^(xy width + h width - 2) <= 2^58 (su_init's
