@@ -329,12 +329,19 @@ static int split_narrow(const rtl_piece_t *in, int dir, fx_round_t rnd, int halv
 {
     enum { NL = 4 * RTL_NCOMP };
     int32_t a[4][NL], q1[NL], q2[NL], q3[NL], r1[NL], r2[NL];
-    /* curve (t, c) of direction u is [k][t][c], of v [t][k][c] */
-#define SU_EACH_LANE for (int k = 0; k < 4; k++) for (int t = 0; t < 4; t++) for (int c = 0; c < RTL_NCOMP; c++)
+    /* Curve (t, c) of direction u is [k][t][c], of v [t][k][c]: the lanes of
+     * control point k are row p[k] (u), or the rows p[t][k] side by side (v),
+     * gathered whole into w and narrowed in one loop. */
+    fx_t w[4][NL];
     if (dir == 0)
-        SU_EACH_LANE a[k][t * RTL_NCOMP + c] = (int32_t)in->p[k][t][c];
+        memcpy(w, in->p, sizeof w);
     else
-        SU_EACH_LANE a[k][t * RTL_NCOMP + c] = (int32_t)in->p[t][k][c];
+        for (int k = 0; k < 4; k++)
+            for (int t = 0; t < 4; t++)
+                memcpy(&w[k][t * RTL_NCOMP], in->p[t][k], sizeof in->p[t][k]);
+    for (int k = 0; k < 4; k++)
+        for (int n = 0; n < NL; n++)
+            a[k][n] = (int32_t)w[k][n];
     uint32_t bad;
     switch (rnd == FX_TRUNC ? 0 : rnd == FX_HALF_UP ? 2 : 4) {
     case 0: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 0); break;
@@ -343,19 +350,29 @@ static int split_narrow(const rtl_piece_t *in, int dir, fx_round_t rnd, int halv
     }
     if (bad)
         return 1;
-    /* lo = (P0, Q1, Q2, Q3), hi = (Q3, R1, R2, P3) along the curves */
-    const int32_t *qs[4] = {a[0], q1, q2, q3}, *rs[4] = {q3, r1, r2, a[3]};
-    if (dir == 0)
-        SU_EACH_LANE {
-            lo->p[k][t][c] = qs[k][t * RTL_NCOMP + c];
-            hi->p[k][t][c] = rs[k][t * RTL_NCOMP + c];
-        }
-    else
-        SU_EACH_LANE {
-            lo->p[t][k][c] = qs[k][t * RTL_NCOMP + c];
-            hi->p[t][k][c] = rs[k][t * RTL_NCOMP + c];
-        }
-#undef SU_EACH_LANE
+    /* lo = (P0, Q1, Q2, Q3), hi = (Q3, R1, R2, P3) along the curves, widened
+     * into w and wh, then scattered as gathered */
+    fx_t wh[4][NL];
+    for (int n = 0; n < NL; n++) {
+        w[0][n] = a[0][n];
+        w[1][n] = q1[n];
+        w[2][n] = q2[n];
+        w[3][n] = q3[n];
+        wh[0][n] = q3[n];
+        wh[1][n] = r1[n];
+        wh[2][n] = r2[n];
+        wh[3][n] = a[3][n];
+    }
+    if (dir == 0) {
+        memcpy(lo->p, w, sizeof w);
+        memcpy(hi->p, wh, sizeof wh);
+    } else {
+        for (int k = 0; k < 4; k++)
+            for (int t = 0; t < 4; t++) {
+                memcpy(lo->p[t][k], &w[k][t * RTL_NCOMP], sizeof lo->p[t][k]);
+                memcpy(hi->p[t][k], &wh[k][t * RTL_NCOMP], sizeof hi->p[t][k]);
+            }
+    }
     return 0;
 }
 
