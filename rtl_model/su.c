@@ -284,16 +284,17 @@ static inline int split_fast(const rtl_piece_t *in, int dir, fx_round_t rnd, int
 #else
 #define SU_ALWAYS_INLINE
 #endif
-static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t (*a)[4 * RTL_NCOMP], int32_t *restrict q1, int32_t *restrict q2,
-                               int32_t *restrict q3, int32_t *restrict r1, int32_t *restrict r2,
-                               const su_lanes_t *L, fx_round_t rnd, int halves)
+static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t *a0, const int32_t *a1, const int32_t *a2,
+                                                const int32_t *a3, int32_t *restrict q1, int32_t *restrict q2,
+                                                int32_t *restrict q3, int32_t *restrict r1, int32_t *restrict r2,
+                                                const su_lanes_t *L, fx_round_t rnd, int halves)
 {
     uint32_t bad = 0;
     /* in range iff v - lo <= span = 2^k - 1 (every format's span), i.e. no
      * bit of ~span set in v - lo */
 #define SU_OUT32(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
     for (int n = 0; n < 4 * RTL_NCOMP; n++) {
-        int32_t p0 = a[0][n], p1 = a[1][n], p2 = a[2][n], p3 = a[3][n];
+        int32_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
         int32_t vq1 = fx_shr32(p0 + p1, 1, rnd), vr2 = fx_shr32(p2 + p3, 1, rnd), m, vq2, vr1;
         if (halves) {
             m = fx_shr32(p1 + p2, 1, rnd);
@@ -343,11 +344,13 @@ static int split_narrow(const rtl_piece_t *in, int dir, fx_round_t rnd, int halv
         for (int n = 0; n < NL; n++)
             a[k][n] = (int32_t)w[k][n];
     uint32_t bad;
-    switch (rnd == FX_TRUNC ? 0 : rnd == FX_HALF_UP ? 2 : 4) {
-    case 0: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_TRUNC, 0); break;
-    case 2: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_UP, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_UP, 0); break;
-    default: bad = halves ? lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_EVEN, 1) : lanes32(a, q1, q2, q3, r1, r2, L, FX_HALF_EVEN, 0); break;
+#define SU_LANES(r, h) lanes32(a[0], a[1], a[2], a[3], q1, q2, q3, r1, r2, L, r, h)
+    switch (rnd) {
+    case FX_TRUNC: bad = halves ? SU_LANES(FX_TRUNC, 1) : SU_LANES(FX_TRUNC, 0); break;
+    case FX_HALF_UP: bad = halves ? SU_LANES(FX_HALF_UP, 1) : SU_LANES(FX_HALF_UP, 0); break;
+    default: bad = halves ? SU_LANES(FX_HALF_EVEN, 1) : SU_LANES(FX_HALF_EVEN, 0); break; /* fx_shr's rule */
     }
+#undef SU_LANES
     if (bad)
         return 1;
     /* lo = (P0, Q1, Q2, Q3), hi = (Q3, R1, R2, P3) along the curves, widened
