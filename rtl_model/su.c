@@ -205,6 +205,25 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
     }
 }
 
+/* The network of split_curve_fit on lane n of a0..a3 (type T, shift SHR, a
+ * constant rounding rnd and form halves), with SU_OUT(v) nonzero for a
+ * value outside the lane's range ORed into bad: vq1, vq2, vq3, vr1, vr2 are
+ * left in locals. One text for the int64 and the int32 lanes. */
+#define SU_SPLIT_NET(T, SHR)                                                                                  \
+    T p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];                                                        \
+    T vq1 = SHR(p0 + p1, 1, rnd), vr2 = SHR(p2 + p3, 1, rnd), m, vq2, vr1;                                   \
+    if (halves) {                                                                                             \
+        m = SHR(p1 + p2, 1, rnd);                                                                             \
+        vq2 = SHR(vq1 + m, 1, rnd);                                                                           \
+        vr1 = SHR(m + vr2, 1, rnd);                                                                           \
+    } else {                                                                                                  \
+        m = SHR(p1 + p2, 2, rnd);                                                                             \
+        vq2 = SHR(vq1, 1, rnd) + m;                                                                           \
+        vr1 = m + SHR(vr2, 1, rnd);                                                                           \
+    }                                                                                                         \
+    T vq3 = SHR(vq2 + vr1, 1, rnd);                                                                           \
+    bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+
 /* The fast path of split_curves: the same 24 curves as lanes, each shift
  * rounded by rnd (a constant in every caller), nothing fitted. Lane n reads
  * a0[n] .. a3[n] and writes q0..q3[n], r0..r3[n] (arrays apart from the
@@ -219,19 +238,7 @@ static inline uint64_t split_lanes(const fx_t *a0, const fx_t *a1, const fx_t *a
     uint64_t bad = 0;
 #define SU_OUT(v) ((uint64_t)(v) - (uint64_t)lo[n] > span[n])
     for (int n = 0; n < nl; n++) {
-        fx_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
-        fx_t vq1 = fx_shr(p0 + p1, 1, rnd), vr2 = fx_shr(p2 + p3, 1, rnd), m, vq2, vr1;
-        if (halves) {
-            m = fx_shr(p1 + p2, 1, rnd);
-            vq2 = fx_shr(vq1 + m, 1, rnd);
-            vr1 = fx_shr(m + vr2, 1, rnd);
-        } else {
-            m = fx_shr(p1 + p2, 2, rnd);
-            vq2 = fx_shr(vq1, 1, rnd) + m;
-            vr1 = m + fx_shr(vr2, 1, rnd);
-        }
-        fx_t vq3 = fx_shr(vq2 + vr1, 1, rnd);
-        bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+        SU_SPLIT_NET(fx_t, fx_shr)
         q0[n] = p0;
         q1[n] = vq1;
         q2[n] = vq2;
@@ -292,30 +299,19 @@ static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t *a0, const int32_t
     uint32_t bad = 0;
     /* in range iff v - lo <= span = 2^k - 1 (every format's span), i.e. no
      * bit of ~span set in v - lo */
-#define SU_OUT32(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
+#define SU_OUT(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
     for (int n = 0; n < 4 * RTL_NCOMP; n++) {
-        int32_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
-        int32_t vq1 = fx_shr32(p0 + p1, 1, rnd), vr2 = fx_shr32(p2 + p3, 1, rnd), m, vq2, vr1;
-        if (halves) {
-            m = fx_shr32(p1 + p2, 1, rnd);
-            vq2 = fx_shr32(vq1 + m, 1, rnd);
-            vr1 = fx_shr32(m + vr2, 1, rnd);
-        } else {
-            m = fx_shr32(p1 + p2, 2, rnd);
-            vq2 = fx_shr32(vq1, 1, rnd) + m;
-            vr1 = m + fx_shr32(vr2, 1, rnd);
-        }
-        int32_t vq3 = fx_shr32(vq2 + vr1, 1, rnd);
-        bad |= SU_OUT32(vq1) | SU_OUT32(vr2) | SU_OUT32(m) | SU_OUT32(vq2) | SU_OUT32(vr1) | SU_OUT32(vq3);
+        SU_SPLIT_NET(int32_t, fx_shr32)
         q1[n] = vq1;
         q2[n] = vq2;
         q3[n] = vq3;
         r1[n] = vr1;
         r2[n] = vr2;
     }
-#undef SU_OUT32
+#undef SU_OUT
     return bad;
 }
+#undef SU_SPLIT_NET
 
 /* The narrow path: the same 24 curves as split_fast in int32 lanes, for a
  * piece whose control points all lie in their formats of at most

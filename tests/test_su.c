@@ -1544,6 +1544,37 @@ static fx_t ref_div(fx_t X, fx_t H, unsigned fh)
     return q > INT64_MAX ? INT64_MAX : q < -INT64_MAX ? -INT64_MAX : (fx_t)q;
 }
 
+/* Each control point of p redrawn in its format (fmt[c]); mode 0: three in
+ * four at the top (where rounding overflows), mode 1: one in four at the
+ * bottom, else uniform. */
+static void fill_ends(rtl_piece_t *p, const fx_fmt_t *const fmt[RTL_NCOMP], int mode)
+{
+    fx_t *v = &p->p[0][0][0];
+    for (int n = 0; n < 16 * RTL_NCOMP; n++) {
+        const fx_fmt_t *f = fmt[n % RTL_NCOMP];
+        int r = rnd_int(0, 3);
+        v[n] = mode == 0 && r > 0 ? fx_max(f) - rnd_int(0, 1) : mode == 1 && r == 0 ? fx_min(f) + rnd_int(0, 1) : rnd_in(f);
+    }
+}
+
+/* The whole split by ref_split_curve_fit: lo and hi's control points (the
+ * rest of them is not written), the values that did not fit counted. */
+static void ref_split_piece(const rtl_piece_t *p, int dir, const rtl_config_t *c, const fx_fmt_t *const fmt[RTL_NCOMP],
+                            rtl_piece_t *lo, rtl_piece_t *hi, uint64_t *ovf)
+{
+    for (int t = 0; t < 4; t++)
+        for (int k = 0; k < RTL_NCOMP; k++) {
+            fx_t cv[4], q[4], r[4];
+            for (int e = 0; e < 4; e++)
+                cv[e] = dir == 0 ? p->p[e][t][k] : p->p[t][e][k];
+            ref_split_curve_fit(cv, q, r, c->su_rounding, c->su_split_form == RTL_SPLIT_HALVES, fmt[k], c->overflow, ovf);
+            for (int e = 0; e < 4; e++) {
+                *(dir == 0 ? &lo->p[e][t][k] : &lo->p[t][e][k]) = q[e];
+                *(dir == 0 ? &hi->p[e][t][k] : &hi->p[t][e][k]) = r[e];
+            }
+        }
+}
+
 static fx_fmt_t narrow_fmt(int is_signed, int min_w)
 {
     int w = rnd_int(0, 3) == 0 ? SU_NARROW_BITS : rnd_int(min_w, SU_NARROW_BITS);
@@ -1568,17 +1599,9 @@ static void test_split_narrow_random(void **state)
         c.overflow = rnd_int(0, 1) ? FX_WRAP : FX_SATURATE;
         int exact = c.su_projection == RTL_PROJ_EXACT;
         const fx_fmt_t *fmt[RTL_NCOMP] = {&c.xy, &c.xy, exact ? &c.h : &c.z, &c.w, &c.w, &c.w};
-        rtl_piece_t p, lo, hi, a;
+        rtl_piece_t p, lo, hi, a, rlo, rhi;
         random_piece(&p, &c);
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                for (int k = 0; k < RTL_NCOMP; k++) {
-                    p.p[i][j][k] = rnd_in(fmt[k]);
-                    if (n % 3 == 0 && rnd_int(0, 3) > 0)
-                        p.p[i][j][k] = fx_max(fmt[k]) - rnd_int(0, 1);
-                    else if (n % 3 == 1 && rnd_int(0, 3) == 0)
-                        p.p[i][j][k] = fx_min(fmt[k]) + rnd_int(0, 1);
-                }
+        fill_ends(&p, fmt, n % 3);
         int wide = n % 6 == 5;
         if (wide) { /* one point out of its format: just beyond, or beyond int32 */
             int k = rnd_int(0, RTL_NCOMP - 1);
@@ -1588,21 +1611,12 @@ static void test_split_narrow_random(void **state)
         int dir = rnd_int(0, 1);
         uint64_t ovf = 0, ref_ovf = 0;
         su_split_piece_cfg(&p, dir, &c, &lo, &hi, &ovf);
-        for (int k = 0; k < RTL_NCOMP; k++)
-            for (int t = 0; t < 4; t++) {
-                fx_t cv[4], q[4], rr[4];
-                for (int e = 0; e < 4; e++)
-                    cv[e] = dir == 0 ? p.p[e][t][k] : p.p[t][e][k];
-                ref_split_curve_fit(cv, q, rr, c.su_rounding, c.su_split_form == RTL_SPLIT_HALVES, fmt[k], c.overflow,
-                                    &ref_ovf);
-                for (int e = 0; e < 4; e++) {
-                    fx_t gl = dir == 0 ? lo.p[e][t][k] : lo.p[t][e][k];
-                    fx_t gh = dir == 0 ? hi.p[e][t][k] : hi.p[t][e][k];
-                    if (gl != q[e] || gh != rr[e])
-                        fail_msg("narrow piece %d dir %d curve %d comp %d point %d: lo %lld/%lld hi %lld/%lld", n, dir,
-                                 t, k, e, (long long)gl, (long long)q[e], (long long)gh, (long long)rr[e]);
-                }
-            }
+        ref_split_piece(&p, dir, &c, fmt, &rlo, &rhi, &ref_ovf);
+        const fx_t *gl = &lo.p[0][0][0], *gh = &hi.p[0][0][0], *wl = &rlo.p[0][0][0], *wh = &rhi.p[0][0][0];
+        for (int v = 0; v < 16 * RTL_NCOMP; v++)
+            if (gl[v] != wl[v] || gh[v] != wh[v])
+                fail_msg("narrow piece %d dir %d point %d comp %d: lo %lld/%lld hi %lld/%lld", n, dir, v / RTL_NCOMP,
+                         v % RTL_NCOMP, (long long)gl[v], (long long)wl[v], (long long)gh[v], (long long)wh[v]);
         assert_int_equal(ovf, ref_ovf);
         assert_int_equal(lo.depth, p.depth + 1);
         assert_int_equal(hi.ztol, p.ztol);
