@@ -73,22 +73,46 @@ static inline fx_t fx_shr(fx_t v, unsigned s, fx_round_t r)
     return q + (fx_t)(half_bit & (above | tie_up));
 }
 
+/* fx_shr on an int32 value, the same rule and result (v / 2^s rounded by
+ * r, s in 1..30): the subdivision datapath's narrow lanes (su.c), written
+ * without branches so that the compiler can run several lanes at once. */
+static inline int32_t fx_shr32(int32_t v, unsigned s, fx_round_t r)
+{
+    int32_t q;
+    if (((int32_t)-1 >> 1) == (int32_t)-1 && ((int32_t)-5 >> 1) == (int32_t)-3) {
+        q = v >> s;
+    } else {
+        int32_t sm = -(int32_t)(v < 0);
+        q = ((v ^ sm) >> s) ^ sm;
+    }
+    if (r == FX_TRUNC)
+        return q;
+    uint32_t uv = (uint32_t)v, half_bit = (uv >> (s - 1)) & 1u;
+    uint32_t above = (uv & ((((uint32_t)1 << s) >> 1) - 1u)) != 0;
+    uint32_t tie_up = r == FX_HALF_UP ? 1u : ((uint32_t)q & 1u);
+    return q + (int32_t)(half_bit & (above | tie_up));
+}
+
 /* n / d rounded to nearest, ties away from zero; a quotient beyond int64
  * saturates; 0 for d == 0 (never asked). The divider of SG's edge and ZB's
  * span set-up (fx.c). Inline: a numerator within int64 (nearly every call)
  * takes one 64-bit division, with the same quotient as the general path. */
 fx_t fx_div_round_wide(fx_i128 n, fx_t d);
-static inline fx_t fx_div_round(fx_i128 n, fx_t d)
+/* The same for |n64| <= INT64_MAX and d != 0: one 64-bit division. */
+static inline fx_t fx_div_round64(int64_t n64, fx_t d)
 {
-    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
-        return fx_div_round_wide(n, d);
-    int64_t n64 = (int64_t)n;
     int neg = (n64 < 0) != (d < 0);
     uint64_t un = n64 < 0 ? (uint64_t)0 - (uint64_t)n64 : (uint64_t)n64;
     uint64_t ud = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
     uint64_t q = un / ud, r = un % ud; /* un < 2^63: q + 1 <= INT64_MAX */
     q += r >= ud - r;                  /* 2r >= |d|: a tie goes away from zero */
     return neg ? -(fx_t)q : (fx_t)q;
+}
+static inline fx_t fx_div_round(fx_i128 n, fx_t d)
+{
+    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
+        return fx_div_round_wide(n, d);
+    return fx_div_round64((int64_t)n, d);
 }
 
 /* ceil(v / 2^f - 1/2): the first sample (line or pixel) whose centre is at or

@@ -120,6 +120,12 @@ static int is_exact(const su_cfg_t *c) { return c->su_projection == RTL_PROJ_EXA
 
 /* ---- split ---- */
 
+/* A component's format in SPLIT. */
+static const fx_fmt_t *comp_fmt(const su_cfg_t *cfg, int c)
+{
+    return c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
+}
+
 /* One curve; every computed value is fitted to [lo, hi] by fx_fit's rule (f,
  * ovp, counted into *ovf), so each register of the datapath holds an
  * in-range value; lo = INT64_MIN, hi = INT64_MAX fits nothing. Every shift
@@ -177,10 +183,7 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
         const fx_fmt_t *f = NULL;
         fx_t flo = INT64_MIN, fhi = INT64_MAX;
         if (cfg) {
-            f = c <= C_Y                                      ? &cfg->xy
-                : c != C_Z                                    ? &cfg->w
-                : cfg->su_projection == RTL_PROJ_EXACT ? &cfg->h
-                                                              : &cfg->z;
+            f = comp_fmt(cfg, c);
             flo = fx_min(f);
             fhi = fx_max(f);
         }
@@ -202,6 +205,25 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
     }
 }
 
+/* The network of split_curve_fit on lane n of a0..a3 (type T, shift SHR, a
+ * constant rounding rnd and form halves), with SU_OUT(v) nonzero for a
+ * value outside the lane's range ORed into bad: vq1, vq2, vq3, vr1, vr2 are
+ * left in locals. One text for the int64 and the int32 lanes. */
+#define SU_SPLIT_NET(T, SHR)                                                                                  \
+    T p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];                                                        \
+    T vq1 = SHR(p0 + p1, 1, rnd), vr2 = SHR(p2 + p3, 1, rnd), m, vq2, vr1;                                   \
+    if (halves) {                                                                                             \
+        m = SHR(p1 + p2, 1, rnd);                                                                             \
+        vq2 = SHR(vq1 + m, 1, rnd);                                                                           \
+        vr1 = SHR(m + vr2, 1, rnd);                                                                           \
+    } else {                                                                                                  \
+        m = SHR(p1 + p2, 2, rnd);                                                                             \
+        vq2 = SHR(vq1, 1, rnd) + m;                                                                           \
+        vr1 = m + SHR(vr2, 1, rnd);                                                                           \
+    }                                                                                                         \
+    T vq3 = SHR(vq2 + vr1, 1, rnd);                                                                           \
+    bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+
 /* The fast path of split_curves: the same 24 curves as lanes, each shift
  * rounded by rnd (a constant in every caller), nothing fitted. Lane n reads
  * a0[n] .. a3[n] and writes q0..q3[n], r0..r3[n] (arrays apart from the
@@ -216,19 +238,7 @@ static inline uint64_t split_lanes(const fx_t *a0, const fx_t *a1, const fx_t *a
     uint64_t bad = 0;
 #define SU_OUT(v) ((uint64_t)(v) - (uint64_t)lo[n] > span[n])
     for (int n = 0; n < nl; n++) {
-        fx_t p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];
-        fx_t vq1 = fx_shr(p0 + p1, 1, rnd), vr2 = fx_shr(p2 + p3, 1, rnd), m, vq2, vr1;
-        if (halves) {
-            m = fx_shr(p1 + p2, 1, rnd);
-            vq2 = fx_shr(vq1 + m, 1, rnd);
-            vr1 = fx_shr(m + vr2, 1, rnd);
-        } else {
-            m = fx_shr(p1 + p2, 2, rnd);
-            vq2 = fx_shr(vq1, 1, rnd) + m;
-            vr1 = m + fx_shr(vr2, 1, rnd);
-        }
-        fx_t vq3 = fx_shr(vq2 + vr1, 1, rnd);
-        bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+        SU_SPLIT_NET(fx_t, fx_shr)
         q0[n] = p0;
         q1[n] = vq1;
         q2[n] = vq2;
@@ -273,24 +283,160 @@ static inline int split_fast(const rtl_piece_t *in, int dir, fx_round_t rnd, int
     return 0;
 }
 
-/* split_fast for a constant rounding and form, then split_curves if needed. */
+/* The narrow path's lanes: split_lanes on int32, 4 * RTL_NCOMP lanes, the
+ * rounding and the form constants in every caller, so that the compiler
+ * vectorises the loop. Returns nonzero if a result left its lane's range. */
+#if defined(__GNUC__)
+#define SU_ALWAYS_INLINE __attribute__((always_inline)) /* one copy per constant rounding and form */
+#else
+#define SU_ALWAYS_INLINE
+#endif
+static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t *a0, const int32_t *a1, const int32_t *a2,
+                                                const int32_t *a3, int32_t *restrict q1, int32_t *restrict q2,
+                                                int32_t *restrict q3, int32_t *restrict r1, int32_t *restrict r2,
+                                                const su_lanes_t *L, fx_round_t rnd, int halves)
+{
+    uint32_t bad = 0;
+    /* in range iff v - lo <= span = 2^k - 1 (every format's span), i.e. no
+     * bit of ~span set in v - lo */
+#define SU_OUT(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
+    for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+        SU_SPLIT_NET(int32_t, fx_shr32)
+        q1[n] = vq1;
+        q2[n] = vq2;
+        q3[n] = vq3;
+        r1[n] = vr1;
+        r2[n] = vr2;
+    }
+#undef SU_OUT
+    return bad;
+}
+#undef SU_SPLIT_NET
+
+/* The narrow path: the same 24 curves as split_fast in int32 lanes, for a
+ * piece whose control points all lie in their formats of at most
+ * SU_NARROW_BITS bits (L->narrow), so every input converts exactly and every
+ * sum and result stays within int32 (each result is within 1 of its format's
+ * range before the check). Lane n = t * RTL_NCOMP + c holds curve (t, c)
+ * whatever the direction, so both directions run the same 24 lanes. The same
+ * integers and the same rejection rule as split_lanes: 0 if kept, else
+ * nonzero and lo, hi untouched. */
+static int split_narrow(const rtl_piece_t *in, int dir, fx_round_t rnd, int halves, rtl_piece_t *lo, rtl_piece_t *hi,
+                        const su_lanes_t *L)
+{
+    enum { NL = 4 * RTL_NCOMP };
+    int32_t a[4][NL], q1[NL], q2[NL], q3[NL], r1[NL], r2[NL];
+    /* Curve (t, c) of direction u is [k][t][c], of v [t][k][c]: the lanes of
+     * control point k are row p[k] (u), or the rows p[t][k] side by side (v),
+     * gathered whole into w and narrowed in one loop. */
+    fx_t w[4][NL];
+    if (dir == 0)
+        memcpy(w, in->p, sizeof w);
+    else
+        for (int k = 0; k < 4; k++)
+            for (int t = 0; t < 4; t++)
+                memcpy(&w[k][t * RTL_NCOMP], in->p[t][k], sizeof in->p[t][k]);
+    for (int k = 0; k < 4; k++)
+        for (int n = 0; n < NL; n++)
+            a[k][n] = (int32_t)w[k][n];
+    uint32_t bad;
+#define SU_LANES(r, h) lanes32(a[0], a[1], a[2], a[3], q1, q2, q3, r1, r2, L, r, h)
+    switch (rnd) {
+    case FX_TRUNC: bad = halves ? SU_LANES(FX_TRUNC, 1) : SU_LANES(FX_TRUNC, 0); break;
+    case FX_HALF_UP: bad = halves ? SU_LANES(FX_HALF_UP, 1) : SU_LANES(FX_HALF_UP, 0); break;
+    default: bad = halves ? SU_LANES(FX_HALF_EVEN, 1) : SU_LANES(FX_HALF_EVEN, 0); break; /* fx_shr's rule */
+    }
+#undef SU_LANES
+    if (bad)
+        return 1;
+    /* lo = (P0, Q1, Q2, Q3), hi = (Q3, R1, R2, P3) along the curves, widened
+     * into w and wh, then scattered as gathered */
+    fx_t wh[4][NL];
+    for (int n = 0; n < NL; n++) {
+        w[0][n] = a[0][n];
+        w[1][n] = q1[n];
+        w[2][n] = q2[n];
+        w[3][n] = q3[n];
+        wh[0][n] = q3[n];
+        wh[1][n] = r1[n];
+        wh[2][n] = r2[n];
+        wh[3][n] = a[3][n];
+    }
+    if (dir == 0) {
+        memcpy(lo->p, w, sizeof w);
+        memcpy(hi->p, wh, sizeof wh);
+    } else {
+        for (int k = 0; k < 4; k++)
+            for (int t = 0; t < 4; t++) {
+                memcpy(lo->p[t][k], &w[k][t * RTL_NCOMP], sizeof lo->p[t][k]);
+                memcpy(hi->p[t][k], &wh[k][t * RTL_NCOMP], sizeof hi->p[t][k]);
+            }
+    }
+    return 0;
+}
+
+/* split_narrow (a piece in range, narrow formats) or split_fast for a
+ * constant rounding and form, then split_curves if the lanes left a format. */
 static inline void split_dispatch(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                                  const su_cfg_t *cfg, uint64_t *ovf, const fx_t lo6[RTL_NCOMP],
-                                  const uint64_t span6[RTL_NCOMP])
+                                  const su_cfg_t *cfg, uint64_t *ovf, const su_lanes_t *L, int in_range)
 {
     int halves = cfg && cfg->su_split_form == RTL_SPLIT_HALVES;
-    int bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, lo6, span6) : split_fast(in, dir, rnd, 0, lo, hi, lo6, span6);
+    int bad;
+    if (L->narrow && in_range)
+        bad = split_narrow(in, dir, rnd, halves, lo, hi, L);
+    else
+        bad = halves ? split_fast(in, dir, rnd, 1, lo, hi, L->lo, L->span)
+                     : split_fast(in, dir, rnd, 0, lo, hi, L->lo, L->span);
     if (bad)
         split_curves(in, dir, rnd, lo, hi, cfg, ovf);
+}
+
+/* SPLIT's ranges for cfg; without cfg the whole int64 range, not narrow. */
+static void split_ranges(const su_cfg_t *cfg, su_lanes_t *L)
+{
+    L->narrow = cfg != NULL;
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        if (cfg) {
+            const fx_fmt_t *f = comp_fmt(cfg, c);
+            L->lo[c] = fx_min(f);
+            L->span[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
+            L->narrow &= fx_width(f) <= SU_NARROW_BITS;
+        } else {
+            L->lo[c] = INT64_MIN;
+            L->span[c] = UINT64_MAX;
+        }
+    }
+    for (int n = 0; n < 4 * RTL_NCOMP; n++) {
+        L->lo32[n] = L->narrow ? (int32_t)L->lo[n % RTL_NCOMP] : 0;
+        L->span32[n] = L->narrow ? (uint32_t)L->span[n % RTL_NCOMP] : 0;
+    }
+}
+
+/* 1 if every control point of p lies in its component's range of L. */
+static int piece_in_range(const rtl_piece_t *p, const su_lanes_t *L)
+{
+    /* v - lo <= span = 2^k - 1 iff no bit of ~span is set in v - lo */
+    uint64_t bad = 0, lo[RTL_NCOMP], out[RTL_NCOMP];
+    for (int c = 0; c < RTL_NCOMP; c++) {
+        lo[c] = (uint64_t)L->lo[c];
+        out[c] = ~L->span[c];
+    }
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            for (int c = 0; c < RTL_NCOMP; c++)
+                bad |= ((uint64_t)p->p[i][j][c] - lo[c]) & out[c];
+    return !bad;
 }
 
 /* cfg == NULL: no fitting. Every control point of lo and hi is written by the
  * curves; the fields before them (kind, depth, line, ztol, the sideband and the
  * padding) are copied from in, as a whole-struct copy would. The sideband's
  * box halves in the split direction (rtl.h): lo 2 u0, hi 2 u0 + 1, ul + 1
- * (v likewise); unsigned, so it wraps beyond 32 levels. */
+ * (v likewise); unsigned, so it wraps beyond 32 levels. in_range: every
+ * control point of in lies in L's ranges (then lo and hi do too: the values
+ * kept are in range or fitted, and P0, P3 are in's). */
 static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi,
-                            const su_cfg_t *cfg, uint64_t *ovf)
+                            const su_cfg_t *cfg, uint64_t *ovf, const su_lanes_t *L, int in_range)
 {
     uint8_t depth = (uint8_t)(in->depth + 1);
     uint32_t u0 = in->u0, v0 = in->v0;
@@ -299,24 +445,10 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
         memcpy(lo, in, offsetof(rtl_piece_t, p));
     if (hi != in)
         memcpy(hi, in, offsetof(rtl_piece_t, p));
-    /* The lanes' ranges: each component's format (split_curves), or the
-     * whole int64 range without cfg. */
-    fx_t lo6[RTL_NCOMP];
-    uint64_t span6[RTL_NCOMP];
-    for (int c = 0; c < RTL_NCOMP; c++) {
-        if (cfg) {
-            const fx_fmt_t *f = c <= C_Y ? &cfg->xy : c != C_Z ? &cfg->w : is_exact(cfg) ? &cfg->h : &cfg->z;
-            lo6[c] = fx_min(f);
-            span6[c] = (uint64_t)fx_max(f) - (uint64_t)fx_min(f);
-        } else {
-            lo6[c] = INT64_MIN;
-            span6[c] = UINT64_MAX;
-        }
-    }
     switch (rnd) {
-    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, lo6, span6); break;
-    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, lo6, span6); break;
-    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, lo6, span6); break; /* fx_shr's rule for any other value */
+    case FX_TRUNC: split_dispatch(in, dir, FX_TRUNC, lo, hi, cfg, ovf, L, in_range); break;
+    case FX_HALF_UP: split_dispatch(in, dir, FX_HALF_UP, lo, hi, cfg, ovf, L, in_range); break;
+    default: split_dispatch(in, dir, FX_HALF_EVEN, lo, hi, cfg, ovf, L, in_range); break; /* fx_shr's rule for any other value */
     }
     lo->kind = hi->kind = K_ITEM;
     lo->depth = hi->depth = depth;
@@ -333,7 +465,9 @@ static void split_piece_fit(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_
 
 void su_split_piece(const rtl_piece_t *in, int dir, fx_round_t rnd, rtl_piece_t *lo, rtl_piece_t *hi)
 {
-    split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL);
+    su_lanes_t L;
+    split_ranges(NULL, &L);
+    split_piece_fit(in, dir, rnd, lo, hi, NULL, NULL, &L, 0);
 }
 
 void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg, rtl_piece_t *lo, rtl_piece_t *hi,
@@ -341,7 +475,9 @@ void su_split_piece_cfg(const rtl_piece_t *in, int dir, const rtl_config_t *cfg,
 {
     uint64_t n = 0;
     su_cfg_t sc = rtl_su_cfg(cfg);
-    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, &sc, &n);
+    su_lanes_t L;
+    split_ranges(&sc, &L);
+    split_piece_fit(in, dir, cfg->su_rounding, lo, hi, &sc, &n, &L, piece_in_range(in, &L));
     if (ovf)
         *ovf += n;
 }
@@ -510,18 +646,22 @@ static void exact_bounds(const rtl_piece_t *p, const su_cfg_t *cfg, int32_t line
         int64_t cl = 1, cr = 2 * (int64_t)cfg->width - 1, cy = 2 * (int64_t)line + 1, cb = 2 * (int64_t)cfg->height - 1;
         int64_t ux = (int64_t)1 << (fh + 1), uh = (int64_t)1 << fx;
         /* Once every flag is 0 the rest of the points cannot change them
-         * (the datapath compares all 16; the model stops at the answer). */
-        for (unsigned n = 0; n < 16 && (all_l | all_r | all_a | all_below | all_b); n++) {
-            const fx_t *q = p->p[n >> 2][n & 3];
-            int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh;
-            all_l &= X < cl * Hs;
-            all_r &= X > cr * Hs;
-            all_a &= Y < cy * Hs;
-            all_below &= Y > cy * Hs;
-            all_b &= Y > cb * Hs;
-        }
-        *cull = all_l | all_r | all_a | all_b;
-        *ret = all_below;
+         * (the datapath compares all 16; the model stops at the answer,
+         * looking after each row of 4 points). The flags are kept negated
+         * ("some point is not ..."), each point's five without a branch. */
+        int not_l = 0, not_r = 0, not_a = 0, not_below = 0, not_b = 0;
+        for (int i = 0; i < 4 && !(not_l & not_r & not_a & not_below & not_b); i++)
+            for (int j = 0; j < 4; j++) {
+                const fx_t *q = p->p[i][j];
+                int64_t X = q[C_X] * ux, Y = q[C_Y] * ux, Hs = q[C_Z] * uh, hy = cy * Hs;
+                not_l |= X >= cl * Hs;
+                not_r |= X <= cr * Hs;
+                not_a |= Y >= hy;
+                not_below |= Y <= hy;
+                not_b |= Y <= cb * Hs;
+            }
+        *cull = !(not_l & not_r & not_a & not_b);
+        *ret = !not_below;
         return;
     }
     for (int n = 0; n < 16; n++) {
@@ -747,10 +887,14 @@ int su_backfacing_exact(const rtl_piece_t *p)
 
 /* x = X / H (fx fraction bits) and zs = 1 - n'/H (z format), rounded to
  * nearest (ties away from zero) by the divider; H < 1 LSB divides as 1. */
-static fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf)
+static inline fx_t div_xy(fx_t X, fx_t H, const su_cfg_t *cfg, uint64_t *ovf, int in_range)
 {
     fx_t d = H > 0 ? H : 1;
-    return fx_fit(fx_div_round(mul2k((su_i128)X, cfg->h.frac_bits), d), &cfg->xy, cfg->overflow, ovf);
+    /* X in cfg.xy: |X 2^fh| <= 2^(xy width + h width - 2) <= 2^58 (su_init's
+     * rule), so the numerator is an int64 and the quotient the same */
+    fx_t q = in_range ? fx_div_round64(X * ((fx_t)1 << cfg->h.frac_bits), d)
+                      : fx_div_round(mul2k((su_i128)X, cfg->h.frac_bits), d);
+    return fx_fit(q, &cfg->xy, cfg->overflow, ovf);
 }
 
 static fx_t div_zs(fx_t hn, fx_t H, const su_cfg_t *cfg)
@@ -845,8 +989,10 @@ fx_t su_shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
     return su_shade_corner_n(p, ci, cj, k, &sc, NULL);
 }
 
-fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
-                       fx_t nout[3])
+/* The shader; clamp = 0 only for a piece whose world points all lie in
+ * cfg.w (the clamp is then the identity): the same intensity and normal. */
+static inline SU_ALWAYS_INLINE fx_t shade_corner(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k,
+                                                 const su_cfg_t *cfg, fx_t nout[3], int clamp)
 {
     if (nout)
         nout[0] = nout[1] = nout[2] = 0;
@@ -857,7 +1003,7 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
         return 0;
     fx_t wlo = fx_min(&cfg->w), whi = fx_max(&cfg->w);
     /* W[i][j][c]: fx_fit, saturating, counting nothing; formed where read. */
-#define W(i, j, c) clampv(p->p[i][j][C_WX + (c)], wlo, whi)
+#define W(i, j, c) (clamp ? clampv(p->p[i][j][C_WX + (c)], wlo, whi) : p->p[i][j][C_WX + (c)])
     int si = ci == 0 ? 1 : -1, sj = cj == 0 ? 1 : -1;
     fx_t du[3] = {0, 0, 0}, dv[3] = {0, 0, 0}, n[3], t[3];
 #define DIFF(out, ia, ja, ib, jb, s)                                                                     \
@@ -943,6 +1089,25 @@ fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *
     return a > (uint64_t)top ? top : (fx_t)a;
 }
 
+fx_t su_shade_corner_n(const rtl_piece_t *p, int ci, int cj, const su_consts_t *k, const su_cfg_t *cfg,
+                       fx_t nout[3])
+{
+    return shade_corner(p, ci, cj, k, cfg, nout, 1);
+}
+
+/* su_shade_corner_n of quad corner c (corner_i, corner_j) for a piece in
+ * range (su_t.cur_in): one instance per corner, whose index arithmetic is
+ * constant. */
+static fx_t shade_corner_in(const rtl_piece_t *p, int c, const su_consts_t *k, const su_cfg_t *cfg, fx_t nout[3])
+{
+    switch (c) {
+    case 0: return shade_corner(p, 0, 0, k, cfg, nout, 0);
+    case 1: return shade_corner(p, 3, 0, k, cfg, nout, 0);
+    case 2: return shade_corner(p, 3, 3, k, cfg, nout, 0);
+    default: return shade_corner(p, 0, 3, k, cfg, nout, 0);
+    }
+}
+
 /* ---- the block ---- */
 
 static uint32_t ceil_div(uint32_t a, uint32_t b) { return (a + b - 1) / b; }
@@ -995,6 +1160,7 @@ int su_init(su_t *s, const rtl_config_t *cfg, fifo_t *in, fifo_t *out_sg, fifo_t
     s->out_ps = out_ps;
     s->mem = mem;
     s->tol9 = tol9_of(&s->cfg);
+    split_ranges(&s->cfg, &s->lanes);
     su_test_ops(cfg, &s->test_adds, &s->test_muls);
     s->test_cycles = ceil_div(s->test_adds, (uint32_t)cfg->su_adders) +
                      (s->test_muls ? ceil_div(s->test_muls, (uint32_t)cfg->su_multipliers) : 0u);
@@ -1020,6 +1186,8 @@ void su_reset(su_t *s)
     memset(&s->quad, 0, sizeof s->quad);
     s->split_dir = 0;
     memset(s->stack, 0, sizeof s->stack);
+    s->cur_in = 0;
+    memset(s->stack_in, 0, sizeof s->stack_in);
     s->sp = 0;
     s->spilled = 0;
     s->eol_line = 0;
@@ -1029,7 +1197,17 @@ void su_reset(su_t *s)
 
 
 
+/* cur's control points all in range (su_t.cur_in), checked once. */
+static int cur_in_range(su_t *s)
+{
+    if (!s->cur_in)
+        s->cur_in = (int8_t)piece_in_range(&s->cur, &s->lanes);
+    return s->cur_in;
+}
+
 static const int corner_i[4] = {0, 3, 3, 0}, corner_j[4] = {0, 0, 3, 3};
+/* Edge k's interior control points (i, j), in order from corner k to k + 1. */
+static const uint8_t edge_ij[4][2][2] = {{{1, 0}, {2, 0}}, {{3, 1}, {3, 2}}, {{2, 3}, {1, 3}}, {{0, 2}, {0, 1}}};
 
 /* The quad's geometry from the flat piece cur (the intensities come in SHADE). */
 static void quad_geometry(su_t *s)
@@ -1047,22 +1225,19 @@ static void quad_geometry(su_t *s)
      * screen space, so SG and ZB are the same in both modes). The rational
      * boundary curve lies in the hull of its projected control points, so the
      * edge cover (sg.h) stays sound on the projected interior points. */
-    int ex = is_exact(&s->cfg);
+    int ex = is_exact(&s->cfg), in = ex && cur_in_range(s);
     for (int k = 0; k < 4; k++) {
-        int b = (k + 1) & 3;
         const fx_t *c = p->p[corner_i[k]][corner_j[k]];
-        q->x[k] = ex ? div_xy(c[C_X], c[C_Z], &s->cfg, &s->ovf) : c[C_X];
-        q->y[k] = ex ? div_xy(c[C_Y], c[C_Z], &s->cfg, &s->ovf) : c[C_Y];
+        q->x[k] = ex ? div_xy(c[C_X], c[C_Z], &s->cfg, &s->ovf, in) : c[C_X];
+        q->y[k] = ex ? div_xy(c[C_Y], c[C_Z], &s->cfg, &s->ovf, in) : c[C_Y];
         q->z[k] = ex ? div_zs(p->hn, c[C_Z], &s->cfg) : c[C_Z];
         q->hq[k] = ex ? c[C_Z] : 0;
         q->a[k] = 0;
         q->n[k][0] = q->n[k][1] = q->n[k][2] = 0; /* set in SHADE for Phong and Blinn (zb_shade.h) */
-        for (int t = 1; t <= 2; t++) {
-            int ii = corner_i[k] + (corner_i[b] - corner_i[k]) * t / 3;
-            int jj = corner_j[k] + (corner_j[b] - corner_j[k]) * t / 3;
-            const fx_t *e = p->p[ii][jj];
-            q->ex[k][t - 1] = ex ? div_xy(e[C_X], e[C_Z], &s->cfg, &s->ovf) : e[C_X];
-            q->ey[k][t - 1] = ex ? div_xy(e[C_Y], e[C_Z], &s->cfg, &s->ovf) : e[C_Y];
+        for (int t = 0; t < 2; t++) {
+            const fx_t *e = p->p[edge_ij[k][t][0]][edge_ij[k][t][1]];
+            q->ex[k][t] = ex ? div_xy(e[C_X], e[C_Z], &s->cfg, &s->ovf, in) : e[C_X];
+            q->ey[k][t] = ex ? div_xy(e[C_Y], e[C_Z], &s->cfg, &s->ovf, in) : e[C_Y];
         }
     }
 }
@@ -1152,7 +1327,10 @@ static void push_staged(su_t *s)
 
 static void finish_split(su_t *s)
 {
-    split_piece_fit(&s->cur, s->split_dir, s->cfg.su_rounding, &s->cur, &s->stack[s->sp], &s->cfg, &s->ovf);
+    int in = s->lanes.narrow ? cur_in_range(s) : s->cur_in;
+    split_piece_fit(&s->cur, s->split_dir, s->cfg.su_rounding, &s->cur, &s->stack[s->sp], &s->cfg, &s->ovf,
+                    &s->lanes, in);
+    s->cur_in = s->stack_in[s->sp] = (int8_t)in;
     s->st.splits++;
     if (s->cur.depth > s->st.max_level)
         s->st.max_level = s->cur.depth;
@@ -1173,6 +1351,14 @@ static void finish_split(su_t *s)
     }
 }
 
+/* SHADE's corner c of cur into the quad. */
+static void shade_one(su_t *s, int c)
+{
+    fx_t *nout = s->cfg.shade_model ? s->quad.n[c] : NULL;
+    s->quad.a[c] = cur_in_range(s) ? shade_corner_in(&s->cur, c, &s->k, &s->cfg, nout)
+                                   : su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg, nout);
+}
+
 /* One cycle of TEST, SPLIT or SHADE. */
 static unit_state_t op_cycle(su_t *s)
 {
@@ -1181,8 +1367,7 @@ static unit_state_t op_cycle(su_t *s)
         uint32_t sc = (uint32_t)s->cfg.su_shade_cycles;
         if (s->countdown % sc == 0) {
             int c = 3 - (int)(s->countdown / sc);
-            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
-                                             s->cfg.shade_model ? s->quad.n[c] : NULL);
+            shade_one(s, c);
             s->st.corners_shaded++;
         }
         if (s->countdown == 0)
@@ -1208,6 +1393,7 @@ static unit_state_t dispatch(su_t *s)
     if (s->sp > 0) {
         if (s->sp > s->spilled) {
             s->cur = s->stack[--s->sp];
+            s->cur_in = s->stack_in[s->sp];
             start_test(s);
             return op_cycle(s);
         }
@@ -1229,6 +1415,7 @@ static unit_state_t dispatch(su_t *s)
         return U_BUSY;
     }
     fifo_pop(s->in, &s->cur);
+    s->cur_in = 0; /* not known until checked */
     start_test(s);
     return op_cycle(s);
 }
@@ -1401,8 +1588,7 @@ void su_skip(su_t *s, uint64_t k)
         int64_t sc = s->cfg.su_shade_cycles, hi = (int64_t)s->countdown - 1, lo = (int64_t)s->countdown - (int64_t)t;
         for (int64_t v = hi - hi % sc; v >= lo; v -= sc) {
             int c = 3 - (int)(v / sc);
-            s->quad.a[c] = su_shade_corner_n(&s->cur, corner_i[c], corner_j[c], &s->k, &s->cfg,
-                                             s->cfg.shade_model ? s->quad.n[c] : NULL);
+            shade_one(s, c);
             s->st.corners_shaded++;
         }
         s->countdown = (uint32_t)lo;
