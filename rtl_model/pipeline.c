@@ -77,6 +77,29 @@ void rtl_pipe_tick(rtl_pipe_t *p)
     p->cycle++;
 }
 
+#define RTL__MIN_QUIET(expr)                                                                             \
+    do {                                                                                                 \
+        t = (expr);                                                                                      \
+        if (t < q) {                                                                                     \
+            if (t == 0)                                                                                  \
+                return 0;                                                                                \
+            q = t;                                                                                       \
+        }                                                                                                \
+    } while (0)
+
+/* The quiet bound of the blocks but SG and ZB (SU, PS, LO, the bus, the
+ * link), at most q; 0 at the first that is not quiet. */
+static uint64_t rtl__front_quiet(const rtl_pipe_t *p, uint64_t q)
+{
+    uint64_t t;
+    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
+    RTL__MIN_QUIET(ps_quiet(&p->ps));
+    RTL__MIN_QUIET(lo_quiet(&p->lo));
+    RTL__MIN_QUIET(mem_quiet(&p->mem));
+    RTL__MIN_QUIET(link_quiet(&p->link, lo_link_need(&p->lo)));
+    return q;
+}
+
 /* Cycles from now that every block and the bus would spend quiet (rtl.h), or
  * RTL_QUIET_FOREVER; stops looking at the first block that is not quiet.
  *
@@ -93,54 +116,153 @@ void rtl_pipe_tick(rtl_pipe_t *p)
  * drains its buffer in quiet ticks, but only until the tick that would empty
  * it or make room for the line LO waits to push (link_quiet), so what LO and
  * rtl_pipe_done read of it stays as well. */
-static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p)
+static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *back)
 {
     /* SG and ZB first: they are the blocks most often not quiet (SG scanning
-     * its table, ZB taking spans), so most steps stop at one of them. */
+     * its table, ZB taking spans), so most steps stop at one of them. *back
+     * says whether it did (the back end's run may then advance). */
+    *back = 1;
     uint64_t q = sg_quiet(&p->sg), t;
     if (q == 0)
         return 0;
-#define RTL__MIN_QUIET(expr)                                                                             \
-    do {                                                                                                 \
-        t = (expr);                                                                                      \
-        if (t < q) {                                                                                     \
-            if (t == 0)                                                                                  \
-                return 0;                                                                                \
-            q = t;                                                                                       \
-        }                                                                                                \
-    } while (0)
     RTL__MIN_QUIET(zb_quiet(&p->zb));
-    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
-    RTL__MIN_QUIET(ps_quiet(&p->ps));
-    RTL__MIN_QUIET(lo_quiet(&p->lo));
-    RTL__MIN_QUIET(mem_quiet(&p->mem));
-    RTL__MIN_QUIET(link_quiet(&p->link, lo_link_need(&p->lo)));
-#undef RTL__MIN_QUIET
-    return q;
+    *back = 0;
+    return rtl__front_quiet(p, q);
 }
+#undef RTL__MIN_QUIET
 
-uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles)
+/* k quiet cycles of SU, PS, LO, the bus and the link, and the FIFOs other
+ * than sg_zb (their counts constant: max_occ stays, full_cycles grows). */
+static void rtl__front_skip(rtl_pipe_t *p, uint64_t k)
 {
-    uint64_t k = p->skip ? rtl_pipe_quiet(p) : 0;
-    if (k == 0 || max_cycles <= 1) {
-        rtl_pipe_tick(p);
-        return 1;
-    }
-    if (k > max_cycles)
-        k = max_cycles;
     link_skip(&p->link, k);
     lo_skip(&p->lo, k);
-    zb_skip(&p->zb, k);
-    sg_skip(&p->sg, k);
     if (p->su_ops)
         p->su_ops->skip(p->su_ctx, k);
     else
         su_skip(&p->su, k);
     ps_skip(&p->ps, k);
     mem_skip(&p->mem, k);
-    for (int f = 0; f < RTL_NFIFOS; f++)
+    for (int f = 0; f < F_SG_ZB; f++)
         if (p->fifo[f].count == p->fifo[f].depth)
             p->fifo[f].full_cycles += k;
+}
+
+/* The back end's run: up to max cycles in which SU, PS, LO, the bus and the
+ * link are quiet while SG and ZB work, ticked between themselves only; the
+ * others are skipped once at the end. Returns the cycles advanced (0: none,
+ * the caller ticks).
+ *
+ * Why it is exact (against rtl_pipe_tick, cycle by cycle):
+ *  - the front (SU, PS, LO, bus, link) is quiet for q >= m cycles PROVIDED
+ *    what it reads stays (rtl_pipe_quiet's argument). Of that, SG and ZB
+ *    could change only su_sg (SG's pop: sg_run_ok is required before every
+ *    SG tick, so SG never pops in a run) and LO's ready (ZB's hand-off:
+ *    zb_run_ok is required before every real ZB tick, so ZB takes spans
+ *    only, never an EOL). SG and ZB use no memory port. So the front's m
+ *    ticks are its quiet ticks, and rtl__front_skip(m) reproduces them, FIFO
+ *    samples included (their counts do not change either).
+ *  - SG and ZB tick in rtl_pipe_tick's order (ZB, then SG), each reading
+ *    sg_zb as the previous cycle left it; sg_zb is sampled after each cycle.
+ *  - ZB's span in SETUP or PIXELS reads neither its input nor LO
+ *    (zb_span_ticks), so those zs ticks are owed (zlag) and done by one
+ *    zb_skip when they run out (or at the end); ZB then ticks for real again
+ *    (its next tick may pop). Nothing else reads ZB's registers meanwhile.
+ *  - a jump of SG by sg_skip(j) with j <= sg_quiet: SG's inputs stay for j
+ *    cycles, the quads (SU is quiet) and, stalled on a full sg_zb, the
+ *    room in it (ZB owes at least j quiet ticks, so it does not pop);
+ *    sg_zb's count stays, so its samples are j full_cycles if full. With
+ *    both SG and ZB quiet otherwise, the run ends: that is a skip's work.
+ *  - SG's line (st.eol), its table (n_active) and overflow change only in a
+ *    tick that ends in IDLE (the EOL push, the end of SETUP), and the run
+ *    ends with it; ZB's line count changes only at a hand-off, never in a
+ *    run; so a step hook sees lines, rtl_pipe_done and the frame's failure
+ *    change only at a step's end, as with ticks. */
+static uint64_t rtl__back_run(rtl_pipe_t *p, uint64_t max)
+{
+    uint64_t q = rtl__front_quiet(p, max);
+    if (q == 0)
+        return 0;
+    zb_t *z = &p->zb;
+    sg_t *g = &p->sg;
+    fifo_t *f = &p->fifo[F_SG_ZB];
+    uint64_t m = 0, zlag = 0, zs = zb_span_ticks(z); /* ZB owes zlag of the zs quiet ticks of its span */
+    while (m < q) {
+        if (zlag == zs) {
+            if (zlag)
+                zb_skip(z, zlag);
+            zlag = zs = 0;
+            if (!zb_run_ok(z))
+                break;
+        }
+        if (!sg_run_ok(g))
+            break;
+        uint64_t sq = sg_quiet(g);
+        if (sq > 0) { /* SG waits: jump while ZB is in its span too */
+            if (zlag == zs && zb_quiet(z) > 0)
+                break; /* both quiet: a skip */
+            if (zlag < zs) {
+                uint64_t j = zs - zlag;
+                if (sq < j)
+                    j = sq;
+                if (g->phase == SG_P_SETUP && g->countdown < j)
+                    j = g->countdown; /* the insert ends the run */
+                if (q - m < j)
+                    j = q - m;
+                int busy = g->phase != SG_P_IDLE;
+                zlag += j;
+                sg_skip(g, j);
+                if (f->count == f->depth)
+                    f->full_cycles += j;
+                m += j;
+                if (busy && g->phase == SG_P_IDLE)
+                    break;
+                continue;
+            }
+        }
+        if (zlag < zs) {
+            zlag++;
+        } else {
+            zb_tick(z);
+            zs = zb_span_ticks(z);
+        }
+        int busy = g->phase != SG_P_IDLE;
+        sg_tick(g);
+        fifo_sample(f);
+        m++;
+        if (busy && g->phase == SG_P_IDLE)
+            break;
+    }
+    if (zlag)
+        zb_skip(z, zlag);
+    if (m == 0)
+        return 0;
+    rtl__front_skip(p, m);
+    p->cycle += m;
+    return m;
+}
+
+uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles)
+{
+    if (!p->skip) {
+        rtl_pipe_tick(p);
+        return 1;
+    }
+    int back;
+    uint64_t k = rtl_pipe_quiet(p, &back);
+    if (k == 0 && back && (k = rtl__back_run(p, max_cycles)) > 0)
+        return k;
+    if (k == 0 || max_cycles <= 1) {
+        rtl_pipe_tick(p);
+        return 1;
+    }
+    if (k > max_cycles)
+        k = max_cycles;
+    zb_skip(&p->zb, k);
+    sg_skip(&p->sg, k);
+    rtl__front_skip(p, k);
+    if (p->fifo[F_SG_ZB].count == p->fifo[F_SG_ZB].depth)
+        p->fifo[F_SG_ZB].full_cycles += k;
     p->cycle += k;
     return k;
 }

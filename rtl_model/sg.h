@@ -109,6 +109,9 @@ void sg_tick(sg_t *g);
 /* Idle-stretch skipping, see rtl.h. */
 uint64_t sg_quiet(const sg_t *g);
 void sg_skip(sg_t *g, uint64_t k);
+/* For the back end's run (rtl_pipe_step): the next tick does not pop the
+ * input (any phase but IDLE with a quad or EOL waiting). */
+static inline int sg_run_ok(const sg_t *g) { return g->phase != SG_P_IDLE || !fifo_valid(g->in); }
 
 /* Set up an entry from a quad (what SETUP computes); exposed for tests (they
  * and sg_spans read rtl_sg_cfg(cfg)). */

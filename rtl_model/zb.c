@@ -416,6 +416,28 @@ static uint64_t zb__pixel_ticks(const zb_t *z)
     return (n + ppc - 1) / ppc;
 }
 
+uint64_t zb_span_ticks(const zb_t *z)
+{
+    switch (z->phase) {
+    case ZB_P_SETUP: return z->countdown + (z->i <= z->i1 ? zb__pixel_ticks(z) : 0);
+    case ZB_P_PIXELS: return zb__pixel_ticks(z);
+    default: return 0;
+    }
+}
+
+/* The back end's run (pipeline.c): in IDLE the next tick pops a span (not
+ * an EOL, which leads to a resolve or a hand-off to LO) or idles on an empty
+ * input; SETUP and PIXELS touch only ZB's registers and the buffer it builds. */
+int zb_run_ok(const zb_t *z)
+{
+    switch (z->phase) {
+    case ZB_P_IDLE: return !fifo_valid(z->in) || ((const rtl_span_t *)fifo_peek(z->in))->kind != K_EOL;
+    case ZB_P_SETUP:
+    case ZB_P_PIXELS: return 1;
+    default: return 0;
+    }
+}
+
 uint64_t zb_quiet(const zb_t *z)
 {
     uint64_t q;
@@ -423,10 +445,8 @@ uint64_t zb_quiet(const zb_t *z)
     case ZB_P_IDLE:
         return fifo_valid(z->in) ? 0 : RTL_QUIET_FOREVER;
     case ZB_P_SETUP:
-        q = z->countdown + (z->i <= z->i1 ? zb__pixel_ticks(z) : 0);
-        break;
     case ZB_P_PIXELS:
-        q = zb__pixel_ticks(z);
+        q = zb_span_ticks(z);
         break;
     case ZB_P_HANDOFF:
         return lo_can_accept(z->lo) ? 0 : RTL_QUIET_FOREVER;

@@ -124,5 +124,12 @@ void zb_tick(zb_t *z);
 /* Idle-stretch skipping, see rtl.h. */
 uint64_t zb_quiet(const zb_t *z);
 void zb_skip(zb_t *z, uint64_t k);
+/* For the back end's run (rtl_pipe_step): the ticks left in the span under
+ * way (SETUP, PIXELS; 0 in any other phase), which read neither the input nor
+ * LO, so zb_skip(k) for k up to it is exact whatever the input holds; and
+ * whether the next tick touches nothing outside ZB but a pop of a span
+ * (IDLE with no EOL at the head, SETUP, PIXELS). */
+uint64_t zb_span_ticks(const zb_t *z);
+int zb_run_ok(const zb_t *z);
 
 #endif
