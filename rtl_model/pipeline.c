@@ -87,17 +87,24 @@ void rtl_pipe_tick(rtl_pipe_t *p)
         }                                                                                                \
     } while (0)
 
-/* The quiet bound of the blocks but SG and ZB (SU, PS, LO, the bus, the
- * link), at most q; 0 at the first that is not quiet. */
-static uint64_t rtl__front_quiet(const rtl_pipe_t *p, uint64_t q)
+/* The quiet bound of PS, LO, the bus and the link, at most q; 0 at the first
+ * that is not quiet. */
+static uint64_t rtl__rest_quiet(const rtl_pipe_t *p, uint64_t q)
 {
     uint64_t t;
-    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
     RTL__MIN_QUIET(ps_quiet(&p->ps));
     RTL__MIN_QUIET(lo_quiet(&p->lo));
     RTL__MIN_QUIET(mem_quiet(&p->mem));
     RTL__MIN_QUIET(link_quiet(&p->link, lo_link_need(&p->lo)));
     return q;
+}
+
+/* The same with SU: the blocks but SG and ZB (the front). */
+static uint64_t rtl__front_quiet(const rtl_pipe_t *p, uint64_t q)
+{
+    uint64_t t;
+    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
+    return rtl__rest_quiet(p, q);
 }
 
 /* Cycles from now that every block and the bus would spend quiet (rtl.h), or
@@ -116,18 +123,22 @@ static uint64_t rtl__front_quiet(const rtl_pipe_t *p, uint64_t q)
  * drains its buffer in quiet ticks, but only until the tick that would empty
  * it or make room for the line LO waits to push (link_quiet), so what LO and
  * rtl_pipe_done read of it stays as well. */
-static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *back)
+enum { RTL__AT_BACK, RTL__AT_SU, RTL__AT_REST };
+
+static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *at)
 {
     /* SG and ZB first: they are the blocks most often not quiet (SG scanning
-     * its table, ZB taking spans), so most steps stop at one of them. *back
-     * says whether it did (the back end's run may then advance). */
-    *back = 1;
+     * its table, ZB taking spans), so most steps stop at one of them. *at
+     * says where the look stopped (the runs below start from there). */
+    *at = RTL__AT_BACK;
     uint64_t q = sg_quiet(&p->sg), t;
     if (q == 0)
         return 0;
     RTL__MIN_QUIET(zb_quiet(&p->zb));
-    *back = 0;
-    return rtl__front_quiet(p, q);
+    *at = RTL__AT_SU;
+    RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
+    *at = RTL__AT_REST;
+    return rtl__rest_quiet(p, q);
 }
 #undef RTL__MIN_QUIET
 
@@ -242,15 +253,129 @@ static uint64_t rtl__back_run(rtl_pipe_t *p, uint64_t max)
     return m;
 }
 
+/* What a block reads of SU, or SU of them, other than through su_quiet's
+ * inputs: the FIFOs' traffic, the spill port's requests, SU's line, its phase
+ * (rtl_pipe_done) and its validation tap. */
+typedef struct rtl__su_mark {
+    uint64_t io[3], req;
+    int32_t line;
+    int idle;
+    uint32_t tap_n;
+} rtl__su_mark_t;
+
+static rtl__su_mark_t rtl__su_mark(const rtl_pipe_t *p)
+{
+    const su_t *s = &p->su;
+    rtl__su_mark_t k = {{p->fifo[F_PS_SU].pops, p->fifo[F_SU_PS].pushes, p->fifo[F_SU_SG].pushes},
+                        p->mem.st[MEM_SPILL].requests, s->line, s->phase == SU_P_IDLE, s->tap_n};
+    return k;
+}
+
+static int rtl__su_same(const rtl__su_mark_t *a, const rtl__su_mark_t *b)
+{
+    return a->io[0] == b->io[0] && a->io[1] == b->io[1] && a->io[2] == b->io[2] && a->req == b->req &&
+           a->line == b->line && a->idle == b->idle && a->tap_n == b->tap_n;
+}
+
+/* k quiet cycles of the blocks ticked after SU (PS, the bus). */
+static void rtl__su_skip_after(rtl_pipe_t *p, uint64_t k)
+{
+    if (k == 0)
+        return;
+    ps_skip(&p->ps, k);
+    mem_skip(&p->mem, k);
+}
+
+/* SU's run: up to max cycles in which every block but SU is quiet, with SU
+ * ticked alone (its quiet stretches by su_skip) until a tick of it is seen to
+ * reach outside (rtl__su_mark); that tick ends the run. Returns the cycles
+ * advanced (0: none, the caller ticks). The C model's SU only.
+ *
+ * Why it is exact (against rtl_pipe_tick, cycle by cycle): the other blocks
+ * are quiet for q >= m cycles PROVIDED what they read stays. Until SU's last
+ * tick nothing they read changes: SU pushed, popped and requested nothing
+ * (its FIFO and port counters are unchanged), and what SU itself reads
+ * (su_sg's and su_ps's room, ps_su's entries, mem_busy of the spill port)
+ * the quiet others do not change; so su_tick and su_skip see what they
+ * would. In the last cycle m, the blocks ticked before SU in rtl_pipe_tick
+ * (the link, LO, ZB, SG) have ticked on the old state: their m ticks are
+ * quiet ones (their skips read only their own state, mem_busy of their own
+ * port and the link). The blocks ticked after it (PS, the bus) would see
+ * SU's push, pop or request in that same cycle, and their skips read the
+ * FIFOs and the ports; so they are skipped up to the cycle before each real
+ * tick of SU, and when SU reached out they get their real tick of cycle m.
+ * The FIFOs' counts are constant before it, and cycle m is sampled. SU's line, phase and tap change only in
+ * the step's last tick, so the step hook and rtl_pipe_done see them as with
+ * ticks; a quiet SU that would wait for ever ends the run (a skip's work). */
+static uint64_t rtl__su_run(rtl_pipe_t *p, uint64_t max)
+{
+    if (p->su_ops)
+        return 0;
+    uint64_t q = max, t;
+    if ((t = sg_quiet(&p->sg)) < q)
+        q = t;
+    if ((t = zb_quiet(&p->zb)) < q)
+        q = t;
+    if (q == 0 || (q = rtl__rest_quiet(p, q)) == 0)
+        return 0;
+    su_t *s = &p->su;
+    uint64_t m = 0, late = 0; /* PS and the bus have had late of the m cycles */
+    int out = 0, full[RTL_NFIFOS]; /* as they stay until SU's last tick */
+    for (int f = 0; f < RTL_NFIFOS; f++)
+        full[f] = p->fifo[f].count == p->fifo[f].depth;
+    while (m < q) {
+        uint64_t sq = su_quiet(s);
+        if (sq == RTL_QUIET_FOREVER)
+            break;
+        if (sq > 0) {
+            uint64_t j = sq < q - m ? sq : q - m;
+            su_skip(s, j);
+            m += j;
+            continue;
+        }
+        rtl__su_skip_after(p, m - late); /* before SU can reach them */
+        late = m;
+        rtl__su_mark_t a = rtl__su_mark(p), b;
+        su_tick(s);
+        m++;
+        b = rtl__su_mark(p);
+        if (!rtl__su_same(&a, &b)) {
+            out = 1;
+            break;
+        }
+    }
+    if (m == 0)
+        return 0;
+    rtl__su_skip_after(p, m - (uint64_t)out - late);
+    link_skip(&p->link, m);
+    lo_skip(&p->lo, m);
+    zb_skip(&p->zb, m);
+    sg_skip(&p->sg, m);
+    uint64_t before = m - (uint64_t)out; /* the cycles of constant FIFO counts */
+    for (int f = 0; f < RTL_NFIFOS; f++)
+        if (full[f])
+            p->fifo[f].full_cycles += before;
+    if (out) {
+        ps_tick(&p->ps);
+        mem_tick(&p->mem);
+        for (int f = 0; f < RTL_NFIFOS; f++)
+            fifo_sample(&p->fifo[f]);
+    }
+    p->cycle += m;
+    return m;
+}
+
 uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles)
 {
     if (!p->skip) {
         rtl_pipe_tick(p);
         return 1;
     }
-    int back;
-    uint64_t k = rtl_pipe_quiet(p, &back);
-    if (k == 0 && back && (k = rtl__back_run(p, max_cycles)) > 0)
+    int at;
+    uint64_t k = rtl_pipe_quiet(p, &at);
+    if (k == 0 && at == RTL__AT_BACK && (k = rtl__back_run(p, max_cycles)) > 0)
+        return k;
+    if (k == 0 && at == RTL__AT_SU && (k = rtl__su_run(p, max_cycles)) > 0)
         return k;
     if (k == 0 || max_cycles <= 1) {
         rtl_pipe_tick(p);
