@@ -80,9 +80,9 @@ static inline fx_t fx_shr(fx_t v, unsigned s, fx_round_t r)
 fx_t fx_div_round_wide(fx_i128 n, fx_t d);
 static inline fx_t fx_div_round(fx_i128 n, fx_t d)
 {
-    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
+    int64_t n64 = (int64_t)n; /* n itself when it fits int64: one compare */
+    if ((fx_i128)n64 != n || n64 == INT64_MIN || d == 0)
         return fx_div_round_wide(n, d);
-    int64_t n64 = (int64_t)n;
     int neg = (n64 < 0) != (d < 0);
     uint64_t un = n64 < 0 ? (uint64_t)0 - (uint64_t)n64 : (uint64_t)n64;
     uint64_t ud = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;

@@ -84,9 +84,10 @@ static void lo__finish(lo_t *l)
         if (l->tap_cov)
             memcpy(l->tap_cov + row, b->cov, w);
     }
-    uint32_t far = (uint32_t)fx_max(&l->cfg.z);
-    for (size_t i = 0; i < w; i++)
-        b->depth[i] = far;
+    /* depth to far: one word, then copies of what is filled, doubling */
+    b->depth[0] = (uint32_t)fx_max(&l->cfg.z);
+    for (size_t n = 1; n < w; n *= 2)
+        memcpy(b->depth + n, b->depth, (n < w - n ? n : w - n) * sizeof *b->depth);
     memset(b->rgb, 0, w * 3);
     memset(b->cov, 0, w);
     l->st.lines++;
