@@ -57,6 +57,7 @@ int rtl_pipe_init(rtl_pipe_t *p, const rtl_config_t *cfg, const rtl_storage_t *s
     if (p->link.enabled)
         lo_set_link(&p->lo, &p->link);
     p->skip = 1;
+    p->runs = 1;
     return 0;
 }
 
@@ -373,10 +374,12 @@ uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles)
     }
     int at;
     uint64_t k = rtl_pipe_quiet(p, &at);
-    if (k == 0 && at == RTL__AT_BACK && (k = rtl__back_run(p, max_cycles)) > 0)
-        return k;
-    if (k == 0 && at == RTL__AT_SU && (k = rtl__su_run(p, max_cycles)) > 0)
-        return k;
+    if (k == 0 && p->runs) {
+        if (at == RTL__AT_BACK && (k = rtl__back_run(p, max_cycles)) > 0)
+            return k;
+        if (at == RTL__AT_SU && (k = rtl__su_run(p, max_cycles)) > 0)
+            return k;
+    }
     if (k == 0 || max_cycles <= 1) {
         rtl_pipe_tick(p);
         return 1;

@@ -80,6 +80,12 @@ typedef struct rtl_pipe {
                   stretch of cycles at once; 0: it ticks one cycle at a time
                   (rtl_pipe_create sets it from sim.skip, top.h).
                   Every count and pixel is the same either way. */
+    int runs;  /* 1 (rtl_pipe_init's default): with skip, a step may also advance
+                  SG and ZB, or SU, on their own while every other block is
+                  quiet (rtl_pipe_step); 0: quiet stretches only, so that
+                  within a step no FIFO is pushed or popped (what a step
+                  observer that draws every change needs; engine rtl clears
+                  it when an observer has a step hook). Same counts either way. */
 } rtl_pipe_t;
 
 /* Entry sizes of the FIFOs, for sizing fifo_buf. */
@@ -94,7 +100,9 @@ void rtl_pipe_tick(rtl_pipe_t *p);
 /* Advance the clock by n cycles, 1 <= n <= max_cycles (max_cycles >= 1), with
  * exactly the effect of n rtl_pipe_tick calls; returns n. With p->skip, a
  * stretch in which every block and the bus is quiet (only counts, see rtl.h)
- * is advanced at once; otherwise n = 1. rtl_pipe_done and lo.st.lines cannot
+ * is advanced at once, and with p->runs also a stretch in which only SG and
+ * ZB, or only SU, work (ending where they reach the other blocks); otherwise
+ * n = 1. rtl_pipe_done and lo.st.lines cannot
  * change within such a stretch, so a caller that checks them after each step
  * sees the same values as one checking after each tick. */
 uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles);

@@ -437,6 +437,8 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, const rtl_opts_t *x, pl
     for (int q = 0; q < RENDER_MAX_OBSERVERS; q++)
         if (x->observers[q] && x->observers[q]->step)
             r.steps[r.nsteps++] = x->observers[q];
+    if (r.nsteps) /* a step observer sees no FIFO move within a step (rtl_observer_t) */
+        pipe->runs = 0;
     char why[256] = "";
     rtl_run_t rr = rtl_pipe_run(pipe, on_step, &r, why, sizeof why);
     pipe->su.tap = NULL; /* the buffer goes with this frame */
