@@ -307,10 +307,14 @@ static void put_square(const rtl_config_t *c, void *slots, int32_t slot, double 
 }
 
 typedef struct fault {
-    int kind;         /* 0 none, 1 a counter of ZB at cycle >= 40, 2 a pixel of the finished frame */
+    int kind;         /* 0 none, 1 a counter of ZB at cycle >= 40, 2 a pixel of the finished frame,
+                         3 sg_zb's full-cycle count after the first back-end run */
     int planted;
     uint64_t steps, max_adv;
     uint8_t *fb;
+    /* the runs (rtl_pipe_step): steps of more than one cycle in which SG sent
+     * or ZB took a span (the back end's run), or SU decided a piece flat (SU's) */
+    uint64_t back_runs, su_runs, spans_out, zb_spans, flat;
 } fault_t;
 
 static int plant(void *ctx, rtl_pipe_t *p, uint64_t adv)
@@ -319,6 +323,17 @@ static int plant(void *ctx, rtl_pipe_t *p, uint64_t adv)
     f->steps++;
     if (adv > f->max_adv)
         f->max_adv = adv;
+    if (adv > 1 && (p->sg.st.spans_out != f->spans_out || p->zb.st.spans != f->zb_spans))
+        f->back_runs++;
+    if (adv > 1 && p->su.st.flat != f->flat)
+        f->su_runs++;
+    f->spans_out = p->sg.st.spans_out;
+    f->zb_spans = p->zb.st.spans;
+    f->flat = p->su.st.flat;
+    if (f->kind == 3 && !f->planted && f->back_runs) {
+        p->fifo[F_SG_ZB].full_cycles++;
+        f->planted = 1;
+    }
     if (f->kind == 1 && !f->planted && p->cycle >= 40) {
         p->zb.st.u.idle++;
         f->planted = 1;
@@ -593,6 +608,128 @@ static void test_cli_sim_skip(void **state)
     remove(dir);
 }
 
+/* The runs of rtl_pipe_step (SG and ZB, or SU, advancing alone while the
+ * rest is quiet) happen, are compared by lockstep after every step, and a
+ * count changed after one is found. */
+static void test_lockstep_runs(void **state)
+{
+    (void)state;
+    fault_t f;
+    char why[256];
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    printf("# squares, lockstep: %llu steps, %llu back-end runs, %llu SU runs\n", (unsigned long long)f.steps,
+           (unsigned long long)f.back_runs, (unsigned long long)f.su_runs);
+    assert_true(f.back_runs > 0);
+    assert_true(f.su_runs > 0);
+    uint64_t lock_steps = f.steps;
+    assert_int_equal(run_squares(RTL_SKIP_ON, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_int_equal(f.steps, lock_steps); /* lockstep takes the skipping pipeline's steps */
+    assert_int_equal(run_squares(RTL_SKIP_OFF, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_int_equal(f.back_runs + f.su_runs, 0);
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 3, &f, why, sizeof why), RTL_RUN_MISMATCH);
+    assert_true(f.planted);
+    printf("# planted after a run: %s\n", why);
+    assert_non_null(strstr(why, "FIFO statistics"));
+}
+
+/* Configurations at the runs' edges, in lockstep on two scenes: SG stalled
+ * on a one-entry sg_zb behind a one-pixel ZB; a deep sg_zb and a wide ZB;
+ * one-cycle set-ups; SU spilling to a slow bus; SU's shading longer than its
+ * output's room; anti-aliasing; a visibility mode; Phong; a slow USB link. */
+static void run_edge_shallow(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->fifo_sg_zb = 1;
+    c->zb_pixels_per_clock = 1;
+}
+static void run_edge_deep(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->fifo_sg_zb = 16;
+    c->fifo_su_sg = 8;
+    c->zb_pixels_per_clock = 64;
+    c->zb_setup_cycles = 1;
+}
+static void run_edge_setup1(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->sg_setup_cycles = 1;
+    c->zb_setup_cycles = 1;
+    c->su_shade_cycles = 1;
+}
+static void run_edge_spill(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->su_stack_depth = 1;
+    c->mem_latency = 200;
+    c->ps_buffer = 0;
+}
+static void run_edge_shade(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->su_shade_cycles = 7;
+    c->fifo_su_sg = 1;
+    c->fifo_ps_su = 1;
+    c->fifo_su_ps = 1;
+}
+static void run_edge_aa(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->zb_aa_samples = 4;
+    c->fifo_sg_zb = 2;
+}
+static void run_edge_link(rtl_config_t *c)
+{
+    rtl_config_default(c);
+    c->link_speed = RTL_LINK_FULL;
+    c->link_buffer_bytes = 256;
+}
+
+static void test_lockstep_run_edges(void **state)
+{
+    (void)state;
+    static const struct {
+        const char *name;
+        void (*make)(rtl_config_t *c);
+        shade_model_t sm;
+        vis_mode_t vis;
+    } edges[] = {
+        {"sg_zb 1, 1 px/clk", run_edge_shallow, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"sg_zb 16, 64 px/clk", run_edge_deep, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"one-cycle set-ups", run_edge_setup1, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"spills, latency 200", run_edge_spill, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"shade 7, FIFOs of 1", run_edge_shade, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"aa 4", run_edge_aa, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"x-before-z", run_edge_setup1, SHADE_GOURAUD, VIS_X_BEFORE_Z},
+        {"phong", run_edge_deep, SHADE_PHONG, VIS_ZBUFFER},
+        {"usb full speed", run_edge_link, SHADE_GOURAUD, VIS_ZBUFFER},
+    };
+    static const char *const scenes[] = {"teapot", "teacup"};
+    for (int sc = 0; sc < 2; sc++) {
+        fixture_t fx;
+        fixture_setup_ex(&fx, scenes[sc], 64, 48, NULL, NULL);
+        for (size_t k = 0; k < sizeof edges / sizeof edges[0]; k++) {
+            framebuffer_t fb[2];
+            engine_stats_t st[2];
+            for (int m = 0; m < 2; m++) {
+                rtl_config_t c;
+                edges[k].make(&c);
+                c.sim_skip = m == 0 ? RTL_SKIP_LOCKSTEP : RTL_SKIP_OFF;
+                render_opts_t o;
+                fixture_opts(&o, &c, 0, NULL, NULL);
+                o.shading = edges[k].sm;
+                o.visibility = edges[k].vis;
+                assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb[m], &st[m]), PL_OK);
+            }
+            printf("# %s 64x48 %s: %llu cycles\n", scenes[sc], edges[k].name,
+                   (unsigned long long)fixture_rtl(&st[0])->hw.cycles_total);
+            assert_true(st[0].covered_pixels > 0);
+            check_same_frames(st, fb, (size_t)64 * 48);
+        }
+        fixture_teardown(&fx);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -606,6 +743,8 @@ int main(void)
         cmocka_unit_test(test_lockstep_refuses_su_ops),
         cmocka_unit_test(test_lockstep_random),
         cmocka_unit_test(test_cli_sim_skip),
+        cmocka_unit_test(test_lockstep_runs),
+        cmocka_unit_test(test_lockstep_run_edges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
