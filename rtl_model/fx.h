@@ -91,6 +91,17 @@ static inline fx_t fx_div_round(fx_i128 n, fx_t d)
     return neg ? -(fx_t)q : (fx_t)q;
 }
 
+/* fx_div_round(a * b * c, d) for the set-ups' slopes and start values: the
+ * product in 64 bits when b and it fit there (the same value, so the same
+ * quotient), else in 128. */
+static inline fx_t fx_muldiv_round(fx_t a, fx_i128 b, fx_t c, fx_t d)
+{
+    fx_t b64 = (fx_t)b, ab, abc;
+    if ((fx_i128)b64 == b && !__builtin_mul_overflow(a, b64, &ab) && !__builtin_mul_overflow(ab, c, &abc))
+        return fx_div_round(abc, d);
+    return fx_div_round((fx_i128)a * b * c, d);
+}
+
 /* ceil(v / 2^f - 1/2): the first sample (line or pixel) whose centre is at or
  * beyond v, for a raw value v with f fraction bits. Evaluated at f + 1
  * fraction bits so f = 0 works too. */

@@ -30,9 +30,6 @@ typedef sg_i128 sg__i128;
 
 fx_t sg_div(sg_i128 n, fx_t d) { return fx_div_round(n, d); }
 
-/* sg_div, inline for the set-up below. */
-static inline fx_t sg__div(sg__i128 n, fx_t d) { return fx_div_round(n, d); }
-
 static int sg__sign(sg__i128 v) { return (v > 0) - (v < 0); }
 
 static void sg__setup(const sg_cfg_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
@@ -78,21 +75,21 @@ static void sg__setup(const sg_cfg_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
         fx_t vt[3] = {q->x[t], q->z[t], q->a[t]}, vu[3] = {q->x[u], q->z[u], q->a[u]};
         fx_t v0[3], dv[3];
         for (int c = 0; c < 3; c++) {
-            sg__i128 d = (sg__i128)(vu[c] - vt[c]);
-            dv[c] = sg__div(d * pfe, dy);
-            v0[c] = vt[c] * pe + sg__div(d * oy2 * pe, 2 * dy);
+            fx_t d = vu[c] - vt[c];
+            dv[c] = fx_muldiv_round(d, pfe, 1, dy);
+            v0[c] = vt[c] * pe + fx_muldiv_round(d, oy2, pe, 2 * dy);
         }
         ed->x = v0[0], ed->z = v0[1], ed->a = v0[2];
         ed->dx = dv[0], ed->dz = dv[1], ed->da = dv[2];
         for (int c = 0; c < 3; c++) { /* the normal, as a (all 0 with Gouraud) */
-            sg__i128 d = (sg__i128)(q->n[u][c] - q->n[t][c]);
+            fx_t d = q->n[u][c] - q->n[t][c];
             if (d == 0) { /* both divisions give 0 (fx_div_round(0, d) = 0) */
                 ed->dn[c] = 0;
                 ed->n[c] = q->n[t][c] * pe;
                 continue;
             }
-            ed->dn[c] = sg__div(d * pfe, dy);
-            ed->n[c] = q->n[t][c] * pe + sg__div(d * oy2 * pe, 2 * dy);
+            ed->dn[c] = fx_muldiv_round(d, pfe, 1, dy);
+            ed->n[c] = q->n[t][c] * pe + fx_muldiv_round(d, oy2, pe, 2 * dy);
         }
         /* Edge cover: out is the x direction away from the centroid. */
         sg__i128 D = (sg__i128)(4 * xa - sx) * (yb - ya) + (sg__i128)(sy - 4 * ya) * (xb - xa);
@@ -105,7 +102,7 @@ static void sg__setup(const sg_cfg_t *cfg, const rtl_quad_t *q, sg_entry_t *out)
             c1 = px > c1 ? px : c1;
             /* h: horizontal offset of p from the chord at p's height (rounded
              * by sg_div), E extra fraction bits. */
-            sg__i128 h = (sg__i128)(px - xa) * pe - sg__div((sg__i128)(py - ya) * (xb - xa) * pe, yb - ya);
+            sg__i128 h = (sg__i128)(px - xa) * pe - fx_muldiv_round(py - ya, xb - xa, pe, yb - ya);
             sg__i128 o = dir * h;
             if (o > emax)
                 emax = o;

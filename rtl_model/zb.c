@@ -133,13 +133,13 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     /* i1 >= i0 implies xr > xl. xc(i0) - xl at G + 1 fraction bits, over 2 (xr - xl). */
     fx_t w = s->xr - s->xl;
     fx_i128 off2 = (fx_i128)(2 * i0 + 1) * ((fx_t)1 << g) - 2 * (fx_i128)s->xl;
-    fx_i128 dzv = (fx_i128)(s->zr - s->zl), dav = (fx_i128)(s->ar - s->al);
+    fx_t dzv = s->zr - s->zl, dav = s->ar - s->al;
     z->i = (int32_t)i0;
     z->i1 = (int32_t)i1;
-    z->dz = fx_div_round(dzv * ((fx_t)1 << g), w);
-    z->da = fx_div_round(dav * ((fx_t)1 << g), w);
-    z->z = s->zl + fx_div_round(dzv * off2, 2 * w);
-    z->a = s->al + fx_div_round(dav * off2, 2 * w);
+    z->dz = fx_muldiv_round(dzv, (fx_t)1 << g, 1, w);
+    z->da = fx_muldiv_round(dav, (fx_t)1 << g, 1, w);
+    z->z = s->zl + fx_muldiv_round(dzv, off2, 1, 2 * w);
+    z->a = s->al + fx_muldiv_round(dav, off2, 1, 2 * w);
     /* the pixel loop's length, and the variant's interpolators. */
     uint64_t n = (uint64_t)(i1 - i0 + 1), C = (uint64_t)z->shade_cpp;
     uint64_t P = (uint64_t)z->cfg.zb_pixels_per_clock;
@@ -151,9 +151,9 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     z->st.shade.extra_cycles += z->pT - (n + P - 1) / P;
     const zbs_consts_t *k = &z->sh.k;
     for (int c = 0; c < 3; c++) {
-        fx_i128 dnv = (fx_i128)(s->nr[c] - s->nl[c]);
-        z->dn[c] = fx_div_round(dnv * ((fx_t)1 << g), w);
-        z->n[c] = s->nl[c] + fx_div_round(dnv * off2, 2 * w);
+        fx_t dnv = s->nr[c] - s->nl[c];
+        z->dn[c] = fx_muldiv_round(dnv, (fx_t)1 << g, 1, w);
+        z->n[c] = s->nl[c] + fx_muldiv_round(dnv, off2, 1, 2 * w);
         /* the ray at the centre (i0 + 1/2, y + 1/2), at ZBS_RAY_F + 1 bits: exact */
         z->d[c] = 2 * k->d0[c] + k->ddx[c] * (2 * i0 + 1) + k->ddy[c] * (2 * (int64_t)s->y + 1);
         z->dd[c] = 2 * k->ddx[c];

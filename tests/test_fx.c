@@ -267,6 +267,34 @@ static void test_div_round_fast(void **state)
     }
 }
 
+/* fx_muldiv_round against the product formed in 128 bits: products that fit
+ * 64 bits, that do not, and a middle factor beyond 64 bits. */
+static void test_muldiv_round(void **state)
+{
+    (void)state;
+    int wide = 0, narrow = 0;
+    for (int k = 0; k < 200000; k++) {
+        int64_t a = rnd_signed(1 + (unsigned)(rnd64() % 40)), c = rnd_signed(1 + (unsigned)(rnd64() % 24));
+        fx_i128 b = rnd_signed(1 + (unsigned)(rnd64() % 44));
+        if (k % 16 == 0)
+            b *= (fx_i128)1 << 24; /* past int64 now and then */
+        int64_t d = rnd_signed(1 + (unsigned)(rnd64() % 62));
+        if (d == 0)
+            continue;
+        fx_i128 n = (fx_i128)a * b * c;
+        int fits = n >= -(fx_i128)INT64_MAX && n <= (fx_i128)INT64_MAX;
+        wide += !fits;
+        narrow += fits;
+        if (fx_muldiv_round(a, b, c, d) != fx_div_round_wide(n, d))
+            fail_msg("fx_muldiv_round(%lld, %lld, %lld, %lld)", (long long)a, (long long)b, (long long)c,
+                     (long long)d);
+    }
+    assert_true(wide > 1000 && narrow > 1000);
+    assert_int_equal(fx_muldiv_round(7, 1, 1, 2), 4); /* ties away from zero, as fx_div_round */
+    assert_int_equal(fx_muldiv_round(-7, 1, 1, 2), -4);
+    assert_int_equal(fx_muldiv_round(INT64_MAX, 2, 1, 2), INT64_MAX);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -275,6 +303,7 @@ int main(void)
         cmocka_unit_test(test_fit_edges),
         cmocka_unit_test(test_from_double),
         cmocka_unit_test(test_div_round_fast),
+        cmocka_unit_test(test_muldiv_round),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
