@@ -303,13 +303,15 @@ void zb_tick(zb_t *z)
             s = U_IDLE;
             break;
         }
-        rtl_span_t sp;
-        fifo_pop(z->in, &sp);
-        if (sp.kind == K_EOL && z->aa.n > 1) { /* anti-aliasing: resolve the sub-line (aa.h) */
-            z->aa_last = aa_last(&z->aa, sp.y);
-            z->line = sp.y >> z->aa.shift;
+        /* Read in place: the popped slot is refilled by SG's push at the
+         * earliest, and SG ticks after ZB in every cycle. */
+        const rtl_span_t *sp = fifo_peek(z->in);
+        fifo_pop(z->in, NULL);
+        if (sp->kind == K_EOL && z->aa.n > 1) { /* anti-aliasing: resolve the sub-line (aa.h) */
+            z->aa_last = aa_last(&z->aa, sp->y);
+            z->line = sp->y >> z->aa.shift;
             zb_line_t *b = &z->buf[z->back];
-            z->countdown = aa_resolve(&z->aa, &z->st.aa, sp.y, b->depth, b->rgb, b->cov);
+            z->countdown = aa_resolve(&z->aa, &z->st.aa, sp->y, b->depth, b->rgb, b->cov);
             if (z->countdown > 0) {
                 z->phase = ZB_P_AA_RESOLVE;
             } else if (z->aa_last) {
@@ -318,8 +320,8 @@ void zb_tick(zb_t *z)
             }
             break;
         }
-        if (sp.kind == K_EOL) {
-            z->line = sp.y;
+        if (sp->kind == K_EOL) {
+            z->line = sp->y;
             if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, resolve the buffered line */
                 z->countdown = zb_vis_resolve(&z->cfg, &z->vis, z->vis_n, &z->st.vis, &z->buf[z->back]) - 1u;
                 z->vis_n = 0;
@@ -331,7 +333,7 @@ void zb_tick(zb_t *z)
             break;
         }
         z->st.spans++;
-        zb__setup(z, &sp);
+        zb__setup(z, sp);
         if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, buffer the span, no pixel loop */
             if (z->i <= z->i1)
                 z->st.pixels_tested += (uint64_t)(z->i1 - z->i + 1);
