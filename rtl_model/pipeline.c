@@ -176,8 +176,6 @@ static void rtl__front_skip(rtl_pipe_t *p, uint64_t k)
  *    samples included (their counts do not change either).
  *  - SG and ZB tick in rtl_pipe_tick's order (ZB, then SG), each reading
  *    sg_zb as the previous cycle left it; sg_zb is sampled after each cycle.
- *    While ZB owes ticks of its span it reads nothing, so SG's scan ticks
- *    then run back to back (sg_scan_run, which samples sg_zb after each).
  *  - ZB's span in SETUP or PIXELS reads neither its input nor LO
  *    (zb_span_ticks), so those zs ticks are owed (zlag) and done by one
  *    zb_skip when they run out (or at the end); ZB then ticks for real again
@@ -211,16 +209,6 @@ static uint64_t rtl__back_run(rtl_pipe_t *p, uint64_t max)
         }
         if (!sg_run_ok(g))
             break;
-        if (zlag < zs && (g->phase == SG_P_SCAN || g->phase == SG_P_EOL)) {
-            /* SG scans while ZB owes its span's ticks: SG alone moves sg_zb */
-            uint64_t j = zs - zlag < q - m ? zs - zlag : q - m;
-            j = sg_scan_run(g, j);
-            zlag += j;
-            m += j;
-            if (g->phase == SG_P_IDLE)
-                break;
-            continue;
-        }
         uint64_t sq = sg_quiet(g);
         if (sq > 0) { /* SG waits: jump while ZB is in its span too */
             if (zlag == zs && zb_quiet(z) > 0)

@@ -349,20 +349,6 @@ void sg_tick(sg_t *g)
     unit_count(&g->st.u, s);
 }
 
-uint64_t sg_scan_run(sg_t *g, uint64_t n)
-{
-    uint64_t t = 0;
-    while (t < n && (g->phase == SG_P_SCAN || g->phase == SG_P_EOL)) {
-        unit_state_t s = sg__scan(g);
-        unit_count(&g->st.u, s);
-        fifo_sample(g->out);
-        t++;
-        if (s == U_STALL_OUT)
-            break;
-    }
-    return t;
-}
-
 /* Skip proof obligations (against sg_tick and sg__scan):
  *  - IDLE with the input empty: idle, changes nothing (SU, the producer, is
  *    quiet in a skip).

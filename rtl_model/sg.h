@@ -112,12 +112,6 @@ void sg_skip(sg_t *g, uint64_t k);
 /* For the back end's run (rtl_pipe_step): the next tick does not pop the
  * input (any phase but IDLE with a quad or EOL waiting). */
 static inline int sg_run_ok(const sg_t *g) { return g->phase != SG_P_IDLE || !fifo_valid(g->in); }
-/* Up to n ticks of SCAN and EOL (what sg_tick does in them), each followed by
- * the output's occupancy sample (fifo_sample), while nothing else moves the
- * output (the back end's run, when ZB owes quiet ticks): stops after a stall
- * on a full output, after the tick that ends in IDLE (the EOL push), or at
- * n. Returns the ticks done. */
-uint64_t sg_scan_run(sg_t *g, uint64_t n);
 
 /* Set up an entry from a quad (what SETUP computes); exposed for tests (they
  * and sg_spans read rtl_sg_cfg(cfg)). */
