@@ -150,8 +150,7 @@ static int sg__spans(const sg_cfg_t *cfg, const sg_entry_t *e, int32_t j, rtl_sp
         wn += xs[i].w;
         if (wn == 0 || !(xs[i + 1].x > xs[i].x))
             continue;
-        rtl_span_t *s = &out[ns++];
-        memset(s, 0, sizeof *s);
+        rtl_span_t *s = &out[ns++]; /* every field set below */
         s->kind = K_ITEM;
         s->y = j;
         s->xl = xs[i].x, s->xr = xs[i + 1].x;
@@ -287,8 +286,9 @@ static unit_state_t sg__scan(sg_t *g)
         ed->x += ed->dx;
         ed->z += ed->dz;
         ed->a += ed->da;
-        for (int c = 0; c < 3; c++)
-            ed->n[c] += ed->dn[c];
+        if (g->cfg.shade_model != ZBS_GOURAUD) /* the normals' steps are 0 with Gouraud */
+            for (int c = 0; c < 3; c++)
+                ed->n[c] += ed->dn[c];
     }
     g->st.quad_lines++;
     g->n_pend = -1;
