@@ -126,7 +126,7 @@ static uint64_t rtl__front_quiet(const rtl_pipe_t *p, uint64_t q)
  * rtl_pipe_done read of it stays as well. */
 enum { RTL__AT_BACK, RTL__AT_SU, RTL__AT_REST };
 
-static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *at)
+static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *at, uint64_t *back_q)
 {
     /* SG and ZB first: they are the blocks most often not quiet (SG scanning
      * its table, ZB taking spans), so most steps stop at one of them. *at
@@ -136,6 +136,7 @@ static uint64_t rtl_pipe_quiet(const rtl_pipe_t *p, int *at)
     if (q == 0)
         return 0;
     RTL__MIN_QUIET(zb_quiet(&p->zb));
+    *back_q = q; /* SG's and ZB's bound, for SU's run */
     *at = RTL__AT_SU;
     RTL__MIN_QUIET(p->su_ops ? p->su_ops->quiet(p->su_ctx) : su_quiet(&p->su));
     *at = RTL__AT_REST;
@@ -308,16 +309,12 @@ static void rtl__su_skip_after(rtl_pipe_t *p, uint64_t k)
  * The FIFOs' counts are constant before it, and cycle m is sampled. SU's line, phase and tap change only in
  * the step's last tick, so the step hook and rtl_pipe_done see them as with
  * ticks; a quiet SU that would wait for ever ends the run (a skip's work). */
-static uint64_t rtl__su_run(rtl_pipe_t *p, uint64_t max)
+static uint64_t rtl__su_run(rtl_pipe_t *p, uint64_t max, uint64_t back_q)
 {
     if (p->su_ops)
         return 0;
-    uint64_t q = max, t;
-    if ((t = sg_quiet(&p->sg)) < q)
-        q = t;
-    if ((t = zb_quiet(&p->zb)) < q)
-        q = t;
-    if (q == 0 || (q = rtl__rest_quiet(p, q)) == 0)
+    uint64_t q = back_q < max ? back_q : max; /* SG's and ZB's quiet bound, from rtl_pipe_quiet */
+    if ((q = rtl__rest_quiet(p, q)) == 0)
         return 0;
     su_t *s = &p->su;
     uint64_t m = 0, late = 0; /* PS and the bus have had late of the m cycles */
@@ -373,11 +370,11 @@ uint64_t rtl_pipe_step(rtl_pipe_t *p, uint64_t max_cycles)
         return 1;
     }
     int at;
-    uint64_t k = rtl_pipe_quiet(p, &at);
+    uint64_t back_q = 0, k = rtl_pipe_quiet(p, &at, &back_q);
     if (k == 0 && p->runs) {
         if (at == RTL__AT_BACK && (k = rtl__back_run(p, max_cycles)) > 0)
             return k;
-        if (at == RTL__AT_SU && (k = rtl__su_run(p, max_cycles)) > 0)
+        if (at == RTL__AT_SU && (k = rtl__su_run(p, max_cycles, back_q)) > 0)
             return k;
     }
     if (k == 0 || max_cycles <= 1) {
