@@ -19,6 +19,7 @@
 #include <cmocka.h>
 
 #include "fixture.h"
+#include "hwcfg.h"
 #include "fileio.h"
 #include "runcli.h"
 #include "top.h"
@@ -635,74 +636,33 @@ static void test_lockstep_runs(void **state)
 /* Configurations at the runs' edges, in lockstep on two scenes: SG stalled
  * on a one-entry sg_zb behind a one-pixel ZB; a deep sg_zb and a wide ZB;
  * one-cycle set-ups; SU spilling to a slow bus; SU's shading longer than its
- * output's room; anti-aliasing; a visibility mode; Phong; a slow USB link. */
-static void run_edge_shallow(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->fifo_sg_zb = 1;
-    c->zb_pixels_per_clock = 1;
-}
-static void run_edge_deep(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->fifo_sg_zb = 16;
-    c->fifo_su_sg = 8;
-    c->zb_pixels_per_clock = 64;
-    c->zb_setup_cycles = 1;
-}
-static void run_edge_setup1(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->sg_setup_cycles = 1;
-    c->zb_setup_cycles = 1;
-    c->su_shade_cycles = 1;
-}
-static void run_edge_spill(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->su_stack_depth = 1;
-    c->mem_latency = 200;
-    c->ps_buffer = 0;
-}
-static void run_edge_shade(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->su_shade_cycles = 7;
-    c->fifo_su_sg = 1;
-    c->fifo_ps_su = 1;
-    c->fifo_su_ps = 1;
-}
-static void run_edge_aa(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->zb_aa_samples = 4;
-    c->fifo_sg_zb = 2;
-}
-static void run_edge_link(rtl_config_t *c)
-{
-    rtl_config_default(c);
-    c->link_speed = RTL_LINK_FULL;
-    c->link_buffer_bytes = 256;
-}
-
+ * output's room; anti-aliasing; a visibility mode; Phong; a slow USB link.
+ * Each is a list of --hw-set assignments over the defaults. */
 static void test_lockstep_run_edges(void **state)
 {
     (void)state;
-    static const struct {
+    static const char *const deep[] = {"fifo.sg_zb=16", "fifo.su_sg=8", "zb.pixels_per_clock=64", "zb.setup_cycles=1"};
+    static const char *const setup1[] = {"sg.setup_cycles=1", "zb.setup_cycles=1", "su.shade_cycles=1"};
+    const struct { /* automatic: the compound literals below are */
         const char *name;
-        void (*make)(rtl_config_t *c);
+        int n;
+        const char *const *set;
         shade_model_t sm;
         vis_mode_t vis;
     } edges[] = {
-        {"sg_zb 1, 1 px/clk", run_edge_shallow, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"sg_zb 16, 64 px/clk", run_edge_deep, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"one-cycle set-ups", run_edge_setup1, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"spills, latency 200", run_edge_spill, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"shade 7, FIFOs of 1", run_edge_shade, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"aa 4", run_edge_aa, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"x-before-z", run_edge_setup1, SHADE_GOURAUD, VIS_X_BEFORE_Z},
-        {"phong", run_edge_deep, SHADE_PHONG, VIS_ZBUFFER},
-        {"usb full speed", run_edge_link, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"sg_zb 1, 1 px/clk", 2, (const char *const[]){"fifo.sg_zb=1", "zb.pixels_per_clock=1"}, SHADE_GOURAUD,
+         VIS_ZBUFFER},
+        {"sg_zb 16, 64 px/clk", 4, deep, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"one-cycle set-ups", 3, setup1, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"spills, latency 200", 3, (const char *const[]){"su.stack_depth=1", "mem.latency=200", "ps.buffer=0"},
+         SHADE_GOURAUD, VIS_ZBUFFER},
+        {"shade 7, FIFOs of 1", 2, (const char *const[]){"su.shade_cycles=7", "fifo.depth=1"}, SHADE_GOURAUD,
+         VIS_ZBUFFER},
+        {"aa 4", 2, (const char *const[]){"zb.aa_samples=4", "fifo.sg_zb=2"}, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"x-before-z", 3, setup1, SHADE_GOURAUD, VIS_X_BEFORE_Z},
+        {"phong", 4, deep, SHADE_PHONG, VIS_ZBUFFER},
+        {"usb full speed", 2, (const char *const[]){"link.speed=full", "link.buffer_bytes=256"}, SHADE_GOURAUD,
+         VIS_ZBUFFER},
     };
     static const char *const scenes[] = {"teapot", "teacup"};
     for (int sc = 0; sc < 2; sc++) {
@@ -713,7 +673,9 @@ static void test_lockstep_run_edges(void **state)
             engine_stats_t st[2];
             for (int m = 0; m < 2; m++) {
                 rtl_config_t c;
-                edges[k].make(&c);
+                rtl_config_default(&c);
+                pl_diag_t d = {0};
+                assert_int_equal(hwcfg_set_list(&c, edges[k].n, edges[k].set, &d), PL_OK);
                 c.sim_skip = m == 0 ? RTL_SKIP_LOCKSTEP : RTL_SKIP_OFF;
                 render_opts_t o;
                 fixture_opts(&o, &c, 0, NULL, NULL);
