@@ -633,56 +633,50 @@ static void test_lockstep_runs(void **state)
     assert_non_null(strstr(why, "FIFO statistics"));
 }
 
-/* Configurations at the runs' edges, in lockstep on two scenes: SG stalled
- * on a one-entry sg_zb behind a one-pixel ZB; a deep sg_zb and a wide ZB;
- * one-cycle set-ups; SU spilling to a slow bus; SU's shading longer than its
- * output's room; anti-aliasing; a visibility mode; Phong; a slow USB link.
- * Each is a list of --hw-set assignments over the defaults. */
+/* Configurations at the runs' edges, in lockstep on two scenes against
+ * ticking: SG stalled on a one-entry sg_zb behind a one-pixel ZB; a deep
+ * sg_zb and a wide ZB; one-cycle set-ups; SU spilling to a slow bus; SU's
+ * shading longer than its output's room; anti-aliasing; a visibility mode; a
+ * slow USB link. Each is a list of --hw-set assignments over the defaults
+ * (the shader variants' runs are in test_lockstep_random). */
 static void test_lockstep_run_edges(void **state)
 {
     (void)state;
-    static const char *const deep[] = {"fifo.sg_zb=16", "fifo.su_sg=8", "zb.pixels_per_clock=64", "zb.setup_cycles=1"};
     static const char *const setup1[] = {"sg.setup_cycles=1", "zb.setup_cycles=1", "su.shade_cycles=1"};
     const struct { /* automatic: the compound literals below are */
         const char *name;
         int n;
         const char *const *set;
-        shade_model_t sm;
         vis_mode_t vis;
     } edges[] = {
-        {"sg_zb 1, 1 px/clk", 2, (const char *const[]){"fifo.sg_zb=1", "zb.pixels_per_clock=1"}, SHADE_GOURAUD,
+        {"sg_zb 1, 1 px/clk", 2, (const char *const[]){"fifo.sg_zb=1", "zb.pixels_per_clock=1"}, VIS_ZBUFFER},
+        {"sg_zb 16, 64 px/clk", 4,
+         (const char *const[]){"fifo.sg_zb=16", "fifo.su_sg=8", "zb.pixels_per_clock=64", "zb.setup_cycles=1"},
          VIS_ZBUFFER},
-        {"sg_zb 16, 64 px/clk", 4, deep, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"one-cycle set-ups", 3, setup1, SHADE_GOURAUD, VIS_ZBUFFER},
+        {"one-cycle set-ups", 3, setup1, VIS_ZBUFFER},
         {"spills, latency 200", 3, (const char *const[]){"su.stack_depth=1", "mem.latency=200", "ps.buffer=0"},
-         SHADE_GOURAUD, VIS_ZBUFFER},
-        {"shade 7, FIFOs of 1", 2, (const char *const[]){"su.shade_cycles=7", "fifo.depth=1"}, SHADE_GOURAUD,
          VIS_ZBUFFER},
-        {"aa 4", 2, (const char *const[]){"zb.aa_samples=4", "fifo.sg_zb=2"}, SHADE_GOURAUD, VIS_ZBUFFER},
-        {"x-before-z", 3, setup1, SHADE_GOURAUD, VIS_X_BEFORE_Z},
-        {"phong", 4, deep, SHADE_PHONG, VIS_ZBUFFER},
-        {"usb full speed", 2, (const char *const[]){"link.speed=full", "link.buffer_bytes=256"}, SHADE_GOURAUD,
-         VIS_ZBUFFER},
+        {"shade 7, FIFOs of 1", 2, (const char *const[]){"su.shade_cycles=7", "fifo.depth=1"}, VIS_ZBUFFER},
+        {"aa 4", 2, (const char *const[]){"zb.aa_samples=4", "fifo.sg_zb=2"}, VIS_ZBUFFER},
+        {"x-before-z", 3, setup1, VIS_X_BEFORE_Z},
+        {"usb full speed", 2, (const char *const[]){"link.speed=full", "link.buffer_bytes=256"}, VIS_ZBUFFER},
     };
     static const char *const scenes[] = {"teapot", "teacup"};
     for (int sc = 0; sc < 2; sc++) {
         fixture_t fx;
         fixture_setup_ex(&fx, scenes[sc], 64, 48, NULL, NULL);
         for (size_t k = 0; k < sizeof edges / sizeof edges[0]; k++) {
+            rtl_config_t c[2];
+            rtl_config_default(&c[0]);
+            pl_diag_t d = {0};
+            assert_int_equal(hwcfg_set_list(&c[0], edges[k].n, edges[k].set, &d), PL_OK);
+            c[1] = c[0];
+            c[0].sim_skip = RTL_SKIP_LOCKSTEP;
+            c[1].sim_skip = RTL_SKIP_OFF;
             framebuffer_t fb[2];
             engine_stats_t st[2];
-            for (int m = 0; m < 2; m++) {
-                rtl_config_t c;
-                rtl_config_default(&c);
-                pl_diag_t d = {0};
-                assert_int_equal(hwcfg_set_list(&c, edges[k].n, edges[k].set, &d), PL_OK);
-                c.sim_skip = m == 0 ? RTL_SKIP_LOCKSTEP : RTL_SKIP_OFF;
-                render_opts_t o;
-                fixture_opts(&o, &c, 0, NULL, NULL);
-                o.shading = edges[k].sm;
-                o.visibility = edges[k].vis;
-                assert_int_equal(fixture_render_opts(&fx, &engine_rtl, &o, &fb[m], &st[m]), PL_OK);
-            }
+            for (int m = 0; m < 2; m++)
+                assert_int_equal(render(&fx, &c[m], 1, edges[k].vis, 1.0, &fb[m], &st[m]), PL_OK);
             printf("# %s 64x48 %s: %llu cycles\n", scenes[sc], edges[k].name,
                    (unsigned long long)fixture_rtl(&st[0])->hw.cycles_total);
             assert_true(st[0].covered_pixels > 0);
