@@ -222,7 +222,9 @@ static inline void unit_count(unit_stats_t *s, unit_state_t st)
  *   X_skip(x, k)  for 0 < k <= X_quiet(x): exactly the effect of k X_tick
  *                 calls under that proviso.
  * The top level skips only when every block (and the bus) is quiet, so no
- * block changes what another reads, and the proviso holds by induction. */
+ * block changes what another reads, and the proviso holds by induction. Its
+ * runs (rtl_pipe_step) skip the quiet blocks while one block, or SG and ZB,
+ * tick, and end where those would change what a skipped block reads. */
 #define RTL_QUIET_FOREVER UINT64_MAX
 
 /* k cycles in state st at once: the same as k unit_count calls. */
