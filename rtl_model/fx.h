@@ -110,9 +110,21 @@ static inline fx_t fx_div_round64(int64_t n64, fx_t d)
 }
 static inline fx_t fx_div_round(fx_i128 n, fx_t d)
 {
-    if (n < -(fx_i128)INT64_MAX || n > (fx_i128)INT64_MAX || d == 0)
+    int64_t n64 = (int64_t)n; /* n itself when it fits int64: one compare */
+    if ((fx_i128)n64 != n || n64 == INT64_MIN || d == 0)
         return fx_div_round_wide(n, d);
-    return fx_div_round64((int64_t)n, d);
+    return fx_div_round64(n64, d);
+}
+
+/* fx_div_round(a * b * c, d) for the set-ups' slopes and start values: the
+ * product in 64 bits when b and it fit there (the same value, so the same
+ * quotient), else in 128. */
+static inline fx_t fx_muldiv_round(fx_t a, fx_i128 b, fx_t c, fx_t d)
+{
+    fx_t b64 = (fx_t)b, ab, abc;
+    if ((fx_i128)b64 == b && !__builtin_mul_overflow(a, b64, &ab) && !__builtin_mul_overflow(ab, c, &abc))
+        return fx_div_round(abc, d);
+    return fx_div_round((fx_i128)a * b * c, d);
 }
 
 /* ceil(v / 2^f - 1/2): the first sample (line or pixel) whose centre is at or

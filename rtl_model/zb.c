@@ -133,13 +133,13 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     /* i1 >= i0 implies xr > xl. xc(i0) - xl at G + 1 fraction bits, over 2 (xr - xl). */
     fx_t w = s->xr - s->xl;
     fx_i128 off2 = (fx_i128)(2 * i0 + 1) * ((fx_t)1 << g) - 2 * (fx_i128)s->xl;
-    fx_i128 dzv = (fx_i128)(s->zr - s->zl), dav = (fx_i128)(s->ar - s->al);
+    fx_t dzv = s->zr - s->zl, dav = s->ar - s->al;
     z->i = (int32_t)i0;
     z->i1 = (int32_t)i1;
-    z->dz = fx_div_round(dzv * ((fx_t)1 << g), w);
-    z->da = fx_div_round(dav * ((fx_t)1 << g), w);
-    z->z = s->zl + fx_div_round(dzv * off2, 2 * w);
-    z->a = s->al + fx_div_round(dav * off2, 2 * w);
+    z->dz = fx_muldiv_round(dzv, (fx_t)1 << g, 1, w);
+    z->da = fx_muldiv_round(dav, (fx_t)1 << g, 1, w);
+    z->z = s->zl + fx_muldiv_round(dzv, off2, 1, 2 * w);
+    z->a = s->al + fx_muldiv_round(dav, off2, 1, 2 * w);
     /* the pixel loop's length, and the variant's interpolators. */
     uint64_t n = (uint64_t)(i1 - i0 + 1), C = (uint64_t)z->shade_cpp;
     uint64_t P = (uint64_t)z->cfg.zb_pixels_per_clock;
@@ -151,9 +151,9 @@ static void zb__setup(zb_t *z, const rtl_span_t *s)
     z->st.shade.extra_cycles += z->pT - (n + P - 1) / P;
     const zbs_consts_t *k = &z->sh.k;
     for (int c = 0; c < 3; c++) {
-        fx_i128 dnv = (fx_i128)(s->nr[c] - s->nl[c]);
-        z->dn[c] = fx_div_round(dnv * ((fx_t)1 << g), w);
-        z->n[c] = s->nl[c] + fx_div_round(dnv * off2, 2 * w);
+        fx_t dnv = s->nr[c] - s->nl[c];
+        z->dn[c] = fx_muldiv_round(dnv, (fx_t)1 << g, 1, w);
+        z->n[c] = s->nl[c] + fx_muldiv_round(dnv, off2, 1, 2 * w);
         /* the ray at the centre (i0 + 1/2, y + 1/2), at ZBS_RAY_F + 1 bits: exact */
         z->d[c] = 2 * k->d0[c] + k->ddx[c] * (2 * i0 + 1) + k->ddy[c] * (2 * (int64_t)s->y + 1);
         z->dd[c] = 2 * k->ddx[c];
@@ -303,13 +303,15 @@ void zb_tick(zb_t *z)
             s = U_IDLE;
             break;
         }
-        rtl_span_t sp;
-        fifo_pop(z->in, &sp);
-        if (sp.kind == K_EOL && z->aa.n > 1) { /* anti-aliasing: resolve the sub-line (aa.h) */
-            z->aa_last = aa_last(&z->aa, sp.y);
-            z->line = sp.y >> z->aa.shift;
+        /* Read in place: the popped slot is refilled by SG's push at the
+         * earliest, and SG ticks after ZB in every cycle. */
+        const rtl_span_t *sp = fifo_peek(z->in);
+        fifo_pop(z->in, NULL);
+        if (sp->kind == K_EOL && z->aa.n > 1) { /* anti-aliasing: resolve the sub-line (aa.h) */
+            z->aa_last = aa_last(&z->aa, sp->y);
+            z->line = sp->y >> z->aa.shift;
             zb_line_t *b = &z->buf[z->back];
-            z->countdown = aa_resolve(&z->aa, &z->st.aa, sp.y, b->depth, b->rgb, b->cov);
+            z->countdown = aa_resolve(&z->aa, &z->st.aa, sp->y, b->depth, b->rgb, b->cov);
             if (z->countdown > 0) {
                 z->phase = ZB_P_AA_RESOLVE;
             } else if (z->aa_last) {
@@ -318,8 +320,8 @@ void zb_tick(zb_t *z)
             }
             break;
         }
-        if (sp.kind == K_EOL) {
-            z->line = sp.y;
+        if (sp->kind == K_EOL) {
+            z->line = sp->y;
             if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, resolve the buffered line */
                 z->countdown = zb_vis_resolve(&z->cfg, &z->vis, z->vis_n, &z->st.vis, &z->buf[z->back]) - 1u;
                 z->vis_n = 0;
@@ -331,7 +333,7 @@ void zb_tick(zb_t *z)
             break;
         }
         z->st.spans++;
-        zb__setup(z, &sp);
+        zb__setup(z, sp);
         if (z->cfg.zb_visibility != ZB_VIS_ZBUFFER) { /* hook: zb_vis.h, buffer the span, no pixel loop */
             if (z->i <= z->i1)
                 z->st.pixels_tested += (uint64_t)(z->i1 - z->i + 1);
@@ -416,6 +418,28 @@ static uint64_t zb__pixel_ticks(const zb_t *z)
     return (n + ppc - 1) / ppc;
 }
 
+uint64_t zb_span_ticks(const zb_t *z)
+{
+    switch (z->phase) {
+    case ZB_P_SETUP: return z->countdown + (z->i <= z->i1 ? zb__pixel_ticks(z) : 0);
+    case ZB_P_PIXELS: return zb__pixel_ticks(z);
+    default: return 0;
+    }
+}
+
+/* The back end's run (pipeline.c): in IDLE the next tick pops a span (not
+ * an EOL, which leads to a resolve or a hand-off to LO) or idles on an empty
+ * input; SETUP and PIXELS touch only ZB's registers and the buffer it builds. */
+int zb_run_ok(const zb_t *z)
+{
+    switch (z->phase) {
+    case ZB_P_IDLE: return !fifo_valid(z->in) || ((const rtl_span_t *)fifo_peek(z->in))->kind != K_EOL;
+    case ZB_P_SETUP:
+    case ZB_P_PIXELS: return 1;
+    default: return 0;
+    }
+}
+
 uint64_t zb_quiet(const zb_t *z)
 {
     uint64_t q;
@@ -423,10 +447,8 @@ uint64_t zb_quiet(const zb_t *z)
     case ZB_P_IDLE:
         return fifo_valid(z->in) ? 0 : RTL_QUIET_FOREVER;
     case ZB_P_SETUP:
-        q = z->countdown + (z->i <= z->i1 ? zb__pixel_ticks(z) : 0);
-        break;
     case ZB_P_PIXELS:
-        q = zb__pixel_ticks(z);
+        q = zb_span_ticks(z);
         break;
     case ZB_P_HANDOFF:
         return lo_can_accept(z->lo) ? 0 : RTL_QUIET_FOREVER;

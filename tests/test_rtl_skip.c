@@ -17,6 +17,7 @@
 
 #include "pl_test.h"
 #include "fixture.h"
+#include "hwcfg.h"
 #include "fileio.h"
 #include "runcli.h"
 #include "top.h"
@@ -305,10 +306,14 @@ static void put_square(const rtl_config_t *c, void *slots, int32_t slot, double 
 }
 
 typedef struct fault {
-    int kind;         /* 0 none, 1 a counter of ZB at cycle >= 40, 2 a pixel of the finished frame */
+    int kind;         /* 0 none, 1 a counter of ZB at cycle >= 40, 2 a pixel of the finished frame,
+                         3 sg_zb's full-cycle count after the first back-end run */
     int planted;
     uint64_t steps, max_adv;
     uint8_t *fb;
+    /* the runs (rtl_pipe_step): steps of more than one cycle in which SG sent
+     * or ZB took a span (the back end's run), or SU decided a piece flat (SU's) */
+    uint64_t back_runs, su_runs, spans_out, zb_spans, flat;
 } fault_t;
 
 static int plant(void *ctx, rtl_pipe_t *p, uint64_t adv)
@@ -317,6 +322,17 @@ static int plant(void *ctx, rtl_pipe_t *p, uint64_t adv)
     f->steps++;
     if (adv > f->max_adv)
         f->max_adv = adv;
+    if (adv > 1 && (p->sg.st.spans_out != f->spans_out || p->zb.st.spans != f->zb_spans))
+        f->back_runs++;
+    if (adv > 1 && p->su.st.flat != f->flat)
+        f->su_runs++;
+    f->spans_out = p->sg.st.spans_out;
+    f->zb_spans = p->zb.st.spans;
+    f->flat = p->su.st.flat;
+    if (f->kind == 3 && !f->planted && f->back_runs) {
+        p->fifo[F_SG_ZB].full_cycles++;
+        f->planted = 1;
+    }
     if (f->kind == 1 && !f->planted && p->cycle >= 40) {
         p->zb.st.u.idle++;
         f->planted = 1;
@@ -591,6 +607,83 @@ static void test_cli_sim_skip(void **state)
     remove(dir);
 }
 
+/* The runs of rtl_pipe_step (SG and ZB, or SU, advancing alone while the
+ * rest is quiet) happen, are compared by lockstep after every step, and a
+ * count changed after one is found. */
+static void test_lockstep_runs(void **state)
+{
+    (void)state;
+    fault_t f;
+    char why[256];
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    printf("# squares, lockstep: %llu steps, %llu back-end runs, %llu SU runs\n", (unsigned long long)f.steps,
+           (unsigned long long)f.back_runs, (unsigned long long)f.su_runs);
+    assert_true(f.back_runs > 0);
+    assert_true(f.su_runs > 0);
+    uint64_t lock_steps = f.steps;
+    assert_int_equal(run_squares(RTL_SKIP_ON, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_int_equal(f.steps, lock_steps); /* lockstep takes the skipping pipeline's steps */
+    assert_int_equal(run_squares(RTL_SKIP_OFF, 0, &f, why, sizeof why), RTL_RUN_DONE);
+    assert_int_equal(f.back_runs + f.su_runs, 0);
+    assert_int_equal(run_squares(RTL_SKIP_LOCKSTEP, 3, &f, why, sizeof why), RTL_RUN_MISMATCH);
+    assert_true(f.planted);
+    printf("# planted after a run: %s\n", why);
+    assert_non_null(strstr(why, "FIFO statistics"));
+}
+
+/* Configurations at the runs' edges, in lockstep on two scenes against
+ * ticking: SG stalled on a one-entry sg_zb behind a one-pixel ZB; a deep
+ * sg_zb and a wide ZB; one-cycle set-ups; SU spilling to a slow bus; SU's
+ * shading longer than its output's room; anti-aliasing; a visibility mode; a
+ * slow USB link. Each is a list of --hw-set assignments over the defaults
+ * (the shader variants' runs are in test_lockstep_random). */
+static void test_lockstep_run_edges(void **state)
+{
+    (void)state;
+    static const char *const setup1[] = {"sg.setup_cycles=1", "zb.setup_cycles=1", "su.shade_cycles=1"};
+    const struct { /* automatic: the compound literals below are */
+        const char *name;
+        int n;
+        const char *const *set;
+        vis_mode_t vis;
+    } edges[] = {
+        {"sg_zb 1, 1 px/clk", 2, (const char *const[]){"fifo.sg_zb=1", "zb.pixels_per_clock=1"}, VIS_ZBUFFER},
+        {"sg_zb 16, 64 px/clk", 4,
+         (const char *const[]){"fifo.sg_zb=16", "fifo.su_sg=8", "zb.pixels_per_clock=64", "zb.setup_cycles=1"},
+         VIS_ZBUFFER},
+        {"one-cycle set-ups", 3, setup1, VIS_ZBUFFER},
+        {"spills, latency 200", 3, (const char *const[]){"su.stack_depth=1", "mem.latency=200", "ps.buffer=0"},
+         VIS_ZBUFFER},
+        {"shade 7, FIFOs of 1", 2, (const char *const[]){"su.shade_cycles=7", "fifo.depth=1"}, VIS_ZBUFFER},
+        {"aa 4", 2, (const char *const[]){"zb.aa_samples=4", "fifo.sg_zb=2"}, VIS_ZBUFFER},
+        {"x-before-z", 3, setup1, VIS_X_BEFORE_Z},
+        {"usb full speed", 2, (const char *const[]){"link.speed=full", "link.buffer_bytes=256"}, VIS_ZBUFFER},
+    };
+    static const char *const scenes[] = {"teapot", "teacup"};
+    for (int sc = 0; sc < 2; sc++) {
+        fixture_t fx;
+        fixture_setup_ex(&fx, scenes[sc], 64, 48, NULL, NULL);
+        for (size_t k = 0; k < sizeof edges / sizeof edges[0]; k++) {
+            rtl_config_t c[2];
+            rtl_config_default(&c[0]);
+            pl_diag_t d = {0};
+            assert_int_equal(hwcfg_set_list(&c[0], edges[k].n, edges[k].set, &d), PL_OK);
+            c[1] = c[0];
+            c[0].sim_skip = RTL_SKIP_LOCKSTEP;
+            c[1].sim_skip = RTL_SKIP_OFF;
+            framebuffer_t fb[2];
+            engine_stats_t st[2];
+            for (int m = 0; m < 2; m++)
+                assert_int_equal(render(&fx, &c[m], 1, edges[k].vis, 1.0, &fb[m], &st[m]), PL_OK);
+            printf("# %s 64x48 %s: %llu cycles\n", scenes[sc], edges[k].name,
+                   (unsigned long long)fixture_rtl(&st[0])->hw.cycles_total);
+            assert_true(st[0].covered_pixels > 0);
+            check_same_frames(st, fb, (size_t)64 * 48);
+        }
+        fixture_teardown(&fx);
+    }
+}
+
 PL_TEST_MAIN(NULL, NULL, test_shade_variants, test_teapot, test_teacup, test_teaspoon, test_random_configs,
              test_storage_sizes, test_lockstep_plants, test_lockstep_refuses_su_ops, test_lockstep_random,
-             test_cli_sim_skip)
+             test_cli_sim_skip, test_lockstep_runs, test_lockstep_run_edges)
