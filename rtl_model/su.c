@@ -207,8 +207,8 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
 
 /* The network of split_curve_fit on lane n of a0..a3 (type T, shift SHR, a
  * constant rounding rnd and form halves), with SU_OUT(v) nonzero for a
- * value outside the lane's range ORed into bad: vq1, vq2, vq3, vr1, vr2 are
- * left in locals. One text for the int64 and the int32 lanes. */
+ * value outside the lane's range ORed into bad, into q1..q3[n], r1, r2[n].
+ * One text for the int64 and the int32 lanes. */
 #define SU_SPLIT_NET(T, SHR)                                                                                  \
     T p0 = a0[n], p1 = a1[n], p2 = a2[n], p3 = a3[n];                                                        \
     T vq1 = SHR(p0 + p1, 1, rnd), vr2 = SHR(p2 + p3, 1, rnd), m, vq2, vr1;                                   \
@@ -222,7 +222,12 @@ static inline void split_curves(const rtl_piece_t *in, int dir, fx_round_t rnd, 
         vr1 = m + SHR(vr2, 1, rnd);                                                                           \
     }                                                                                                         \
     T vq3 = SHR(vq2 + vr1, 1, rnd);                                                                           \
-    bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);
+    bad |= SU_OUT(vq1) | SU_OUT(vr2) | SU_OUT(m) | SU_OUT(vq2) | SU_OUT(vr1) | SU_OUT(vq3);                  \
+    q1[n] = vq1;                                                                                              \
+    q2[n] = vq2;                                                                                              \
+    q3[n] = vq3;                                                                                              \
+    r1[n] = vr1;                                                                                              \
+    r2[n] = vr2;
 
 /* The fast path of split_curves: the same 24 curves as lanes, each shift
  * rounded by rnd (a constant in every caller), nothing fitted. Lane n reads
@@ -240,12 +245,7 @@ static inline uint64_t split_lanes(const fx_t *a0, const fx_t *a1, const fx_t *a
     for (int n = 0; n < nl; n++) {
         SU_SPLIT_NET(fx_t, fx_shr)
         q0[n] = p0;
-        q1[n] = vq1;
-        q2[n] = vq2;
-        q3[n] = vq3;
         r0[n] = vq3;
-        r1[n] = vr1;
-        r2[n] = vr2;
         r3[n] = p3;
     }
 #undef SU_OUT
@@ -302,11 +302,6 @@ static inline SU_ALWAYS_INLINE uint32_t lanes32(const int32_t *a0, const int32_t
 #define SU_OUT(v) (((uint32_t)(v) - (uint32_t)L->lo32[n]) & ~L->span32[n])
     for (int n = 0; n < 4 * RTL_NCOMP; n++) {
         SU_SPLIT_NET(int32_t, fx_shr32)
-        q1[n] = vq1;
-        q2[n] = vq2;
-        q3[n] = vq3;
-        r1[n] = vr1;
-        r2[n] = vr2;
     }
 #undef SU_OUT
     return bad;

@@ -1420,6 +1420,18 @@ static void test_exact_decisions(void **state)
     run_decisions(&c);
 }
 
+/* A plane tilted in depth: X, Y as make_piece makes them and H from 1 down
+ * to 0.7, all bilinear, so flat (every deviation 0); n' 0.02, ztol 0.5. */
+static void exact_plane(rtl_piece_t *p, const rtl_config_t *c)
+{
+    make_piece(p, c, 10.0, 4.0, -3.0, 3.0, 0.0, 0.0);
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++)
+            p->p[i][j][C_Z] = fx_from_double(1.0 - 0.05 * i - 0.05 * j, &c->h, c->overflow, NULL);
+    p->hn = fx_from_double(0.02, &c->h, c->overflow, NULL);
+    p->ztol = fx_from_double(0.5, &c->z, c->overflow, NULL);
+}
+
 /* A flat homogeneous piece: the timeline (TEST = adders stage + multiplier
  * stage, PROJECT's excess over SHADE, SHADE, out), the operation counts, and
  * the quad's corners and edge points, each the correctly rounded X/H (ties
@@ -1436,14 +1448,7 @@ static void test_exact_flat_piece(void **state)
         c.su_div_cycles = dc;
         c.su_shade_cycles = 3;
         rtl_piece_t p;
-        make_piece(&p, &c, 10.0, 4.0, -3.0, 3.0, 0.0, 0.0);
-        /* a plane tilted in depth: X, Y as make_piece made them and H from 1
-         * down to 0.7, all bilinear, so flat (every deviation 0) */
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                p.p[i][j][C_Z] = fx_from_double(1.0 - 0.05 * i - 0.05 * j, &c.h, c.overflow, NULL);
-        p.hn = fx_from_double(0.02, &c.h, c.overflow, NULL);
-        p.ztol = fx_from_double(0.5, &c.z, c.overflow, NULL);
+        exact_plane(&p, &c);
         bench_t *b = bench_new(&c, &p, 1);
         uint64_t t_quad = 0;
         while (!b->ps_eol && b->ticks < 10000) {
@@ -1647,12 +1652,7 @@ static void test_bench_range_paths(void **state)
         c.su_projection = RTL_PROJ_EXACT;
         c.shade_model = 1;
         rtl_piece_t p;
-        make_piece(&p, &c, 10.0, 4.0, -3.0, 3.0, 0.0, 0.0);
-        for (int i = 0; i < 4; i++)
-            for (int j = 0; j < 4; j++)
-                p.p[i][j][C_Z] = fx_from_double(1.0 - 0.05 * i - 0.05 * j, &c.h, c.overflow, NULL);
-        p.hn = fx_from_double(0.02, &c.h, c.overflow, NULL);
-        p.ztol = fx_from_double(0.5, &c.z, c.overflow, NULL);
+        exact_plane(&p, &c);
         if (v == 1) { /* world points beyond cfg.w at corners 0 and 2 */
             p.p[0][0][C_WZ] = fx_max(&c.w) + ((fx_t)1 << 22);
             p.p[3][3][C_WZ] = fx_min(&c.w) - ((fx_t)3 << 21);
@@ -1669,15 +1669,14 @@ static void test_bench_range_paths(void **state)
         su_cfg_t sc = rtl_su_cfg(&c);
         uint64_t ovf = 0;
 #define QDIV(X, H) fx_fit(ref_div(X, H, c.h.frac_bits), &c.xy, c.overflow, &ovf)
+        /* the 12 points the quad carries: corner k (t = -1), edge k's t = 0, 1 */
+        for (int m = 0; m < 12; m++) {
+            int k = m / 3, t = m % 3 - 1;
+            const fx_t *pt = t < 0 ? p.p[ci[k]][cj[k]] : p.p[e[k][t][0]][e[k][t][1]];
+            assert_int_equal(t < 0 ? q->x[k] : q->ex[k][t], QDIV(pt[C_X], pt[C_Z]));
+            assert_int_equal(t < 0 ? q->y[k] : q->ey[k][t], QDIV(pt[C_Y], pt[C_Z]));
+        }
         for (int k = 0; k < 4; k++) {
-            const fx_t *pt = p.p[ci[k]][cj[k]];
-            assert_int_equal(q->x[k], QDIV(pt[C_X], pt[C_Z]));
-            assert_int_equal(q->y[k], QDIV(pt[C_Y], pt[C_Z]));
-            for (int t = 0; t < 2; t++) {
-                const fx_t *ep = p.p[e[k][t][0]][e[k][t][1]];
-                assert_int_equal(q->ex[k][t], QDIV(ep[C_X], ep[C_Z]));
-                assert_int_equal(q->ey[k][t], QDIV(ep[C_Y], ep[C_Z]));
-            }
             fx_t nr[3];
             assert_int_equal(q->a[k], su_shade_corner_n(&p, ci[k], cj[k], &b->su.k, &sc, nr));
             assert_memory_equal(q->n[k], nr, sizeof nr);
