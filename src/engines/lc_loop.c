@@ -50,39 +50,6 @@ int lc_id_free(lc_lines_t *l, int32_t id)
     return PL_OK;
 }
 
-int lc_span_cols(double xl, double xr, int w, long *i0, long *i1)
-{
-    if (!(xr > xl))
-        return 0;
-    long a = (long)ceil(xl - 0.5), b = (long)ceil(xr - 0.5) - 1; /* centres in [xl, xr) */
-    if (a < 0)
-        a = 0;
-    if (b > w - 1)
-        b = w - 1;
-    if (b < a)
-        return 0;
-    *i0 = a;
-    *i1 = b;
-    return 1;
-}
-
-void lc_fill_winding(lc_xing_t *x, int n, void (*span)(void *ctx, const lc_xing_t *l, const lc_xing_t *r),
-                     void *ctx)
-{
-    for (int a = 1; a < n; a++)
-        for (int b = a; b > 0 && x[b].x < x[b - 1].x; b--) {
-            lc_xing_t t = x[b];
-            x[b] = x[b - 1];
-            x[b - 1] = t;
-        }
-    int wn = 0;
-    for (int a = 0; a + 1 < n; a++) {
-        wn += x[a].wind;
-        if (wn != 0)
-            span(ctx, &x[a], &x[a + 1]);
-    }
-}
-
 int lc_push(lc_lines_t *l, int32_t id)
 {
     if (pl_grow((void **)&l->stack, &l->stack_cap, l->stack_n + 1, sizeof *l->stack))

@@ -16,6 +16,7 @@
 #define PL_LC_LOOP_H
 
 #include <stddef.h>
+#include <math.h>
 #include <stdint.h>
 
 #include "engine.h"
@@ -56,7 +57,21 @@ long lc_first_line(double x0, double x1, double y0, double y1, int w, int h);
 /* Step 3's span: the columns i whose sample centres i + 0.5 lie in [xl, xr),
  * clipped to 0 .. w - 1, as [*i0, *i1]. 0 when there is none (also for
  * xr <= xl or NaN), else 1. */
-int lc_span_cols(double xl, double xr, int w, long *i0, long *i1);
+static inline int lc_span_cols(double xl, double xr, int w, long *i0, long *i1)
+{
+    if (!(xr > xl))
+        return 0;
+    long a = (long)ceil(xl - 0.5), b = (long)ceil(xr - 0.5) - 1; /* centres in [xl, xr) */
+    if (a < 0)
+        a = 0;
+    if (b > w - 1)
+        b = w - 1;
+    if (b < a)
+        return 0;
+    *i0 = a;
+    *i1 = b;
+    return 1;
+}
 
 /* A crossing of a piece's outline with the scan line: x, depth z, intensity
  * i, the winding direction wind (+1 or -1) and the normal n that per-pixel
@@ -70,8 +85,22 @@ typedef struct lc_xing {
 /* Sorts the n crossings x by x (insertion sort: equal x keep their order)
  * and calls span for each pair of neighbours between which the winding
  * number is nonzero (a twisted or self-overlapping outline is filled once). */
-void lc_fill_winding(lc_xing_t *x, int n, void (*span)(void *ctx, const lc_xing_t *l, const lc_xing_t *r),
-                     void *ctx);
+static inline void lc_fill_winding(lc_xing_t *x, int n,
+                                   void (*span)(void *ctx, const lc_xing_t *l, const lc_xing_t *r), void *ctx)
+{ /* inline, so that the engine's span function is inlined into it */
+    for (int a = 1; a < n; a++)
+        for (int b = a; b > 0 && x[b].x < x[b - 1].x; b--) {
+            lc_xing_t t = x[b];
+            x[b] = x[b - 1];
+            x[b - 1] = t;
+        }
+    int wn = 0;
+    for (int a = 0; a + 1 < n; a++) {
+        wn += x[a].wind;
+        if (wn != 0)
+            span(ctx, &x[a], &x[a + 1]);
+    }
+}
 
 /* Process record id on line j: may push further ids onto the work stack.
  * Returns PL_OK or an error code. */
