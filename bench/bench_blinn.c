@@ -6,7 +6,7 @@
  *
  * Times are engine_stats_t.time_ns, medians of REPEATS runs with the engines
  * interleaved (the machine is shared). raycast runs at 512 only (it is the
- * slow one). The goal from the issue, "512x512 teapot in seconds, not
+ * slow one). The goal, "512x512 teapot in seconds, not
  * minutes", is checked: the benchmark fails when the teapot's median at 512
  * exceeds BLINN_GOAL_S.
  */

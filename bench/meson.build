@@ -45,7 +45,7 @@ endif
 bench_vis = executable('bench_vis', 'bench_vis.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('vis', bench_vis, args : ['3', '256', '512'], timeout : 1800)
 # Engine blinn against raycast and float on the tea set; fails when the 512x512
-# teapot takes more than 10 s (the issue's "seconds, not minutes").
+# teapot takes more than 10 s (the goal: "seconds, not minutes").
 bench_blinn = executable('bench_blinn', 'bench_blinn.c', link_with : bench_util, dependencies : [core_dep])
 benchmark('blinn', bench_blinn, args : ['3', '256', '512', '1024'], timeout : 1800)
 # Not a benchmark: the figure of docs/engine-blinn.md (engine blinn's edge points).

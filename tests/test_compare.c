@@ -144,7 +144,7 @@ static void test_rtl_vs_float(void **state)
     assert_true(r.rtl.hw.cycles_total > 0);
 }
 
-/* The acceptance bounds at the default design, teapot 512x512. */
+/* The acceptance bounds at the default design, teapot 512x512. */
 static void test_teapot_512_defaults(void **state)
 {
     (void)state;
