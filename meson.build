@@ -17,6 +17,7 @@ json_dep = dependency('json-c', required : true)
 inih_dep = dependency('inih', required : true)
 usb_dep = dependency('libusb-1.0', required : get_option('usb'))
 cmocka_dep = dependency('cmocka', required : get_option('tests'))
+threads_dep = dependency('threads') # the PNG encoder's thread (src/io/image.c)
 
 # The Verilated SU (hdl/): needs verilator and a C++ compiler; optional.
 verilator_prog = find_program('verilator', required : get_option('hdl'))
@@ -100,10 +101,10 @@ core_inc = include_directories('src', 'src/scene', 'src/engines', 'src/rtl_host'
 fw_inc = include_directories('include', 'firmware/core')
 core_lib = static_library('patchline_core', core_src,
   include_directories : [core_inc, config_inc, fw_inc],
-  dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, hdl_dep, usb_dep])
+  dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, hdl_dep, usb_dep, threads_dep])
 core_dep = declare_dependency(link_with : core_lib,
   include_directories : [core_inc, config_inc, fw_inc],
-  dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, hdl_dep, usb_dep])
+  dependencies : [m_dep, png_dep, json_dep, inih_dep, rtl_dep, hdl_dep, usb_dep, threads_dep])
 
 # The board's portable core must stay freestanding C99 (the firmware builds it).
 static_library('plb_freestanding', 'firmware/core/plb.c', 'firmware/core/rld565.c', 'firmware/core/panel.c',

@@ -73,6 +73,8 @@ static void lo__finish(lo_t *l)
             memcpy(l->tap_depth + row, b->depth, w * sizeof *b->depth);
         if (l->tap_cov)
             memcpy(l->tap_cov + row, b->cov, w);
+        if (l->line == l->rows_out)
+            l->rows_out++;
     }
     /* depth to far: one word, then copies of what is filled, doubling */
     b->depth[0] = (uint32_t)fx_max(&l->cfg.z);

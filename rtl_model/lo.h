@@ -52,6 +52,8 @@ typedef struct lo {
     uint64_t link_bytes;   /* the line's protocol bytes for the link */
     uint32_t link_spans;   /* its SPAN messages */
     uint64_t lines_done;
+    int32_t rows_out;      /* rows [0, rows_out) of fb_rgb are written, for a host that takes
+                              the frame as it is drawn (lines come in order; not a counter) */
     lo_stats_t st;
 } lo_t;
 

@@ -775,11 +775,116 @@ static void test_builtin(void **state)
     result_free(&r);
 }
 
+/* ---------------------------------------------------------------- the PNG encoded as the frame is drawn */
+
+static int dir_entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d));)
+        n += strcmp(e->d_name, ".") && strcmp(e->d_name, "..");
+    closedir(d);
+    return n;
+}
+
+static void expect_file_bytes(const char *path, const char *want, size_t want_len)
+{
+    size_t len;
+    char *got = slurp(path, &len);
+    if (!got)
+        fail_msg("%s: missing", path);
+    if (len != want_len || memcmp(got, want, len))
+        fail_msg("%s: %zu bytes, not the %zu expected", path, len, want_len);
+    free(got);
+}
+
+/* Engine rtl hands rows to the PNG encoder as LO finishes them, and the file
+ * is written beside -o under a temporary name, then renamed over it. The file
+ * holds the bytes the frame written after the render would have (-o -, which
+ * is written after it), with and without sub-scan-line samples, and for an
+ * engine that announces no rows (float); an existing file keeps its mode; a
+ * failed frame leaves the old file and no temporary; a symbolic link stays a
+ * link, and the file it names is written. */
+static void test_png_while_drawn(void **state)
+{
+    (void)state;
+    char *dir = path_in_tmp("png-stream"), *png = path_in_tmp("png-stream/a.png");
+    char *link = path_in_tmp("png-stream/link.png"), *json = path_in_tmp("png-stream.json");
+    assert_true(mkdir(dir, 0700) == 0 || errno == EEXIST);
+    mode_t um = umask(0);
+    umask(um);
+    static const char *const cases[][4] = {
+        {"rtl", "256x192", "--hw-set", "zb.aa_samples=1"},
+        {"rtl", "128x96", "--hw-set", "zb.aa_samples=2"},
+        {"float", "128x96", "--alpha", "1"},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        const char *const *c = cases[k];
+        if (k == 1)
+            assert_int_equal(chmod(png, 0640), 0);
+        run_result a, b;
+        const char *to_file[] = {"render", "teapot", "--engine", c[0], "--size", c[1], c[2], c[3], "-q", "-o", png, NULL};
+        const char *to_out[] = {"render", "teapot", "--engine", c[0], "--size", c[1], c[2], c[3], "-q", "-o", "-", NULL};
+        run_cli_v(&a, NULL, to_file);
+        expect_status(&a, 0);
+        run_cli_v(&b, NULL, to_out);
+        expect_status(&b, 0);
+        expect_file_bytes(png, b.out, b.out_len);
+        assert_int_equal(dir_entries(dir), 1);
+        struct stat st;
+        assert_int_equal(stat(png, &st), 0);
+        assert_int_equal(st.st_mode & 0777, k == 0 ? (0666 & ~um) : 0640);
+        result_free(&a);
+        result_free(&b);
+    }
+    /* a failed frame: half the frame's cycles (sim.cycle_cap) */
+    run_result r;
+    RUN(&r, NULL, "render", "teapot", "--size", "256x192", "-q", "-o", "/dev/null", "--stats", json);
+    expect_status(&r, 0);
+    result_free(&r);
+    size_t jl;
+    char *js = slurp(json, &jl);
+    assert_non_null(js);
+    const char *ct = strstr(js, "\"cycles_total\":");
+    assert_non_null(ct);
+    unsigned long long total = strtoull(ct + strlen("\"cycles_total\":"), NULL, 10);
+    free(js);
+    assert_true(total > 1000);
+    char cap[64];
+    snprintf(cap, sizeof cap, "sim.cycle_cap=%llu", total / 2);
+    write_file(png, "old", 3);
+    RUN(&r, NULL, "render", "teapot", "--size", "256x192", "-q", "-o", png, "--hw-set", cap);
+    expect_status(&r, 1);
+    expect_contains("stderr", r.err, "sim.cycle_cap");
+    expect_file_bytes(png, "old", 3);
+    assert_int_equal(dir_entries(dir), 1);
+    result_free(&r);
+    /* a symbolic link */
+    assert_int_equal(symlink("a.png", link), 0);
+    RUN(&r, NULL, "render", "teapot", "--size", "32x24", "-q", "-o", link);
+    expect_status(&r, 0);
+    struct stat st;
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    check_png(png, 32, 24, 8, 2);
+    assert_int_equal(dir_entries(dir), 2);
+    result_free(&r);
+    unlink(link);
+    unlink(png);
+    unlink(json);
+    rmdir(dir);
+    free(dir);
+    free(png);
+    free(link);
+    free(json);
+}
+
 /* ---------------------------------------------------------------- main */
 
 int main(void)
 {
-    enum { N_FIXED = 15 }; /* the tests PL_TEST_LIST lists below */
+    enum { N_FIXED = 16 }; /* the tests PL_TEST_LIST lists below */
     size_t total = N_FIXED + N_ERROR_CASES + N_SCENE_CASES + N_BUILTINS;
     struct CMUnitTest *tests = calloc(total, sizeof *tests);
     static char builtin_names[N_BUILTINS][48];
@@ -789,7 +894,7 @@ int main(void)
                             test_render_help, test_print_hw, test_rtl_stats, test_depth_limit_warning,
                             test_render_all_outputs_quiet, test_render_summary, test_projection_option,
                             test_default_output_name, test_output_dir_missing, test_depth_dir_missing,
-                            test_stats_dir_missing);
+                            test_stats_dir_missing, test_png_while_drawn);
     for (size_t k = 0; k < N_ERROR_CASES; k++) {
         struct CMUnitTest t = {error_cases[k].name, test_error_case, NULL, NULL, NULL};
         t.initial_state = (void *)(uintptr_t)&error_cases[k];

@@ -287,5 +287,85 @@ FIXTURE_TEST(test_xy_range_vs_frame, "teapot", 512, 512)
     fb_free(&fb);
 }
 
+/* The rows engine rtl announces as final (render_opts_t.rows_done, which the
+ * CLI's PNG encoder reads while the frame is drawn) are final: a copy taken
+ * at each call equals the finished frame, the calls grow to the height, and
+ * they come during the frame, not all at its end. With and without
+ * sub-scan-line samples (two sample rows a pixel row), and on a failed
+ * frame the last call is -1, before the engine clears the framebuffer. */
+typedef struct rows_rec {
+    const framebuffer_t *fb;
+    uint8_t *copy;
+    int told, calls, failed;
+} rows_rec_t;
+
+static void on_rows(void *ctx, int n)
+{
+    rows_rec_t *r = ctx;
+    if (n < 0) {
+        r->failed++;
+        return;
+    }
+    assert_true(n > r->told);
+    assert_true(n <= r->fb->height);
+    size_t stride = (size_t)r->fb->width * 3;
+    memcpy(r->copy + (size_t)r->told * stride, r->fb->rgb + (size_t)r->told * stride, (size_t)(n - r->told) * stride);
+    r->told = n;
+    r->calls++;
+}
+
+static void rows_case(fixture_t *fx, int aa, uint64_t cycle_cap)
+{
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    hw.zb_aa_samples = aa;
+    if (cycle_cap)
+        hw.sim_cycle_cap = cycle_cap;
+    render_opts_t o;
+    fixture_opts(&o, &hw, 0, NULL, NULL);
+    int w = fx->view.width, h = fx->view.height;
+    framebuffer_t fb;
+    assert_int_equal(fb_alloc(&fb, w, h), PL_OK);
+    rows_rec_t rec = {&fb, calloc((size_t)w * (size_t)h, 3), 0, 0, 0};
+    assert_non_null(rec.copy);
+    o.rows_done = on_rows;
+    o.rows_ctx = &rec;
+    engine_stats_t st;
+    fixture_stats(&st);
+    pl_diag_t d = {0};
+    int rc = engine_rtl.render(&fx->ss, &fx->cam, &o, &fb, &st, &d);
+    if (cycle_cap) {
+        assert_int_equal(rc, PL_ERR_RANGE);
+        assert_non_null(strstr(d.msg, "sim.cycle_cap"));
+        assert_int_equal(rec.failed, 1);
+        assert_true(rec.told > 0 && rec.told < h); /* some rows were out before it failed */
+    } else {
+        assert_int_equal(rc, PL_OK);
+        assert_int_equal(rec.failed, 0);
+        assert_int_equal(rec.told, h);
+        assert_true(rec.calls >= h / 32);
+        assert_memory_equal(rec.copy, fb.rgb, (size_t)w * (size_t)h * 3);
+        printf("# rows_done, zb.aa_samples = %d: %d calls over %d rows\n", aa, rec.calls, h);
+    }
+    free(rec.copy);
+    fb_free(&fb);
+}
+
+FIXTURE_TEST(test_rows_final_as_announced, "teapot", 256, 192)
+{
+    rows_case(fx, 1, 0);
+    rows_case(fx, 2, 0);
+    /* half the frame's cycles: rows are out when it stops */
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    framebuffer_t fb;
+    engine_stats_t st;
+    render(fx, &engine_rtl, &hw, &fb, &st);
+    uint64_t total = fixture_rtl(&st)->hw.cycles_total;
+    fb_free(&fb);
+    rows_case(fx, 1, total / 2);
+}
+
 PL_TEST_MAIN(NULL, NULL, test_agrees_with_float_wide, test_no_holes_at_defaults, test_golden, test_accounting,
-             test_xy_range_vs_frame, test_sensitivity, test_overflow_reported)
+             test_xy_range_vs_frame, test_sensitivity, test_overflow_reported,
+             test_rows_final_as_announced)

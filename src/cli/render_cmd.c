@@ -173,6 +173,21 @@ int cmd_render(int argc, char **argv)
     camera_t cam;
     if (cli_load_scene_camera(scene_arg, &vo, &scene, &cam))
         return 1;
+    char defname[96];
+    if (!out) {
+        /* SCENE-NAME.png in the current directory, without the file's extension. */
+        const char *nm = scene.name[0] ? scene.name : "out";
+        const char *dot = strrchr(nm, '.');
+        int len = dot && dot != nm ? (int)(dot - nm) : (int)strlen(nm);
+        snprintf(defname, sizeof defname, "%.*s.png", len, nm);
+        out = defname;
+        const char *opt[] = {"-o (default)", "--depth-out", "--stats", "--vcd", "--trace", "--per-line"};
+        const char *path[] = {out, depth_out, stats_out, vcd_path, trace_path, perline_path};
+        if ((rc = cli_check_outputs("render", scene_arg, 6, opt, path))) {
+            scene_free(&scene);
+            return rc;
+        }
+    }
     pl_diag_t d = {0};
     screen_scene_t ss;
     framebuffer_t fb;
@@ -195,6 +210,13 @@ int cmd_render(int argc, char **argv)
     if (!quiet && ps.tty) {
         ro.progress = on_progress;
         ro.progress_ctx = &ps;
+    }
+    /* The PNG is encoded as the engine finishes rows (engine rtl), on a second
+     * thread; where that does not apply, it is written after the frame. */
+    png_stream_t *png = png_stream_open(out, &fb);
+    if (png) {
+        ro.rows_done = png_stream_rows;
+        ro.rows_ctx = png;
     }
     engine_stats_t st = {0};
     rtl_stats_t rs;
@@ -251,22 +273,14 @@ int cmd_render(int argc, char **argv)
             cli_warn_empty("render", &scene, &ss, &cam, &st, cov);
         }
     }
-    char defname[96];
-    if (!out) {
-        /* SCENE-NAME.png in the current directory, without the file's extension. */
-        const char *nm = scene.name[0] ? scene.name : "out";
-        const char *dot = strrchr(nm, '.');
-        int len = dot && dot != nm ? (int)(dot - nm) : (int)strlen(nm);
-        snprintf(defname, sizeof defname, "%.*s.png", len, nm);
-        out = defname;
-        const char *opt[] = {"-o (default)", "--depth-out", "--stats", "--vcd", "--trace", "--per-line"};
-        const char *path[] = {out, depth_out, stats_out, vcd_path, trace_path, perline_path};
-        if ((rc = cli_check_outputs("render", scene_arg, 6, opt, path))) {
-            status = rc;
-            goto done;
-        }
+    if (png) { /* the rows the engine did not announce, the end, the rename */
+        png_stream_t *p = png;
+        png = NULL;
+        rc = png_stream_finish(p, &d);
+    } else {
+        rc = image_write_rgb(out, &fb, &d);
     }
-    if ((rc = image_write_rgb(out, &fb, &d)) || (depth_out && (rc = image_write_depth(depth_out, &fb, &d))))
+    if (rc || (depth_out && (rc = image_write_depth(depth_out, &fb, &d))))
         goto failed;
     run_info_t ri = {scene.name, eng->name, &cam, eng_hw ? hw.su_flatness_px : ho.tol};
     if (stats_out && (rc = stats_write_json(stats_out, &ri, &st, &d)))
@@ -289,6 +303,7 @@ failed: /* an error in d */
     cli_report(&d);
     status = 1;
 done:
+    png_stream_abort(png);
     if (vcd)
         vcd_close(vcd, NULL);
     if (trace)

@@ -47,6 +47,14 @@ uint64_t fb_covered(const framebuffer_t *fb);
 /* Progress callback: lines done out of total. Engines call it at most ~100 times a frame. */
 typedef void (*progress_fn)(void *ctx, int done, int total);
 
+/* Rows [0, n) of fb->rgb are final: the engine writes them no more in this
+ * render, so the caller may read them while the rest is drawn (the PNG is
+ * encoded as the frame is drawn: image.h's png_stream). n only grows within a
+ * render. n < 0: the frame failed, and the engine is about to clear the
+ * framebuffer: the callee stops reading it before it returns. Engines whose
+ * rows are final only at the end (every engine but rtl) never call it. */
+typedef void (*rows_fn)(void *ctx, int n);
+
 /* A flat piece as an engine drew it, for exact vertex errors (src/prof/vertexerr.h).
  * Its parameter range in source patch `pid` (the index in the object-space
  * scene) is the dyadic box u in [u0, u0 + 1] / 2^ul, v in [v0, v0 + 1] / 2^vl;
@@ -90,6 +98,8 @@ typedef struct render_opts {
     const engine_ext_t *ext; /* the engine's own options (engine rtl: rtl_opts_t), or NULL */
     progress_fn progress;
     void *progress_ctx;
+    rows_fn rows_done;  /* engine rtl: rows as LO finishes them (may be NULL) */
+    void *rows_ctx;
     piece_sink_fn on_piece; /* rtl and float: called once per flat piece drawn (may be NULL) */
     void *piece_ctx;
     int cull_backfaces; /* float, combined: drop back-facing pieces (lcf_backfacing); default 0.

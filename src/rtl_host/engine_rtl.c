@@ -390,6 +390,7 @@ typedef struct run_ctx {
     const rtl_observer_t *steps[RENDER_MAX_OBSERVERS]; /* the observers with a step hook, in order */
     int nsteps;
     uint64_t last_lines;
+    int32_t rows_told; /* rows given to o->rows_done */
 } run_ctx_t;
 
 static int on_step(void *ctx, rtl_pipe_t *p, uint64_t adv)
@@ -402,6 +403,11 @@ static int on_step(void *ctx, rtl_pipe_t *p, uint64_t adv)
     if (p->cycle >= p->cfg.sim_cycle_cap || p->sg.st.overflow || p->ps.st.slots_full) /* the run stops here */
         return 0;
     int h = p->cfg.height;
+    /* finished rows to the host in batches of 32 (a few mutex calls a frame) */
+    if (r->o->rows_done && p->lo.rows_out != r->rows_told && (p->lo.rows_out - r->rows_told >= 32 || p->lo.rows_out == h)) {
+        r->rows_told = p->lo.rows_out;
+        r->o->rows_done(r->o->rows_ctx, (int)r->rows_told);
+    }
     if (r->o->progress && p->lo.st.lines != r->last_lines) {
         r->last_lines = p->lo.st.lines;
         int step = h / 100 > 0 ? h / 100 : 1;
@@ -585,6 +591,8 @@ static int rtl_render(const screen_scene_t *ss, const camera_t *cam, const rende
     rc = map_out(&h, pipe, fb, st, d);
     depth_raw = 0;
 done:
+    if (rc && o->rows_done) /* whoever reads the rows stops before they are cleared */
+        o->rows_done(o->rows_ctx, -1);
     if (depth_raw) { /* failed after LO began: an empty frame, no raw depth words left behind */
         size_t npx = (size_t)fb->width * (size_t)fb->height;
         memset(fb->rgb, 0, npx * 3);
