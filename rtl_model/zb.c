@@ -62,6 +62,16 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
     if (zbs_init(&z->sh, cfg)) /* the shade.* keys and the tables */
         return -1;
     z->cfg = rtl_zb_cfg(cfg);
+    int abits = z->cfg.a.frac_bits;
+    if (abits <= ZB_LUT_BITS) {
+        fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
+        for (fx_t aq = 0; aq <= (fx_t)1 << abits; aq++)
+            for (int c = 0; c < 3; c++) {
+                fx_t v = (aq * z->cfg.colour[c] + half) >> abits;
+                z->lut[aq][c] = (uint8_t)(v > 255 ? 255 : v);
+            }
+        z->lut_ok = 1;
+    }
     z->shade_cpp = zbs_cycles_per_pixel(cfg);
     z->vis_entry_bits = zb_vis_entry_bits(cfg);
     z->in = in;
@@ -230,7 +240,8 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
 
 /* m pixels of the span (1 <= m <= i1 - i + 1) with Gouraud shading and no
  * anti-aliasing: exactly m zb__pixel calls, with the loop's state in locals
- * (dn and dd are 0 with Gouraud, so n and d stay). */
+ * (dn and dd are 0 with Gouraud, so n and d stay). The colours come from the
+ * table (zb_t.lut) or, for intensities wider than it, from the products. */
 static void zb__pixels_gouraud(zb_t *z, zb_line_t *b, int32_t m)
 {
     unsigned e = (unsigned)z->cfg.sg_frac_bits;
@@ -243,22 +254,41 @@ static void zb__pixels_gouraud(zb_t *z, zb_line_t *b, int32_t m)
     uint32_t *depth = b->depth;
     uint8_t *rgb = b->rgb, *cov = b->cov;
     uint64_t written = 0;
-    for (; i < end; i++) {
-        fx_t zq = fx_shr(zz, e, FX_TRUNC); /* truncated to cfg.z */
-        if (zq < (fx_t)depth[i]) {
-            fx_t aq = fx_shr(aa, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
-            aq = aq < 0 ? 0 : aq > one ? one : aq;
-            depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
-            cov[i] = 1;
-            fx_t v0 = (aq * c0 + half) >> abits, v1 = (aq * c1 + half) >> abits, v2 = (aq * c2 + half) >> abits;
-            rgb[3 * i] = (uint8_t)(v0 > 255 ? 255 : v0);
-            rgb[3 * i + 1] = (uint8_t)(v1 > 255 ? 255 : v1);
-            rgb[3 * i + 2] = (uint8_t)(v2 > 255 ? 255 : v2);
-            written++;
+    if (z->lut_ok) {
+        uint8_t(*lut)[3] = z->lut;
+        for (; i < end; i++) {
+            fx_t zq = fx_shr(zz, e, FX_TRUNC); /* truncated to cfg.z */
+            if (zq < (fx_t)depth[i]) {
+                fx_t aq = fx_shr(aa, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
+                aq = aq < 0 ? 0 : aq > one ? one : aq;
+                depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
+                cov[i] = 1;
+                memcpy(&rgb[3 * i], lut[aq], 3);
+                written++;
+            }
+            if (i < i1) {
+                zz += dz;
+                aa += da;
+            }
         }
-        if (i < i1) {
-            zz += dz;
-            aa += da;
+    } else {
+        for (; i < end; i++) {
+            fx_t zq = fx_shr(zz, e, FX_TRUNC);
+            if (zq < (fx_t)depth[i]) {
+                fx_t aq = fx_shr(aa, e, FX_TRUNC);
+                aq = aq < 0 ? 0 : aq > one ? one : aq;
+                depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
+                cov[i] = 1;
+                fx_t v0 = (aq * c0 + half) >> abits, v1 = (aq * c1 + half) >> abits, v2 = (aq * c2 + half) >> abits;
+                rgb[3 * i] = (uint8_t)(v0 > 255 ? 255 : v0);
+                rgb[3 * i + 1] = (uint8_t)(v1 > 255 ? 255 : v1);
+                rgb[3 * i + 2] = (uint8_t)(v2 > 255 ? 255 : v2);
+                written++;
+            }
+            if (i < i1) {
+                zz += dz;
+                aa += da;
+            }
         }
     }
     z->i = i;

@@ -69,8 +69,15 @@ typedef struct zb_cfg {
 } zb_cfg_t;
 zb_cfg_t rtl_zb_cfg(const rtl_config_t *c); /* rtl_config.c */
 
+/* The Gouraud colours for fmt.attr_bits up to this: a table, filled at
+ * zb_init, of the three products and rounds for each intensity (the same
+ * values; a shortcut of the model, not a block of the design). */
+#define ZB_LUT_BITS 12
+
 typedef struct zb {
     zb_cfg_t cfg;
+    int lut_ok;        /* cfg.a has at most ZB_LUT_BITS fraction bits: lut holds the colours */
+    uint8_t lut[(1 << ZB_LUT_BITS) + 1][3]; /* colour[i] = min(255, (i * colour + 2^(A-1)) >> A) */
     fifo_t *in;
     lo_t *lo;
     zb_line_t buf[2];  /* caller-owned storage; cleared by zb_reset */

@@ -438,7 +438,10 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, const rtl_opts_t *x, pl
     if (r.nsteps) /* a step observer sees no FIFO move within a step (rtl_observer_t) */
         pipe->runs = 0;
     char why[256] = "";
-    rtl_run_t rr = rtl_pipe_run(pipe, on_step, &r, why, sizeof why);
+    /* No tap, step observer, progress or rows to hand on: no hook (the run
+     * checks the cycle cap and a lost quad or piece itself). */
+    int hooked = o->on_piece || r.nsteps || o->progress || o->rows_done;
+    rtl_run_t rr = rtl_pipe_run(pipe, hooked ? on_step : NULL, &r, why, sizeof why);
     pipe->su.tap = NULL; /* the buffer goes with this frame */
     pipe->su.tap_cap = 0;
     if (rr == RTL_RUN_CAP)
