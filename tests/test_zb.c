@@ -397,5 +397,40 @@ static void test_init(void **state)
     assert_int_equal(b.depth[1][W - 1], 0xffffffffu);
 }
 
-PL_TEST_MAIN(NULL, NULL, test_pixel_range, test_depth, test_colour, test_pixels_per_clock, test_handoff_stall,
+/* The Gouraud colours come from a table filled at zb_init (fmt.attr_bits up
+ * to ZB_LUT_BITS), else from the products themselves: both give the same
+ * bytes. Each configuration is run twice, once with the table switched off,
+ * over ramps that cross 0 and 1.0 (clamped) and overlap (depth test). */
+static void test_colour_table(void **state)
+{
+    (void)state;
+    static const uint8_t colours[][3] = {{255, 219, 158}, {1, 2, 3}, {37, 255, 0}, {255, 255, 255}};
+    static const int abits[] = {1, 8, ZB_LUT_BITS};
+    static bench_t b0, b1;
+    for (size_t ci = 0; ci < sizeof colours / sizeof colours[0]; ci++)
+        for (size_t ai = 0; ai < sizeof abits / sizeof abits[0]; ai++) {
+            rtl_config_t c = cfg_make();
+            memcpy(c.colour, colours[ci], 3);
+            c.a.frac_bits = abits[ai];
+            bench_t *bs[2] = {&b0, &b1};
+            for (int k = 0; k < 2; k++) {
+                bench_init(bs[k], &c);
+                assert_int_equal(bs[k]->z.lut_ok, 1);
+                if (k == 1)
+                    bs[k]->z.lut_ok = 0; /* the products */
+                for (int y = 0; y < H; y++) {
+                    add(bs[k], blockbench_span(y, 0.0, 40.0, 0.5, 0.5, -0.2 + 0.01 * y, 1.3 - 0.02 * y));
+                    add(bs[k], blockbench_span(y, 3.5 + y, 31.0, 0.25, 0.75, 0.9, 0.1)); /* in front on the left */
+                    add(bs[k], eol(y));
+                }
+                bench_run(bs[k]);
+            }
+            assert_memory_equal(b0.fb, b1.fb, sizeof b0.fb);
+            assert_memory_equal(b0.tdepth, b1.tdepth, sizeof b0.tdepth);
+            assert_int_equal(b0.z.st.pixels_written, b1.z.st.pixels_written);
+            assert_int_equal(b0.cycle, b1.cycle);
+        }
+}
+
+PL_TEST_MAIN(NULL, NULL, test_pixel_range, test_depth, test_colour, test_colour_table, test_pixels_per_clock, test_handoff_stall,
              test_alternate, test_init)
