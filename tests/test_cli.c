@@ -11,12 +11,15 @@
 
 #include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "pl_test.h"
@@ -880,11 +883,57 @@ static void test_png_while_drawn(void **state)
     free(json);
 }
 
+/* A render stopped by a signal while the PNG is being encoded removes the
+ * temporary file and dies of the signal; the old file stays. The frame is
+ * slow on purpose (every clock ticked at 2048x2048), and the signal goes as
+ * soon as the temporary file is there. */
+static void test_png_signal(void **state)
+{
+    (void)state;
+    char *dir = path_in_tmp("png-signal"), *png = path_in_tmp("png-signal/s.png");
+    assert_true(mkdir(dir, 0700) == 0 || errno == EEXIST);
+    write_file(png, "old", 3);
+    static const int sigs[] = {SIGTERM, SIGINT};
+    for (size_t k = 0; k < sizeof sigs / sizeof sigs[0]; k++) {
+        pid_t pid = fork();
+        assert_true(pid >= 0);
+        if (pid == 0) {
+            int fd = open("/dev/null", O_RDWR);
+            if (fd >= 0) {
+                dup2(fd, 0);
+                dup2(fd, 1);
+                dup2(fd, 2);
+            }
+            execl(g_cli, g_cli, "render", "teapot", "--size", "2048x2048", "-q", "--hw-set", "sim.skip=0", "-o", png,
+                  (char *)NULL);
+            _exit(127);
+        }
+        int seen = 0;
+        for (int t = 0; t < 20000 && !seen; t++) { /* up to 20 s for the file to appear */
+            seen = dir_entries(dir) > 1;
+            if (!seen)
+                nanosleep(&(struct timespec){0, 1000000}, NULL);
+        }
+        assert_true(seen);
+        assert_int_equal(kill(pid, sigs[k]), 0);
+        int st = 0;
+        assert_int_equal(waitpid(pid, &st, 0), pid);
+        assert_true(WIFSIGNALED(st));
+        assert_int_equal(WTERMSIG(st), sigs[k]);
+        assert_int_equal(dir_entries(dir), 1);
+        expect_file_bytes(png, "old", 3);
+    }
+    unlink(png);
+    rmdir(dir);
+    free(dir);
+    free(png);
+}
+
 /* ---------------------------------------------------------------- main */
 
 int main(void)
 {
-    enum { N_FIXED = 16 }; /* the tests PL_TEST_LIST lists below */
+    enum { N_FIXED = 17 }; /* the tests PL_TEST_LIST lists below */
     size_t total = N_FIXED + N_ERROR_CASES + N_SCENE_CASES + N_BUILTINS;
     struct CMUnitTest *tests = calloc(total, sizeof *tests);
     static char builtin_names[N_BUILTINS][48];
@@ -894,7 +943,7 @@ int main(void)
                             test_render_help, test_print_hw, test_rtl_stats, test_depth_limit_warning,
                             test_render_all_outputs_quiet, test_render_summary, test_projection_option,
                             test_default_output_name, test_output_dir_missing, test_depth_dir_missing,
-                            test_stats_dir_missing, test_png_while_drawn);
+                            test_stats_dir_missing, test_png_while_drawn, test_png_signal);
     for (size_t k = 0; k < N_ERROR_CASES; k++) {
         struct CMUnitTest t = {error_cases[k].name, test_error_case, NULL, NULL, NULL};
         t.initial_state = (void *)(uintptr_t)&error_cases[k];

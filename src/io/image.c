@@ -5,6 +5,7 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
+#include <signal.h>
 #include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -129,6 +130,7 @@ int image_write_depth(const char *path, const framebuffer_t *fb, pl_diag_t *d)
 struct png_stream {
     const framebuffer_t *fb;
     char *path, *tmp;  /* PATH, and the temporary file beside it */
+    char *guarded;     /* the temporary file's name, removed on a signal (png__guard) */
     mode_t mode;       /* the file's mode when it is renamed */
     FILE *f;
     pthread_t thread;
@@ -142,6 +144,56 @@ struct png_stream {
     int rc;
     pl_diag_t d;
 };
+
+/* A render stopped by SIGINT, SIGTERM or SIGHUP while a stream is open
+ * removes the stream's temporary file, then dies of the signal as it would
+ * have (unlink, sigaction and raise are async-signal-safe). A signal the
+ * process ignores stays ignored. One stream at a time has this. */
+static const int png__sigs[3] = {SIGINT, SIGTERM, SIGHUP};
+static struct sigaction png__old[3];
+static int png__hooked[3];
+static char png__tmp[4096];
+static volatile sig_atomic_t png__tmp_set;
+
+static void png__on_signal(int sig)
+{
+    if (png__tmp_set)
+        unlink(png__tmp);
+    for (int k = 0; k < 3; k++)
+        if (png__sigs[k] == sig)
+            sigaction(sig, &png__old[k], NULL);
+    raise(sig);
+}
+
+static void png__guard(const char *tmp)
+{
+    if (png__tmp_set || strlen(tmp) >= sizeof png__tmp)
+        return;
+    memcpy(png__tmp, tmp, strlen(tmp) + 1);
+    png__tmp_set = 1;
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = png__on_signal;
+    sigemptyset(&sa.sa_mask);
+    for (int k = 0; k < 3; k++) {
+        struct sigaction old;
+        png__hooked[k] = 0;
+        if (sigaction(png__sigs[k], NULL, &old) != 0 || old.sa_handler == SIG_IGN)
+            continue;
+        png__old[k] = old;
+        png__hooked[k] = sigaction(png__sigs[k], &sa, NULL) == 0;
+    }
+}
+
+static void png__unguard(const char *tmp)
+{
+    if (!png__tmp_set || !tmp || strcmp(tmp, png__tmp))
+        return;
+    for (int k = 0; k < 3; k++)
+        if (png__hooked[k])
+            sigaction(png__sigs[k], &png__old[k], NULL);
+    png__tmp_set = 0;
+}
 
 static void *png_stream_main(void *arg)
 {
@@ -186,10 +238,12 @@ static void png_stream_free(png_stream_t *s)
         fclose(s->f);
     if (s->tmp)
         unlink(s->tmp);
+    png__unguard(s->tmp ? s->tmp : s->guarded);
     pthread_mutex_destroy(&s->mu);
     pthread_cond_destroy(&s->cv);
     free(s->path);
     free(s->tmp);
+    free(s->guarded);
     free(s);
 }
 
@@ -226,9 +280,18 @@ png_stream_t *png_stream_open(const char *path, const framebuffer_t *fb)
         png_stream_free(s);
         return NULL;
     }
-    /* DIR/.NAME.XXXXXX: the same file system, so the rename is atomic */
+    /* DIR/.NAME.XXXXXX: the same file system, so the rename is atomic. The
+     * signals png__guard hooks wait until it has the name. */
     snprintf(s->tmp, cap, "%.*s.%s.XXXXXX", (int)dirlen, path, path + dirlen);
+    sigset_t block, old;
+    sigemptyset(&block);
+    for (int k = 0; k < 3; k++)
+        sigaddset(&block, png__sigs[k]);
+    pthread_sigmask(SIG_BLOCK, &block, &old);
     int fd = mkstemp(s->tmp);
+    if (fd >= 0)
+        png__guard(s->tmp);
+    pthread_sigmask(SIG_SETMASK, &old, NULL);
     if (fd < 0) {
         free(s->tmp);
         s->tmp = NULL;
@@ -284,7 +347,7 @@ int png_stream_finish(png_stream_t *s, pl_diag_t *d)
     if (!rc && rename(s->tmp, s->path) != 0)
         rc = pl_diag_set(d, PL_ERR_IO, s->path, 0, "cannot write the image: %s", strerror(errno));
     if (!rc) {
-        free(s->tmp);
+        s->guarded = s->tmp;
         s->tmp = NULL; /* renamed: nothing to remove */
     }
     png_stream_free(s);

@@ -19,7 +19,8 @@ int image_write_depth(const char *path, const framebuffer_t *fb, pl_diag_t *d);
  * png_stream_rows and the stream), and the thread deflates them while the
  * rest is drawn. The file is written beside PATH under a temporary name and
  * renamed over PATH by png_stream_finish, so a failed frame leaves PATH as it
- * was. The bytes are those image_write_rgb writes.
+ * was; SIGINT, SIGTERM and SIGHUP remove the temporary file before the
+ * process dies of them. The bytes are those image_write_rgb writes.
  *
  * png_stream_open returns NULL where this does not apply, and the caller
  * writes the frame with image_write_rgb afterwards: PATH is "-", a FIFO, a
