@@ -460,6 +460,25 @@ static int run(rtl_pipe_t *pipe, const render_opts_t *o, const rtl_opts_t *x, pl
     return PL_OK;
 }
 
+/* 1024 depth words (below 2^31) to floats, far (1.0) where the mask is 0,
+ * in a fixed-length loop the compiler vectorises. */
+static void depth_block(float *dq, const uint8_t *mq, float zs)
+{
+    uint32_t raw[1024], out[1024];
+    uint32_t one;
+    float f1 = 1.0f;
+    memcpy(&one, &f1, sizeof one);
+    memcpy(raw, dq, sizeof raw);
+    for (int k = 0; k < 1024; k++) {
+        float v = (float)(int32_t)raw[k] * zs;
+        uint32_t vb;
+        memcpy(&vb, &v, sizeof vb);
+        uint32_t m = 0u - (uint32_t)(mq[k] != 0);
+        out[k] = (vb & m) | (one & ~m);
+    }
+    memcpy(dq, out, sizeof out);
+}
+
 /* The frame and the counters back to the host: depth words to floats,
  * coverage, the engine's statistics, and a failed frame's reason. */
 static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, engine_stats_t *st, pl_diag_t *d)
@@ -473,10 +492,26 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
     /* depth * 2^-frac: a power-of-two scale is exact (as ldexp) for these
      * 32-bit depths, whatever the format. */
     double zscale = ldexp(1.0, -(int)c->z.frac_bits);
-    for (size_t q = 0; q < npx; q++) {
-        uint32_t raw;
-        memcpy(&raw, &fb->depth[q], sizeof raw);
-        fb->depth[q] = fb->mask[q] ? (float)((double)raw * zscale) : 1.0f;
+    if (c->z.frac_bits <= 31) {
+        /* Below 2^31 the words convert as signed, in float and in blocks the
+         * compiler vectorises: (float)raw * 2^-f is the double path's value
+         * (rounding before or after a power-of-two scale is the same, and
+         * 2^-32 is far from float's subnormals). */
+        const float zs = (float)zscale;
+        size_t q0 = 0;
+        for (; q0 + 1024 <= npx; q0 += 1024)
+            depth_block(fb->depth + q0, fb->mask + q0, zs);
+        for (; q0 < npx; q0++) {
+            uint32_t raw;
+            memcpy(&raw, &fb->depth[q0], sizeof raw);
+            fb->depth[q0] = fb->mask[q0] ? (float)(int32_t)raw * zs : 1.0f;
+        }
+    } else {
+        for (size_t q = 0; q < npx; q++) {
+            uint32_t raw;
+            memcpy(&raw, &fb->depth[q], sizeof raw);
+            fb->depth[q] = fb->mask[q] ? (float)((double)raw * zscale) : 1.0f;
+        }
     }
     const uint16_t *tap_cnt = rtl_pipe_aa_tap(pipe);
     if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
