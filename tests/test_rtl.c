@@ -366,6 +366,40 @@ FIXTURE_TEST(test_rows_final_as_announced, "teapot", 256, 192)
     rows_case(fx, 1, total / 2);
 }
 
+/* LO's depth words come back as floats: word * 2^-z_bits where covered, 1.0
+ * where not, whole blocks and the tail alike (333 x 197 is not a multiple of
+ * the host's block of 1024); and they are the depths engine float finds, to
+ * the format's step and the pieces' flatness. */
+FIXTURE_TEST(test_depth_words_to_floats, "teapot", 333, 197)
+{
+    rtl_config_t hw;
+    rtl_config_default(&hw);
+    framebuffer_t fr, ff;
+    engine_stats_t sr, sf;
+    render(fx, &engine_rtl, &hw, &fr, &sr);
+    render(fx, &engine_float, &hw, &ff, &sf);
+    size_t npx = (size_t)333 * 197, both = 0;
+    double scale = ldexp(1.0, (int)hw.z.frac_bits), maxd = 0.0;
+    for (size_t q = 0; q < npx; q++) {
+        if (!fr.mask[q]) {
+            assert_true(fr.depth[q] == 1.0f);
+            continue;
+        }
+        double w = (double)fr.depth[q] * scale;
+        assert_true(w >= 0.0 && w < scale && w == floor(w)); /* a word of the format, exactly */
+        if (ff.mask[q]) {
+            double dd = fabs((double)fr.depth[q] - (double)ff.depth[q]);
+            maxd = dd > maxd ? dd : maxd;
+            both++;
+        }
+    }
+    printf("# depth: %zu pixels covered by both engines, largest difference %.3g\n", both, maxd);
+    assert_true(both > npx / 8);
+    assert_true(maxd < 1e-3);
+    fb_free(&fr);
+    fb_free(&ff);
+}
+
 PL_TEST_MAIN(NULL, NULL, test_agrees_with_float_wide, test_no_holes_at_defaults, test_golden, test_accounting,
              test_xy_range_vs_frame, test_sensitivity, test_overflow_reported,
-             test_rows_final_as_announced)
+             test_rows_final_as_announced, test_depth_words_to_floats)
