@@ -64,12 +64,9 @@ int zb_init(zb_t *z, const rtl_config_t *cfg, fifo_t *in, lo_t *lo, zb_line_t bu
     z->cfg = rtl_zb_cfg(cfg);
     int abits = z->cfg.a.frac_bits;
     if (abits <= ZB_LUT_BITS) {
-        fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
         for (fx_t aq = 0; aq <= (fx_t)1 << abits; aq++)
-            for (int c = 0; c < 3; c++) {
-                fx_t v = (aq * z->cfg.colour[c] + half) >> abits;
-                z->lut[aq][c] = (uint8_t)(v > 255 ? 255 : v);
-            }
+            for (int c = 0; c < 3; c++)
+                z->lut[3 * aq + c] = zb_colour8(aq, z->cfg.colour[c], abits);
         z->lut_ok = 1;
     }
     z->shade_cpp = zbs_cycles_per_pixel(cfg);
@@ -208,7 +205,6 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
     if (zq < (fx_t)b->depth[i]) {
         fx_t aq = fx_shr(z->a, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
         fx_t one = (fx_t)1 << abits;
-        fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
         if (z->cfg.shade_model != ZBS_GOURAUD) /* the variant's intensity replaces a */
             aq = zb__shade(z);
         if (aq < 0)
@@ -217,10 +213,8 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
             aq = one;
         b->depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
         b->cov[i] = 1;
-        for (int c = 0; c < 3; c++) {
-            fx_t v = (aq * z->cfg.colour[c] + half) >> abits; /* rounded half up, nonnegative */
-            b->rgb[3 * i + c] = (uint8_t)(v > 255 ? 255 : v);
-        }
+        for (int c = 0; c < 3; c++)
+            b->rgb[3 * i + c] = zb_colour8(aq, z->cfg.colour[c], abits);
         z->st.pixels_written++;
         if (z->aa.n > 1) /* anti-aliasing: the resolve's written range */
             aa_mark(&z->aa, i);
@@ -241,54 +235,39 @@ static void zb__pixel(zb_t *z, zb_line_t *b)
 /* m pixels of the span (1 <= m <= i1 - i + 1) with Gouraud shading and no
  * anti-aliasing: exactly m zb__pixel calls, with the loop's state in locals
  * (dn and dd are 0 with Gouraud, so n and d stay). The colours come from the
- * table (zb_t.lut) or, for intensities wider than it, from the products. */
-static void zb__pixels_gouraud(zb_t *z, zb_line_t *b, int32_t m)
+ * table lut (zb_t.lut) or, with lut NULL, from zb_colour8; inlined into one
+ * copy of each. */
+static inline __attribute__((always_inline)) void zb__gouraud_run(zb_t *z, zb_line_t *b, int32_t m,
+                                                                  const uint8_t *lut)
 {
     unsigned e = (unsigned)z->cfg.sg_frac_bits;
     int abits = z->cfg.a.frac_bits;
     fx_t one = (fx_t)1 << abits;
-    fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
-    fx_t c0 = z->cfg.colour[0], c1 = z->cfg.colour[1], c2 = z->cfg.colour[2];
+    const uint8_t *col = z->cfg.colour;
     int32_t i = z->i, i1 = z->i1, end = i + m;
     fx_t zz = z->z, aa = z->a, dz = z->dz, da = z->da;
     uint32_t *depth = b->depth;
     uint8_t *rgb = b->rgb, *cov = b->cov;
     uint64_t written = 0;
-    if (z->lut_ok) {
-        uint8_t(*lut)[3] = z->lut;
-        for (; i < end; i++) {
-            fx_t zq = fx_shr(zz, e, FX_TRUNC); /* truncated to cfg.z */
-            if (zq < (fx_t)depth[i]) {
-                fx_t aq = fx_shr(aa, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
-                aq = aq < 0 ? 0 : aq > one ? one : aq;
-                depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
-                cov[i] = 1;
-                memcpy(&rgb[3 * i], lut[aq], 3);
-                written++;
+    for (; i < end; i++) {
+        fx_t zq = fx_shr(zz, e, FX_TRUNC); /* truncated to cfg.z */
+        if (zq < (fx_t)depth[i]) {
+            fx_t aq = fx_shr(aa, e, FX_TRUNC); /* truncated, then clamped to [0, 1.0] */
+            aq = aq < 0 ? 0 : aq > one ? one : aq;
+            depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
+            cov[i] = 1;
+            if (lut) {
+                memcpy(&rgb[3 * i], &lut[3 * aq], 3);
+            } else {
+                rgb[3 * i] = zb_colour8(aq, col[0], abits);
+                rgb[3 * i + 1] = zb_colour8(aq, col[1], abits);
+                rgb[3 * i + 2] = zb_colour8(aq, col[2], abits);
             }
-            if (i < i1) {
-                zz += dz;
-                aa += da;
-            }
+            written++;
         }
-    } else {
-        for (; i < end; i++) {
-            fx_t zq = fx_shr(zz, e, FX_TRUNC);
-            if (zq < (fx_t)depth[i]) {
-                fx_t aq = fx_shr(aa, e, FX_TRUNC);
-                aq = aq < 0 ? 0 : aq > one ? one : aq;
-                depth[i] = (uint32_t)(zq < 0 ? 0 : zq);
-                cov[i] = 1;
-                fx_t v0 = (aq * c0 + half) >> abits, v1 = (aq * c1 + half) >> abits, v2 = (aq * c2 + half) >> abits;
-                rgb[3 * i] = (uint8_t)(v0 > 255 ? 255 : v0);
-                rgb[3 * i + 1] = (uint8_t)(v1 > 255 ? 255 : v1);
-                rgb[3 * i + 2] = (uint8_t)(v2 > 255 ? 255 : v2);
-                written++;
-            }
-            if (i < i1) {
-                zz += dz;
-                aa += da;
-            }
+        if (i < i1) {
+            zz += dz;
+            aa += da;
         }
     }
     z->i = i;
@@ -297,6 +276,14 @@ static void zb__pixels_gouraud(zb_t *z, zb_line_t *b, int32_t m)
     z->st.pixels_tested += (uint64_t)m;
     z->st.pixels_written += written;
     z->st.depth_rejects += (uint64_t)m - written;
+}
+
+static void zb__pixels_gouraud(zb_t *z, zb_line_t *b, int32_t m)
+{
+    if (z->lut_ok)
+        zb__gouraud_run(z, b, m, z->lut);
+    else
+        zb__gouraud_run(z, b, m, NULL);
 }
 
 /* One pixel cycle: the samples of one pixel in the span (one sample without

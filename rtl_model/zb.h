@@ -69,15 +69,24 @@ typedef struct zb_cfg {
 } zb_cfg_t;
 zb_cfg_t rtl_zb_cfg(const rtl_config_t *c); /* rtl_config.c */
 
+/* A channel of a written pixel: min(255, (aq * colour + 2^(A-1)) >> A) for
+ * an intensity aq in [0, 2^A], A = fmt.attr_bits (rounded half up). */
+static inline uint8_t zb_colour8(fx_t aq, uint8_t colour, int abits)
+{
+    fx_t half = abits > 0 ? (fx_t)1 << (abits - 1) : 0;
+    fx_t v = (aq * colour + half) >> abits;
+    return (uint8_t)(v > 255 ? 255 : v);
+}
+
 /* The Gouraud colours for fmt.attr_bits up to this: a table, filled at
- * zb_init, of the three products and rounds for each intensity (the same
- * values; a shortcut of the model, not a block of the design). */
+ * zb_init, of zb_colour8 for each intensity and channel (the same values; a
+ * shortcut of the model, not a block of the design). */
 #define ZB_LUT_BITS 12
 
 typedef struct zb {
     zb_cfg_t cfg;
     int lut_ok;        /* cfg.a has at most ZB_LUT_BITS fraction bits: lut holds the colours */
-    uint8_t lut[(1 << ZB_LUT_BITS) + 1][3]; /* colour[i] = min(255, (i * colour + 2^(A-1)) >> A) */
+    uint8_t lut[3 * ((1 << ZB_LUT_BITS) + 1)]; /* lut[3 i + c] = zb_colour8(i, colour[c], A) */
     fifo_t *in;
     lo_t *lo;
     zb_line_t buf[2];  /* caller-owned storage; cleared by zb_reset */

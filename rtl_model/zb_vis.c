@@ -165,9 +165,7 @@ static void zv__paint(const zv__ctx_t *c, const zb_vis_span_t *s, int32_t i, str
         merge = al != one && (dd < 0 ? -dd : dd) <= (fx_t)cfg->zb_merge_depth;
     }
     for (int ch = 0; ch < 3; ch++) {
-        fx_t v = (aq * cfg->colour[ch] + half) >> abits; /* rounded half up, as zb.h */
-        if (v > 255)
-            v = 255;
+        fx_t v = zb_colour8(aq, cfg->colour[ch], abits);
         if (al != one) { /* c = al c_new + (1 - al) c_behind, rounded half up; stays in [0, 255] */
             uint8_t *beh = &under[3 * i + ch];
             if (!merge)

@@ -817,18 +817,21 @@ static void test_png_while_drawn(void **state)
     assert_true(mkdir(dir, 0700) == 0 || errno == EEXIST);
     mode_t um = umask(0);
     umask(um);
-    static const char *const cases[][4] = {
-        {"rtl", "256x192", "--hw-set", "zb.aa_samples=1"},
-        {"rtl", "128x96", "--hw-set", "zb.aa_samples=2"},
-        {"float", "128x96", "--alpha", "1"},
+    /* engine, size, and an optional key */
+    static const char *const cases[][3] = {
+        {"rtl", "256x192", NULL},
+        {"rtl", "128x96", "zb.aa_samples=2"},
+        {"float", "128x96", NULL},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
         const char *const *c = cases[k];
         if (k == 1)
             assert_int_equal(chmod(png, 0640), 0);
         run_result a, b;
-        const char *to_file[] = {"render", "teapot", "--engine", c[0], "--size", c[1], c[2], c[3], "-q", "-o", png, NULL};
-        const char *to_out[] = {"render", "teapot", "--engine", c[0], "--size", c[1], c[2], c[3], "-q", "-o", "-", NULL};
+        const char *to_file[] = {"render", "teapot", "--engine", c[0], "--size", c[1], "-q", "-o", png, "--hw-set", c[2], NULL};
+        const char *to_out[] = {"render", "teapot", "--engine", c[0], "--size", c[1], "-q", "-o", "-", "--hw-set", c[2], NULL};
+        if (!c[2])
+            to_file[9] = to_out[9] = NULL; /* no key: the list ends before --hw-set */
         run_cli_v(&a, NULL, to_file);
         expect_status(&a, 0);
         run_cli_v(&b, NULL, to_out);

@@ -274,9 +274,8 @@ int cmd_render(int argc, char **argv)
         }
     }
     if (png) { /* the rows the engine did not announce, the end, the rename */
-        png_stream_t *p = png;
+        rc = png_stream_finish(png, &d);
         png = NULL;
-        rc = png_stream_finish(p, &d);
     } else {
         rc = image_write_rgb(out, &fb, &d);
     }

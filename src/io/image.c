@@ -129,8 +129,7 @@ int image_write_depth(const char *path, const framebuffer_t *fb, pl_diag_t *d)
 
 struct png_stream {
     const framebuffer_t *fb;
-    char *path, *tmp;  /* PATH, and the temporary file beside it */
-    char *guarded;     /* the temporary file's name, removed on a signal (png__guard) */
+    char *path, *tmp;  /* PATH, and the temporary file beside it (removed on a signal: png__guard) */
     mode_t mode;       /* the file's mode when it is renamed */
     FILE *f;
     pthread_t thread;
@@ -236,14 +235,14 @@ static void png_stream_free(png_stream_t *s)
 {
     if (s->f)
         fclose(s->f);
-    if (s->tmp)
+    if (s->tmp) {
         unlink(s->tmp);
-    png__unguard(s->tmp ? s->tmp : s->guarded);
+        png__unguard(s->tmp);
+    }
     pthread_mutex_destroy(&s->mu);
     pthread_cond_destroy(&s->cv);
     free(s->path);
     free(s->tmp);
-    free(s->guarded);
     free(s);
 }
 
@@ -346,9 +345,10 @@ int png_stream_finish(png_stream_t *s, pl_diag_t *d)
     rc = rc ? rc : crc;
     if (!rc && rename(s->tmp, s->path) != 0)
         rc = pl_diag_set(d, PL_ERR_IO, s->path, 0, "cannot write the image: %s", strerror(errno));
-    if (!rc) {
-        s->guarded = s->tmp;
-        s->tmp = NULL; /* renamed: nothing to remove */
+    if (!rc) { /* renamed: nothing to remove */
+        png__unguard(s->tmp);
+        free(s->tmp);
+        s->tmp = NULL;
     }
     png_stream_free(s);
     return rc;

@@ -492,26 +492,19 @@ static int map_out(const host_t *h, const rtl_pipe_t *pipe, framebuffer_t *fb, e
     /* depth * 2^-frac: a power-of-two scale is exact (as ldexp) for these
      * 32-bit depths, whatever the format. */
     double zscale = ldexp(1.0, -(int)c->z.frac_bits);
+    size_t q0 = 0;
     if (c->z.frac_bits <= 31) {
         /* Below 2^31 the words convert as signed, in float and in blocks the
          * compiler vectorises: (float)raw * 2^-f is the double path's value
          * (rounding before or after a power-of-two scale is the same, and
          * 2^-32 is far from float's subnormals). */
-        const float zs = (float)zscale;
-        size_t q0 = 0;
         for (; q0 + 1024 <= npx; q0 += 1024)
-            depth_block(fb->depth + q0, fb->mask + q0, zs);
-        for (; q0 < npx; q0++) {
-            uint32_t raw;
-            memcpy(&raw, &fb->depth[q0], sizeof raw);
-            fb->depth[q0] = fb->mask[q0] ? (float)(int32_t)raw * zs : 1.0f;
-        }
-    } else {
-        for (size_t q = 0; q < npx; q++) {
-            uint32_t raw;
-            memcpy(&raw, &fb->depth[q], sizeof raw);
-            fb->depth[q] = fb->mask[q] ? (float)((double)raw * zscale) : 1.0f;
-        }
+            depth_block(fb->depth + q0, fb->mask + q0, (float)zscale);
+    }
+    for (; q0 < npx; q0++) { /* the tail, and words of 32 bits */
+        uint32_t raw;
+        memcpy(&raw, &fb->depth[q0], sizeof raw);
+        fb->depth[q0] = fb->mask[q0] ? (float)((double)raw * zscale) : 1.0f;
     }
     const uint16_t *tap_cnt = rtl_pipe_aa_tap(pipe);
     if (fb->cov) /* coverage: covered samples / N^2 (exact in float), or the mask */
